@@ -1,0 +1,13 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rps_interfaces</name>
+  <version>0.1.0</version>
+  <description>Shared vocabulary of the rps robot loop: moves, outcomes, the stimulus index (Table I order).</description>
+  <maintainer email="rps@example.org">rps team</maintainer>
+  <license>Apache-2.0</license>
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

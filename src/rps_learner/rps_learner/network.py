@@ -1,0 +1,329 @@
+"""The 800-neuron random rate network with RCHP plasticity (paper section II.B-C).
+
+The network knows stimulus indices 0..n_inputs-1 and action indices 0..n_outputs-1 and nothing
+of what they mean.  All randomness (connectivity, groups, noise) comes from one seeded
+``numpy.random.Generator`` whose state is part of the saved state, so a run resumed from a save
+continues bit for bit as the uninterrupted run would.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rps_learner import rchp
+from rps_learner.params import LearnerParams
+
+STATE_FORMAT = "rps_learner.state/1"
+
+
+class StateFileError(ValueError):
+    """A learner state file that is damaged, foreign or of another network."""
+
+
+@dataclass
+class StepRecord:
+    """What :meth:`RCHPNetwork.advance` records per step (arrays of length n_steps)."""
+
+    output_activity: np.ndarray  # (n, n_outputs) mean v of each output group at t + dt
+    modulation: np.ndarray  # (n,) m(t)
+    thresholds: np.ndarray  # (n, 2) theta_hi, theta_lo after the step
+    counts: np.ndarray  # (n, 2) rare correlations, rare decorrelations in the step
+
+
+class RCHPNetwork:
+    """Random recurrent rate network trained by modulated RCHP.
+
+    Parameters
+    ----------
+    params : LearnerParams
+        Model values (see :mod:`rps_learner.params`).
+    seed : int
+        Seed of the generator for connectivity, groups and noise.
+    """
+
+    def __init__(self, params: LearnerParams | None = None, seed: int = 0) -> None:
+        self.params = params or LearnerParams()
+        self.params.validate()
+        self.seed = int(seed)
+        self.rng = np.random.Generator(np.random.PCG64(self.seed))
+        self._build()
+
+    # ---------------------------------------------------------------- construction
+    def _build(self) -> None:
+        p = self.params
+        n, ne = p.n_neurons, p.n_excitatory
+        rng = self.rng
+        self.excitatory = np.arange(n) < ne
+        self.kappa = np.where(self.excitatory, p.kappa_exc, p.kappa_inh).astype(np.float64)
+        conn = rng.random((n, n)) < p.p_connect  # conn[j, i]: synapse j -> i
+        np.fill_diagonal(conn, False)  # no self-connections
+        post, pre = np.nonzero(conn.T)  # sorted by post, then pre
+        self.pre = pre.astype(np.int32)
+        self.post = post.astype(np.int32)
+        self.indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(post, minlength=n), out=self.indptr[1:])
+        exc_post = self.excitatory[post]
+        exc_pre = self.excitatory[pre]
+        self.plastic = exc_post & (exc_pre | p.plastic_from_inhibitory)
+        self.n_plastic = int(self.plastic.sum())
+        # plastic afferents of each neuron form a prefix of its row (excitatory pre first)
+        per_row = np.bincount(post[self.plastic], minlength=n)
+        self.plastic_end = (self.indptr[:-1] + per_row).astype(np.int64)
+        starts = np.repeat(self.indptr[:-1], np.diff(self.indptr))
+        offset = np.arange(len(pre)) - starts
+        assert np.array_equal(self.plastic, offset < per_row[post]), "plastic synapses not a row prefix"
+        w = np.empty(len(pre))
+        if p.w_exc_init_spread > 0:
+            lo = max(0.0, p.w_exc_init - p.w_exc_init_spread)
+            hi = min(p.w_max, p.w_exc_init + p.w_exc_init_spread)
+            w_plastic = rng.uniform(lo, hi, size=self.n_plastic)
+        else:
+            w_plastic = np.full(self.n_plastic, p.w_exc_init)
+        w[self.plastic] = w_plastic
+        fixed = ~self.plastic
+        w[fixed] = np.where(exc_pre[fixed], p.w_to_inh, p.w_inh)
+        self.w = w
+        self.c = np.zeros(len(pre))
+        # groups
+        pool = np.flatnonzero(self.excitatory) if p.groups_excitatory else np.arange(n)
+        n_groups = p.n_inputs + p.n_outputs
+        if p.groups_disjoint:
+            chosen = rng.permutation(pool)[: n_groups * p.group_size]
+            groups = chosen.reshape(n_groups, p.group_size)
+        else:
+            groups = np.stack([rng.choice(pool, p.group_size, replace=False) for _ in range(n_groups)])
+        self.input_groups = np.sort(groups[: p.n_inputs], axis=1).astype(np.int64)
+        self.output_groups = np.sort(groups[p.n_inputs :], axis=1).astype(np.int64)
+        # pathway id of every synapse: k * n_outputs + a for input group k -> output group a
+        in_member = np.full((p.n_inputs, n), False)
+        out_member = np.full((p.n_outputs, n), False)
+        for g, members in enumerate(self.input_groups):
+            in_member[g, members] = True
+        for g, members in enumerate(self.output_groups):
+            out_member[g, members] = True
+        pid = np.full(len(pre), -1, dtype=np.int64)
+        for g in range(p.n_inputs):
+            for a in range(p.n_outputs):
+                sel = in_member[g, pre] & out_member[a, post]
+                pid[sel] = g * p.n_outputs + a
+        self._pathway_id = pid
+        self._pathway_sel = pid >= 0
+        self._pathway_count = np.bincount(pid[self._pathway_sel], minlength=p.n_inputs * p.n_outputs)
+        # dynamic state
+        self.v = np.zeros(n)
+        self.v_prev = np.zeros(n)
+        self.S = np.zeros(n)
+        self.active_input: int | None = None
+        self.active_action: int | None = None
+        self.fstate = np.array([0.0, p.theta_hi0, p.theta_lo0])
+        self.istate = np.zeros(4, dtype=np.int64)
+        fifo_len = int(round(p.rate_window / p.dt))
+        self.fifo_corr = np.zeros(fifo_len, dtype=np.int64)
+        self.fifo_decorr = np.zeros(fifo_len, dtype=np.int64)
+        self.adapt_thresholds = True
+        self._constants = self._make_constants()
+
+    def _make_constants(self) -> np.ndarray:
+        p = self.params
+        k = np.zeros(rchp.N_CONSTANTS)
+        count_scale = p.rate_window * self.n_plastic / 100.0  # %/s -> events in the FIFO
+        k[rchp.K_GAMMA] = p.gamma
+        k[rchp.K_ALPHA] = p.alpha
+        k[rchp.K_BETA] = p.beta
+        k[rchp.K_C_DECAY] = math.exp(-p.dt / p.tau_c)
+        k[rchp.K_M_DECAY] = math.exp(-p.dt / p.tau_m)
+        k[rchp.K_LAM] = p.lam
+        k[rchp.K_B_DT] = p.b * p.dt
+        k[rchp.K_WRATE] = p.weight_rate
+        k[rchp.K_WMAX] = p.w_max
+        k[rchp.K_CCLIP] = p.trace_clip
+        k[rchp.K_MCLIP] = p.m_clip
+        k[rchp.K_ETA_DT] = p.eta * p.dt
+        k[rchp.K_HIGH_COUNT] = p.rate_high * count_scale
+        k[rchp.K_LOW_COUNT] = p.rate_low * count_scale
+        k[rchp.K_THLO_MAX] = p.theta_lo_max
+        k[rchp.K_THHI_MIN] = p.theta_hi_min
+        k[rchp.K_ADAPT] = 1.0 if self.adapt_thresholds else 0.0
+        return k
+
+    # ---------------------------------------------------------------- inputs
+    def set_thresholds(self, theta_hi: float, theta_lo: float, adapt: bool = True) -> None:
+        """Set the RCHP thresholds; ``adapt=False`` holds them fixed (no rarity control)."""
+        self.fstate[rchp.S_THETA_HI] = theta_hi
+        self.fstate[rchp.S_THETA_LO] = theta_lo
+        self.adapt_thresholds = adapt
+        self._constants = self._make_constants()
+
+    def set_input(self, stimulus: int | None) -> None:
+        """Activate input group ``stimulus`` (S = input_strength) or none."""
+        if stimulus is not None and not 0 <= stimulus < self.params.n_inputs:
+            raise ValueError(f"stimulus {stimulus} out of range 0..{self.params.n_inputs - 1}")
+        self.active_input = stimulus
+        self._update_drive()
+
+    def set_action_feedback(self, action: int | None) -> None:
+        """Feed the performing output group back (u += action_feedback) or stop."""
+        if action is not None and not 0 <= action < self.params.n_outputs:
+            raise ValueError(f"action {action} out of range 0..{self.params.n_outputs - 1}")
+        self.active_action = action
+        self._update_drive()
+
+    def _update_drive(self) -> None:
+        self.S[:] = 0.0
+        if self.active_input is not None:
+            self.S[self.input_groups[self.active_input]] += self.params.input_strength
+        if self.active_action is not None:
+            self.S[self.output_groups[self.active_action]] += self.params.action_feedback
+
+    # ---------------------------------------------------------------- dynamics
+    def advance(self, n_steps: int, reward: np.ndarray | None = None) -> StepRecord:
+        """Advance ``n_steps`` steps; ``reward[t]`` is r at step t (impulse, default 0)."""
+        n_steps = int(n_steps)
+        p = self.params
+        noise = self.rng.uniform(-p.noise, p.noise, size=(n_steps, p.n_neurons))
+        if reward is None:
+            reward = np.zeros(n_steps)
+        else:
+            reward = np.ascontiguousarray(reward, dtype=np.float64)
+            if reward.shape != (n_steps,):
+                raise ValueError(f"reward must have shape ({n_steps},), got {reward.shape}")
+            if not np.all(np.isfinite(reward)):
+                raise ValueError("reward contains NaN or Inf")
+        rec = StepRecord(
+            output_activity=np.empty((n_steps, p.n_outputs)),
+            modulation=np.empty(n_steps),
+            thresholds=np.empty((n_steps, 2)),
+            counts=np.empty((n_steps, 2), dtype=np.int64),
+        )
+        rchp.advance(
+            n_steps, self.indptr, self.pre, self.plastic_end, self.kappa, self.w, self.c,
+            self.v_prev, self.v, self.S, noise, reward, self._constants, self.fstate,
+            self.istate, self.fifo_corr, self.fifo_decorr, self.output_groups,
+            rec.output_activity, rec.modulation, rec.thresholds, rec.counts,
+        )  # fmt: skip
+        return rec
+
+    # ---------------------------------------------------------------- read-outs
+    @property
+    def step_count(self) -> int:
+        """Steps advanced since construction."""
+        return int(self.istate[rchp.I_STEP])
+
+    @property
+    def time(self) -> float:
+        """Simulated time in seconds."""
+        return self.step_count * self.params.dt
+
+    @property
+    def modulation(self) -> float:
+        """m(t)."""
+        return float(self.fstate[rchp.S_M])
+
+    @property
+    def thresholds(self) -> tuple[float, float]:
+        """(theta_hi, theta_lo)."""
+        return float(self.fstate[rchp.S_THETA_HI]), float(self.fstate[rchp.S_THETA_LO])
+
+    def rates(self) -> tuple[float, float]:
+        """Rare correlation and decorrelation rates over the FIFO, in % of plastic synapses/s."""
+        steps = min(self.step_count, len(self.fifo_corr))
+        if steps == 0:
+            return 0.0, 0.0
+        scale = 100.0 / (self.n_plastic * steps * self.params.dt)
+        return float(self.istate[rchp.I_CORR_SUM] * scale), float(self.istate[rchp.I_DECORR_SUM] * scale)
+
+    def output_activity(self) -> np.ndarray:
+        """Mean current activity v of each output group."""
+        return self.v[self.output_groups].mean(axis=1)
+
+    def pathways(self) -> np.ndarray:
+        """(n_inputs, n_outputs): mean weight of the synapses from input group k to output group a."""
+        p = self.params
+        sel = self._pathway_sel
+        sums = np.bincount(self._pathway_id[sel], weights=self.w[sel], minlength=p.n_inputs * p.n_outputs)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            means = sums / self._pathway_count
+        return means.reshape(p.n_inputs, p.n_outputs)
+
+    def mean_plastic_weight(self) -> float:
+        """Mean of all plastic weights."""
+        return float(self.w[self.plastic].mean())
+
+    # ---------------------------------------------------------------- persistence
+    _ARRAYS = ("w", "c", "v", "v_prev", "fstate", "istate", "fifo_corr", "fifo_decorr")
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the whole state to one ``.npz`` file atomically (temp file, fsync, rename)."""
+        path = Path(path)
+        meta = {
+            "format": STATE_FORMAT,
+            "seed": self.seed,
+            "params": self.params.to_dict(),
+            "rng": self.rng.bit_generator.state,
+            "active_input": self.active_input,
+            "active_action": self.active_action,
+            "adapt_thresholds": self.adapt_thresholds,
+        }
+        buf = io.BytesIO()
+        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
+                 **{name: getattr(self, name) for name in self._ARRAYS})  # fmt: skip
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(buf.getvalue())
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> RCHPNetwork:
+        """Rebuild a network from :meth:`save`; raises :class:`StateFileError` if unusable."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {name: data[name] for name in data.files}
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+            raise StateFileError(f"{path}: not a learner state file ({exc})") from None
+        if "meta" not in arrays:
+            raise StateFileError(f"{path}: no 'meta' entry, not a learner state file")
+        try:
+            meta = json.loads(arrays["meta"].tobytes().decode())
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise StateFileError(f"{path}: damaged metadata ({exc})") from None
+        if meta.get("format") != STATE_FORMAT:
+            raise StateFileError(f"{path}: format {meta.get('format')!r}, expected {STATE_FORMAT!r}")
+        net = cls(LearnerParams.from_mapping(meta["params"]), seed=meta["seed"])
+        for name in cls._ARRAYS:
+            if name not in arrays:
+                raise StateFileError(f"{path}: missing array {name!r}")
+            current = getattr(net, name)
+            value = arrays[name]
+            if value.shape != current.shape or value.dtype != current.dtype:
+                raise StateFileError(
+                    f"{path}: array {name!r} has shape {value.shape} {value.dtype}, "
+                    f"expected {current.shape} {current.dtype}"
+                )
+            current[...] = value
+        if not (np.all(np.isfinite(net.w)) and np.all(np.isfinite(net.c))):
+            raise StateFileError(f"{path}: weights or traces contain NaN/Inf")
+        net.rng.bit_generator.state = meta["rng"]
+        net.adapt_thresholds = bool(meta["adapt_thresholds"])
+        net._constants = net._make_constants()
+        net.active_input = meta["active_input"]
+        net.active_action = meta["active_action"]
+        net._update_drive()
+        return net

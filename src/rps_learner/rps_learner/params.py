@@ -1,0 +1,127 @@
+"""Every value of the learning network: those the paper gives, and those it leaves open.
+
+Values from the paper (section II.B-C) are used exactly as given.  Values the paper leaves open
+carry the reason for the choice next to them; ``docs/calibration.md`` shows the experiments
+behind each and how sensitive the result is to it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+
+@dataclass(frozen=True)
+class LearnerParams:
+    """Hyper-parameters of the RCHP network.  Times in seconds, rates in % of plastic synapses/s."""
+
+    # --- specified by the paper --------------------------------------------------------------
+    n_neurons: int = 800  # N, 800 neurons
+    n_excitatory: int = 620  # 620 excitatory, 180 inhibitory
+    p_connect: float = 0.1  # each ordered pair connected with probability 0.1
+    kappa_exc: float = 1.0  # kappa_j, excitatory (Eq. 5)
+    kappa_inh: float = -5.0  # kappa_j, inhibitory (Eq. 5)
+    dt: float = 0.2  # s, sampling time = t_pt, the propagation time of Eq. 1
+    noise: float = 0.1  # xi_i uniform in [-noise, noise] (Eq. 6)
+    alpha: float = 0.1  # RCHP learning rate for rare correlations (Eq. 1)
+    beta: float = 0.1  # RCHP learning rate for rare decorrelations (Eq. 1)
+    theta_hi0: float = 0.1  # initial theta_hi
+    theta_lo0: float = -0.1  # initial theta_lo
+    rate_window: float = 10.0  # s, FIFO cq(t) of correlation counts
+    mu: float = 0.5  # %/s, target rate of rare correlations
+    rate_high: float = 2.5  # %/s = 5 mu: above it a threshold moves to make events rarer
+    rate_low: float = 0.1  # %/s = mu / 5: below it a threshold moves back
+    eta: float = 0.002  # 1/s, threshold adaptation step
+    tau_c: float = 4.0  # s, eligibility trace time constant (Eq. 2)
+    tau_m: float = 1.0  # s, modulation time constant (Eq. 4)
+    w_max: float = 1.0  # plastic weights saturate in [0, w_max]
+    group_size: int = 50  # neurons per input / output group
+    n_inputs: int = 9  # input groups I_1..I_9 (Table I)
+    n_outputs: int = 3  # output groups A_1..A_3 (i_win, you_win, no_one_wins)
+    input_strength: float = 10.0  # S_i of an active input group (Eq. 5)
+    action_feedback: float = 1.0  # increase of u of the performing output group
+
+    # --- chosen (the paper leaves these open) -------------------------------------------------
+    gamma: float = 0.5  # gain of Eq. 6. The authors' Matlab code uses 0.5; with S = 10 an
+    #   input neuron saturates (tanh 5 = 0.9999) and the action feedback alone gives tanh 0.5 = 0.46.
+    lam: float = 1.0  # lambda of Eq. 4: a reward r = 1 lifts m by 1 (the Matlab code's impulse
+    #   of 1); with m_clip = 0.5 what matters is that a single episode saturates m.
+    b: float = 0.0  # baseline modulation of Eq. 4. Zero: any b > 0 multiplies every trace in
+    #   the network at every step and is the main source of the weight drift DESIGN.md reports.
+    w_exc_init: float = 0.0  # initial plastic weight (all equal). The Matlab code starts at 0:
+    #   no pathway is preferred, the first answers are chance, and spontaneous recurrent
+    #   excitation starts at zero, so rare correlations are caused by stimuli and actions.
+    w_exc_init_spread: float = 0.0  # half-width of a uniform spread around w_exc_init (0 = none)
+    w_inh: float = 0.1  # fixed weight of inhibitory efferents (x kappa_inh = -0.5 effective).
+    #   The Matlab code's 1 (with Eq. 6 literal, an inhibitory cell's noise -0.1 excites by +0.5)
+    #   drives a period-2 oscillation of the whole network; calibration (docs/calibration.md)
+    #   found 0.1 best of 0.05-1.
+    w_to_inh: float = 1.0  # fixed weight of excitatory -> inhibitory synapses. Strong: any
+    #   group of active excitatory cells (an input, a reverberating assembly) recruits the
+    #   inhibitory population at once, which is what keeps rewarded recurrent loops (input group
+    #   onto itself) from turning into self-sustained attractors; 0.1-0.3 let them explode.
+    plastic_from_inhibitory: bool = False  # inhibitory -> excitatory synapses plastic? False:
+    #   the Matlab code keeps inhibitory weights fixed (at 1); a plastic I->E weight would be
+    #   rewarded whenever an inhibitory cell happened to fire before a rewarded action.
+    groups_excitatory: bool = True  # input/output groups drawn from excitatory neurons only:
+    #   only excitatory afferents are plastic, so an inhibitory output member could never learn.
+    groups_disjoint: bool = True  # no neuron in two groups (12 x 50 = 600 of 620 excitatory):
+    #   a neuron shared by two inputs would make their pathways interfere.
+    trace_clip: float = 1.0  # |c| <= trace_clip; bounds a trace (Matlab clips traces too) at
+    #   10 events of alpha, i.e. two seconds of uninterrupted correlation.
+    m_clip: float = 0.5  # |m| <= m_clip, the Matlab code's bound on modulation.
+    weight_rate: float = 0.2  # s per step in dw = weight_rate * m * c (Euler step of Eq. 3
+    #   with the network step dt = 0.2 s).
+    theta_lo_max: float = 0.0  # theta_lo never rises above 0 (a "decorrelation" must be a
+    #   negative product); theta_hi likewise never falls below theta_hi_min.
+    theta_hi_min: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """All values as a plain dict (for YAML / JSON)."""
+        return asdict(self)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> LearnerParams:
+        """Build from a mapping, refusing unknown keys with a message naming them."""
+        known = {f.name: f for f in fields(cls)}
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise ValueError(f"unknown learner parameter(s): {', '.join(unknown)}")
+        cast: dict[str, Any] = {}
+        for key, value in values.items():
+            kind = type(getattr(cls(), key))
+            cast[key] = kind(value)
+        params = cls(**cast)
+        params.validate()
+        return params
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first parameter out of its range."""
+        checks = [
+            ("n_neurons", self.n_neurons >= 2, ">= 2"),
+            ("n_excitatory", 0 < self.n_excitatory <= self.n_neurons, "in 1..n_neurons"),
+            ("p_connect", 0.0 < self.p_connect <= 1.0, "in (0, 1]"),
+            ("dt", self.dt > 0, "> 0"),
+            ("noise", self.noise >= 0, ">= 0"),
+            ("tau_c", self.tau_c > 0, "> 0"),
+            ("tau_m", self.tau_m > 0, "> 0"),
+            ("rate_window", self.rate_window >= self.dt, ">= dt"),
+            ("rate_low", 0 <= self.rate_low <= self.rate_high, "in [0, rate_high]"),
+            ("gamma", self.gamma > 0, "> 0"),
+            ("w_max", self.w_max > 0, "> 0"),
+            ("w_exc_init", 0 <= self.w_exc_init <= self.w_max, "in [0, w_max]"),
+            ("trace_clip", self.trace_clip > 0, "> 0"),
+            ("m_clip", self.m_clip > 0, "> 0"),
+            ("group_size", self.group_size >= 1, ">= 1"),
+        ]
+        for name, ok, allowed in checks:
+            if not ok:
+                raise ValueError(f"learner parameter {name}={getattr(self, name)!r} must be {allowed}")
+        pool = self.n_excitatory if self.groups_excitatory else self.n_neurons
+        need = self.group_size * (self.n_inputs + self.n_outputs)
+        if self.groups_disjoint and need > pool:
+            raise ValueError(
+                f"learner parameter group_size={self.group_size}: {need} disjoint group neurons "
+                f"do not fit in {pool} candidate neurons"
+            )

@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rps_tutor_sim</name>
+  <version>0.1.0</version>
+  <description>Simulated tutor: the rules of the game, the feedback policy, and the offline experiment harness (paper Fig. 6).</description>
+  <maintainer email="rps@example.org">rps team</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>rps_interfaces</exec_depend>
+  <exec_depend>rps_learner</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

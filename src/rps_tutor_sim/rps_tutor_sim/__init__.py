@@ -1,0 +1,1 @@
+"""Simulated tutor, the rules of the game and the offline experiment harness."""

@@ -1,0 +1,276 @@
+"""``rps-experiment``: the paper's simulation experiment (section III, Fig. 6), offline.
+
+Runs independent simulated teaching sessions (run i uses seed S + i) on all cores, then writes
+``summary.json``, one CSV of trials and one ``.npz`` of traces per run, and the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import multiprocessing as mp
+import os
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from rps_learner.params import LearnerParams
+
+from rps_tutor_sim import rules
+from rps_tutor_sim.offline_session import TRIAL_COLUMNS, SessionResult, run_session
+from rps_tutor_sim.protocol import TrialProtocol
+from rps_tutor_sim.tutor_policy import TutorPolicy
+
+_progress_queue: Any = None
+
+
+def load_config(path: str | None) -> tuple[LearnerParams, TrialProtocol, TutorPolicy]:
+    """Read a YAML file with optional sections ``learner``, ``protocol`` and ``tutor``."""
+    if path is None:
+        return LearnerParams(), TrialProtocol(), TutorPolicy()
+    try:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise SystemExit(f"rps-experiment: cannot read params file {path}: {exc}") from None
+    if not isinstance(data, dict):
+        raise SystemExit(f"rps-experiment: params file {path} must hold a mapping")
+    unknown = sorted(set(data) - {"learner", "protocol", "tutor"})
+    if unknown:
+        raise SystemExit(f"rps-experiment: params file {path}: unknown section(s) {unknown} "
+                         "(allowed: learner, protocol, tutor)")  # fmt: skip
+    try:
+        return (
+            LearnerParams.from_mapping(data.get("learner") or {}),
+            TrialProtocol.from_mapping(data.get("protocol") or {}),
+            TutorPolicy.from_mapping(data.get("tutor") or {}),
+        )
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(f"rps-experiment: params file {path}: {exc}") from None
+
+
+def _init_worker(queue: Any) -> None:
+    global _progress_queue
+    _progress_queue = queue
+
+
+def _run_one(job: dict) -> SessionResult:
+    run = job["run"]
+    last = [0.0]
+
+    def tick(seconds: float) -> None:
+        if _progress_queue is not None:
+            _progress_queue.put((run, seconds - last[0]))
+        last[0] = seconds
+
+    result = run_session(job["seed"], job["minutes"], job["learner"], job["protocol"], job["tutor"],
+                         fixed_thresholds=job["fixed_thresholds"], progress=tick)  # fmt: skip
+    tick(job["minutes"] * 60.0)
+    return result
+
+
+def run_experiment(
+    runs: int,
+    minutes: float,
+    seed: int,
+    workers: int,
+    learner: LearnerParams,
+    protocol: TrialProtocol,
+    tutor: TutorPolicy,
+    fixed_thresholds: tuple[float, float] | None = None,
+    show_progress: bool = True,
+) -> list[SessionResult]:
+    """Run ``runs`` sessions in parallel; results in run order."""
+    jobs = [dict(run=i, seed=seed + i, minutes=minutes, learner=learner, protocol=protocol,
+                 tutor=tutor, fixed_thresholds=fixed_thresholds) for i in range(runs)]  # fmt: skip
+    _warm_up(learner)
+    workers = max(1, min(workers, runs))
+    if workers == 1:
+        from tqdm import tqdm
+
+        bar = tqdm(total=runs * minutes * 60.0, unit="sim s", disable=not show_progress, file=sys.stderr)
+        _init_worker(None)
+        results = []
+        for job in jobs:
+            results.append(_run_one(job))
+            bar.update(minutes * 60.0)
+        bar.close()
+        return results
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    from tqdm import tqdm
+
+    bar = tqdm(total=runs * minutes * 60.0, unit="sim s", disable=not show_progress, file=sys.stderr,
+               bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]")  # fmt: skip
+    with ctx.Pool(workers, initializer=_init_worker, initargs=(queue,)) as pool:
+        pending = pool.map_async(_run_one, jobs)
+        while not pending.ready():
+            _drain(queue, bar, timeout=0.1)
+        _drain(queue, bar, timeout=0.0)
+        results = pending.get()
+    bar.close()
+    return results
+
+
+def _drain(queue: Any, bar: Any, timeout: float) -> None:
+    import queue as queue_mod
+
+    try:
+        while True:
+            _, delta = queue.get(timeout=timeout)
+            bar.update(delta)
+            timeout = 0.0
+    except queue_mod.Empty:
+        pass
+
+
+def _warm_up(learner: LearnerParams) -> None:
+    """Compile the numba kernel once in the parent so forked workers inherit it."""
+    from rps_learner.network import RCHPNetwork
+
+    small = replace(learner, n_neurons=40, n_excitatory=31, group_size=2)
+    RCHPNetwork(small, seed=0).advance(2)
+
+
+def summarize(results: list[SessionResult], minutes: float, wall_s: float, params: dict) -> dict:
+    """The ``summary.json`` content."""
+    correct = rules.correct_mask()
+    per_run = []
+    for res in results:
+        final = res.pathway_snapshots[-1]
+        last10 = res.accuracy_since(max(0.0, minutes * 60.0 - 600.0))
+        per_run.append({
+            "seed": res.seed,
+            "errors": res.errors,
+            "trials": len(res.trials),
+            "last_error_trial": res.last_error_trial(),
+            "accuracy_last_10min": last10,
+            "pathways_final": np.round(final, 6).tolist(),
+            "correct_mean_final": float(final[correct].mean()),
+            "incorrect_mean_final": float(final[~correct].mean()),
+            "rare_corr_rate_mean": float(res.rates[:, 0].mean()),
+            "rare_decorr_rate_mean": float(res.rates[:, 1].mean()),
+            "theta_hi_final": float(res.thresholds[-1, 0]),
+            "theta_lo_final": float(res.thresholds[-1, 1]),
+        })  # fmt: skip
+    errors = np.array([r["errors"] for r in per_run])
+    finals = np.array([res.pathway_snapshots[-1] for res in results])
+    corr_vals, incorr_vals = finals[:, correct].ravel(), finals[:, ~correct].ravel()
+    summary = {
+        "runs": per_run,
+        "errors_mean": float(errors.mean()),
+        "errors_min": int(errors.min()),
+        "errors_max": int(errors.max()),
+        "runs_98pct_last_10min": int(sum(1 for r in per_run if (r["accuracy_last_10min"] or 0) >= 0.98)),
+        "separation": separation(corr_vals, incorr_vals),
+        "wall_s": round(wall_s, 3),
+        "minutes": minutes,
+        "params": params,
+    }
+    return summary
+
+
+def separation(correct_values: np.ndarray, incorrect_values: np.ndarray) -> dict:
+    """Medians, the fraction of (correct, incorrect) pairs in the right order (AUC) and a
+    one-sided Mann-Whitney U test that correct pathways are larger."""
+    from scipy.stats import mannwhitneyu
+
+    test = mannwhitneyu(correct_values, incorrect_values, alternative="greater")
+    auc = float(test.statistic) / (len(correct_values) * len(incorrect_values))
+    return {
+        "n_correct": int(len(correct_values)),
+        "n_incorrect": int(len(incorrect_values)),
+        "median_correct": float(np.median(correct_values)),
+        "median_incorrect": float(np.median(incorrect_values)),
+        "min_correct": float(np.min(correct_values)),
+        "max_incorrect": float(np.max(incorrect_values)),
+        "auc": auc,
+        "mannwhitney_p": float(test.pvalue),
+    }
+
+
+def write_outputs(out: Path, results: list[SessionResult], summary: dict) -> None:
+    """summary.json, runs/run_XX_trials.csv and runs/run_XX_traces.npz."""
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    for i, res in enumerate(results):
+        with open(out / "runs" / f"run_{i:02d}_trials.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=TRIAL_COLUMNS)
+            writer.writeheader()
+            writer.writerows(res.trials)
+        np.savez_compressed(
+            out / "runs" / f"run_{i:02d}_traces.npz",
+            dt=res.dt, modulation=res.modulation.astype(np.float32),
+            output_activity=res.output_activity.astype(np.float32),
+            thresholds=res.thresholds.astype(np.float32), rates=res.rates.astype(np.float32),
+            snapshot_times=res.snapshot_times, pathway_snapshots=res.pathway_snapshots,
+        )  # fmt: skip
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Command-line options."""
+    ap = argparse.ArgumentParser(prog="rps-experiment", description=__doc__,
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)  # fmt: skip
+    ap.add_argument("--runs", type=int, default=10, help="independent runs")
+    ap.add_argument("--minutes", type=float, default=60.0, help="simulated minutes per run")
+    ap.add_argument("--seed", type=int, default=0, help="run i uses seed SEED + i")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel processes")
+    ap.add_argument("--out", type=Path, default=None, help="output directory (default runs/experiment-<time>)")
+    ap.add_argument("--params", default=None, help="YAML with sections learner / protocol / tutor")
+    ap.add_argument("--delay-max", type=float, default=None, help="tutor feedback delay upper bound, s")
+    ap.add_argument("--delay-min", type=float, default=None, help="tutor feedback delay lower bound, s")
+    ap.add_argument("--p-missing", type=float, default=None, help="probability of no feedback")
+    ap.add_argument("--p-wrong", type=float, default=None, help="probability of wrong-signed feedback")
+    ap.add_argument("--intensity-spread", type=float, default=None, help="|r| uniform in [1-s, 1+s]")
+    ap.add_argument("--fixed-thresholds", type=float, nargs=2, metavar=("THETA_HI", "THETA_LO"),
+                    default=None, help="hold the RCHP thresholds fixed (control without rarity)")  # fmt: skip
+    ap.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``rps-experiment`` / ``ros2 run rps_tutor_sim experiment``."""
+    args = build_parser().parse_args(argv)
+    if args.runs < 1:
+        raise SystemExit("rps-experiment: --runs must be >= 1")
+    if args.minutes <= 0:
+        raise SystemExit("rps-experiment: --minutes must be > 0")
+    learner, protocol, tutor = load_config(args.params)
+    overrides = {"delay_max": args.delay_max, "delay_min": args.delay_min, "p_missing": args.p_missing,
+                 "p_wrong": args.p_wrong, "intensity_spread": args.intensity_spread}  # fmt: skip
+    try:
+        tutor = replace(tutor, **{k: v for k, v in overrides.items() if v is not None})
+        tutor.validate()
+    except ValueError as exc:
+        raise SystemExit(f"rps-experiment: {exc}") from None
+    out = args.out or Path("runs") / time.strftime("experiment-%Y%m%d-%H%M%S")
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    results = run_experiment(args.runs, args.minutes, args.seed, args.workers, learner, protocol,
+                             tutor, fixed_thresholds=tuple(args.fixed_thresholds) if args.fixed_thresholds else None,
+                             show_progress=not args.quiet)  # fmt: skip
+    wall = time.perf_counter() - start
+    params = {"learner": learner.to_dict(), "protocol": protocol.to_dict(), "tutor": tutor.to_dict(),
+              "fixed_thresholds": args.fixed_thresholds, "seed": args.seed, "runs": args.runs}  # fmt: skip
+    summary = summarize(results, args.minutes, wall, params)
+    write_outputs(out, results, summary)
+    if not args.no_plots:
+        from rps_tutor_sim import figures
+
+        figures.write_all(out, results, args.minutes)
+    sep = summary["separation"]
+    print(f"{args.runs} runs x {args.minutes:g} min in {wall:.1f} s wall -> {out}")
+    print(f"errors: mean {summary['errors_mean']:.1f}, min {summary['errors_min']}, max {summary['errors_max']}"
+          f"; runs with >= 98% correct in the last 10 min: {summary['runs_98pct_last_10min']}/{args.runs}")  # fmt: skip
+    print(f"pathways: median correct {sep['median_correct']:.3f} vs incorrect {sep['median_incorrect']:.3f}, "
+          f"AUC {sep['auc']:.3f}, Mann-Whitney p = {sep['mannwhitney_p']:.2g}")  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""Timings of one trial of the robot loop, shared by the offline harness and the ROS graph.
+
+The paper gives the trial interval (6-12 s); the rest is the choreography of section II.A
+("one, two, three, go", the tutor's move, the answer) turned into numbers, each a named choice.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+
+@dataclass(frozen=True)
+class TrialProtocol:
+    """When things happen in a trial (seconds)."""
+
+    interval_min: float = 6.0  # paper: one trial approximately every 6 to 12 s
+    interval_max: float = 12.0
+    perception_latency: float = 0.4  # chosen: from "go" to the stimulus reaching the learner;
+    #   the gesture node needs a class stable over a few 15 Hz camera frames.
+    input_duration: float = 1.6  # chosen: how long the input group stays on (S = 10); about the
+    #   time the tutor's hand is seen (~1.5 s). Longer inputs give the input -> output pathway
+    #   more steps of overlap with the action feedback (calibration: 1.0 s learns worse).
+    readout_window: float = 0.4  # chosen: the answer is the output group with the highest mean
+    #   activity over this window, starting one step after input onset (the input group answers
+    #   the stimulus in one step, the output groups one step later): "at the moment of the
+    #   activation of one input, the output groups are monitored".
+    feedback_duration: float = 1.6  # chosen: how long the performing output group gets the
+    #   action feedback (+1), from the answer on; about the time the sentence takes to say.
+
+    def to_dict(self) -> dict[str, Any]:
+        """All values as a plain dict."""
+        return asdict(self)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> TrialProtocol:
+        """Build from a mapping, refusing unknown keys and bad values with a clear message."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown protocol parameter(s): {', '.join(unknown)}")
+        proto = cls(**{k: float(v) for k, v in values.items()})
+        proto.validate()
+        return proto
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first value out of range."""
+        if not 0 < self.interval_min <= self.interval_max:
+            raise ValueError(
+                f"protocol interval_min={self.interval_min}, interval_max={self.interval_max}: "
+                "need 0 < interval_min <= interval_max"
+            )
+        for name in ("perception_latency", "input_duration", "readout_window", "feedback_duration"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"protocol parameter {name}={getattr(self, name)} must be >= 0")
+        if self.readout_window > self.input_duration:
+            raise ValueError("protocol readout_window must not exceed input_duration")
+        span = self.perception_latency + self.readout_window + self.feedback_duration
+        if span >= self.interval_min:
+            raise ValueError(
+                f"protocol: latency + readout + feedback = {span} s must be shorter than "
+                f"interval_min = {self.interval_min} s"
+            )

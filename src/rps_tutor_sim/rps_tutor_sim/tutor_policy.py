@@ -1,0 +1,84 @@
+"""How the simulated tutor gives feedback: delay, missing and wrong feedback, intensity,
+habituation.  Pure Python + numpy; the ROS tutor node and the offline harness share it."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TutorPolicy:
+    """Feedback of the automated tutor.  Defaults: the paper's simulation (section III)."""
+
+    delay_min: float = 0.0  # s, paper: delay uniform in [0, 5] s after the answer
+    delay_max: float = 5.0
+    p_missing: float = 0.0  # probability that no feedback is given (paper's simulation: reliable)
+    p_wrong: float = 0.0  # probability that the feedback has the wrong sign
+    intensity_spread: float = 0.0  # |r| uniform in [1 - s, 1 + s]; 0: r = +-1 as in the paper's
+    #   simulation (a human's touch varies: the robot experiment)
+    habituation_tau: float = 7200.0  # s, chosen: |r| decays as exp(-t / tau) over the run
+    #   ("the amount of reward decreased slowly throughout the simulation"): 0.61 after 1 h.
+    #   0 disables habituation.
+
+    def to_dict(self) -> dict[str, Any]:
+        """All values as a plain dict."""
+        return asdict(self)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> TutorPolicy:
+        """Build from a mapping, refusing unknown keys and bad values with a clear message."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"unknown tutor parameter(s): {', '.join(unknown)}")
+        policy = cls(**{k: float(v) for k, v in values.items()})
+        policy.validate()
+        return policy
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first value out of range."""
+        if not 0 <= self.delay_min <= self.delay_max:
+            raise ValueError(f"tutor delay range [{self.delay_min}, {self.delay_max}] must satisfy 0 <= min <= max")
+        for name in ("p_missing", "p_wrong"):
+            value = getattr(self, name)
+            if not 0 <= value <= 1:
+                raise ValueError(f"tutor parameter {name}={value} must be in [0, 1]")
+        if not 0 <= self.intensity_spread < 1:
+            raise ValueError(f"tutor parameter intensity_spread={self.intensity_spread} must be in [0, 1)")
+        if self.habituation_tau < 0:
+            raise ValueError(f"tutor parameter habituation_tau={self.habituation_tau} must be >= 0")
+
+    def habituation(self, t: float) -> float:
+        """Reward scale at time t of the run."""
+        return math.exp(-t / self.habituation_tau) if self.habituation_tau > 0 else 1.0
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """The tutor's reaction to one answer."""
+
+    given: bool  # False: the tutor forgot
+    wrong: bool  # True: the sign is the opposite of what the answer deserved
+    delay: float  # s after the answer
+    reward: float  # signed r: > 0 left forearm (reward), < 0 right forearm (punishment)
+
+
+def decide_feedback(policy: TutorPolicy, answer_correct: bool, t: float, rng: np.random.Generator) -> Feedback:
+    """Draw the tutor's feedback to an answer given at time ``t``.
+
+    The same number of draws is made whatever the outcome, so that changing one probability does
+    not shift every later random number of the run.
+    """
+    u_missing, u_wrong, u_delay, u_intensity = rng.random(4)
+    given = u_missing >= policy.p_missing
+    wrong = u_wrong < policy.p_wrong
+    delay = policy.delay_min + u_delay * (policy.delay_max - policy.delay_min)
+    intensity = 1.0 + policy.intensity_spread * (2.0 * u_intensity - 1.0)
+    sign = 1.0 if answer_correct != wrong else -1.0
+    reward = sign * intensity * policy.habituation(t + delay) if given else 0.0
+    return Feedback(given=bool(given), wrong=bool(wrong and given), delay=float(delay), reward=float(reward))
