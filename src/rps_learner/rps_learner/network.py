@@ -90,7 +90,8 @@ class RCHPNetwork:
             w_plastic = np.full(self.n_plastic, p.w_exc_init)
         w[self.plastic] = w_plastic
         fixed = ~self.plastic
-        w[fixed] = np.where(exc_pre[fixed], p.w_to_inh, p.w_inh)
+        w[fixed] = np.where(exc_pre[fixed], p.w_to_inh, np.where(exc_post[fixed], p.w_inh, p.w_inh_to_inh))
+        w[self.plastic & ~exc_pre] = p.w_inh  # plastic I -> E synapses start at the fixed value
         self.w = w
         self.c = np.zeros(len(pre))
         # groups

@@ -53,14 +53,17 @@ class LearnerParams:
     #   no pathway is preferred, the first answers are chance, and spontaneous recurrent
     #   excitation starts at zero, so rare correlations are caused by stimuli and actions.
     w_exc_init_spread: float = 0.0  # half-width of a uniform spread around w_exc_init (0 = none)
-    w_inh: float = 0.1  # fixed weight of inhibitory efferents (x kappa_inh = -0.5 effective).
-    #   The Matlab code's 1 (with Eq. 6 literal, an inhibitory cell's noise -0.1 excites by +0.5)
-    #   drives a period-2 oscillation of the whole network; calibration (docs/calibration.md)
-    #   found 0.1 best of 0.05-1.
-    w_to_inh: float = 1.0  # fixed weight of excitatory -> inhibitory synapses. Strong: any
-    #   group of active excitatory cells (an input, a reverberating assembly) recruits the
-    #   inhibitory population at once, which is what keeps rewarded recurrent loops (input group
-    #   onto itself) from turning into self-sustained attractors; 0.1-0.3 let them explode.
+    w_inh: float = 0.2  # fixed weight of inhibitory -> excitatory synapses (x kappa_inh = -1
+    #   effective). The Matlab code's 1 (with Eq. 6 literal, an inhibitory cell's noise of -0.1
+    #   then excites by +0.5) drives a period-2 oscillation of the whole network; the sweeps of
+    #   docs/calibration.md found 0.2 best of 0.05-1.
+    w_to_inh: float = 0.5  # fixed weight of excitatory -> inhibitory synapses: an active group
+    #   (about 5 presynaptic cells per inhibitory cell) recruits inhibition at once, which keeps
+    #   rewarded recurrent loops (an input group onto itself) from becoming self-sustained
+    #   attractors; 0.1 lets them explode (rate > 10 %/s, theta_hi > 1, learning stops).
+    w_inh_to_inh: float = 0.0  # fixed weight of inhibitory -> inhibitory synapses. Zero: with
+    #   I -> I inhibition (0.03-0.1) the inhibitory population damps itself, the input groups'
+    #   saturated self-excitation (w -> 1) wins and the network explodes after 20-30 min.
     plastic_from_inhibitory: bool = False  # inhibitory -> excitatory synapses plastic? False:
     #   the Matlab code keeps inhibitory weights fixed (at 1); a plastic I->E weight would be
     #   rewarded whenever an inhibitory cell happened to fire before a rewarded action.
