@@ -96,16 +96,15 @@ def advance(
         n_corr = 0
         n_decorr = 0
         for i in range(n):
-            start = indptr[i]
-            stop = indptr[i + 1]
+            split = plastic_end[i]
             s = S[i]
-            for q in range(start, stop):
-                s += w[q] * vk[pre[q]]  # Eq. 5, with w(t) and v(t)
-            u[i] = s
             vi = v[i]
-            for q in range(start, plastic_end[i]):
-                prod = v_prev[pre[q]] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
-                cq = c[q] * c_decay  # Eq. 2
+            for q in range(indptr[i], split):
+                j = pre[q]
+                wq = w[q]
+                s += wq * vk[j]  # Eq. 5, with w(t) and v(t)
+                prod = v_prev[j] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
+                cq = c[q] * c_decay  # Eq. 2 (decay only shrinks |c|: clip after events)
                 if prod > th_hi:
                     cq += alpha
                     n_corr += 1
@@ -117,12 +116,15 @@ def advance(
                     if cq < -cclip:
                         cq = -cclip
                 c[q] = cq
-                wq = w[q] + step_w * cq  # Eq. 3
+                wq += step_w * cq  # Eq. 3
                 if wq > wmax:
                     wq = wmax
                 elif wq < 0.0:
                     wq = 0.0
                 w[q] = wq
+            for q in range(split, indptr[i + 1]):
+                s += w[q] * vk[pre[q]]  # Eq. 5, fixed synapses
+            u[i] = s
         # threshold adaptation on the FIFO of the last rate_window seconds
         pos = istate[I_FIFO_POS]
         corr_sum = istate[I_CORR_SUM] - fifo_corr[pos] + n_corr
