@@ -45,8 +45,9 @@ class LearnerParams:
     # --- chosen (the paper leaves these open) -------------------------------------------------
     gamma: float = 0.5  # gain of Eq. 6. The authors' Matlab code uses 0.5; with S = 10 an
     #   input neuron saturates (tanh 5 = 0.9999) and the action feedback alone gives tanh 0.5 = 0.46.
-    lam: float = 1.0  # lambda of Eq. 4: a reward r = 1 lifts m by 1 (the Matlab code's impulse
-    #   of 1); with m_clip = 0.5 what matters is that a single episode saturates m.
+    lam: float = 0.5  # lambda of Eq. 4: a full reward r = 1 lifts m to the clip (0.5, the Matlab
+    #   code's bound) and no further, so a weaker (habituated or lighter) touch gives a smaller m.
+    #   With lambda = 1 every |r| >= 0.5 saturated m and habituation had no effect at all.
     b: float = 0.0  # baseline modulation of Eq. 4. Zero: any b > 0 multiplies every trace in
     #   the network at every step and is the main source of the weight drift DESIGN.md reports.
     w_exc_init: float = 0.0  # initial plastic weight (all equal). The Matlab code starts at 0:
