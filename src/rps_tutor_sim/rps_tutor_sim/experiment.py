@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 from rps_learner.params import LearnerParams
+from tqdm import tqdm
 
 from rps_tutor_sim import rules
 from rps_tutor_sim.offline_session import TRIAL_COLUMNS, SessionResult, run_session
@@ -90,8 +91,6 @@ def run_experiment(
     _warm_up(learner)
     workers = max(1, min(workers, runs))
     if workers == 1:
-        from tqdm import tqdm
-
         bar = tqdm(total=runs * minutes * 60.0, unit="sim s", disable=not show_progress, file=sys.stderr)
         _init_worker(None)
         results = []
@@ -102,8 +101,6 @@ def run_experiment(
         return results
     ctx = mp.get_context("fork")
     queue = ctx.Queue()
-    from tqdm import tqdm
-
     bar = tqdm(total=runs * minutes * 60.0, unit="sim s", disable=not show_progress, file=sys.stderr,
                bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]")  # fmt: skip
     with ctx.Pool(workers, initializer=_init_worker, initargs=(queue,)) as pool:
