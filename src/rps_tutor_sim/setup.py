@@ -20,6 +20,8 @@ setup(
         "console_scripts": [
             "experiment = rps_tutor_sim.experiment:main",
             "rps-experiment = rps_tutor_sim.experiment:main",
+            "render_hands = rps_tutor_sim.render_hands:main",
+            "rps-render-hands = rps_tutor_sim.render_hands:main",
         ],
     },
 )

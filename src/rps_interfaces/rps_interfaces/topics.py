@@ -1,0 +1,98 @@
+"""The topic contract of DESIGN.md: names, message types and QoS of every topic.
+
+Every node imports its names from here.  Message types are given as ``pkg/msg/Type`` strings
+(what rosbags and ``ros2 topic`` use); :func:`message_class` imports the rclpy class lazily,
+so this module itself needs no ROS installation.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Any
+
+# camera, skin, speech, face, arm (the iCub's YARP ports)
+CAMERA_LEFT = "/icub/cam/left/image_raw"
+SKIN_LEFT_FOREARM = "/icub/skin/left_forearm_comp"
+SKIN_RIGHT_FOREARM = "/icub/skin/right_forearm_comp"
+SPEECH = "/iSpeak"
+FACE = "/icub/face/emotions/in"
+RIGHT_ARM_COMMAND = "/icub/right_arm/command"
+JOINT_STATES = "/joint_states"
+# the game
+ROBOT_MOVE = "/rps/robot_move"
+TUTOR_MOVE = "/rps/tutor_move"
+ANSWER = "/rps/answer"
+REWARD = "/rps/reward"
+# the learner's state, for bags and reports
+LEARNER_PATHWAYS = "/rps/learner/pathways"
+LEARNER_OUTPUT_ACTIVITY = "/rps/learner/output_activity"
+LEARNER_MODULATION = "/rps/learner/modulation"
+LEARNER_THRESHOLDS = "/rps/learner/thresholds"
+# rejected-input counters of every node (diagnostic_msgs/DiagnosticArray)
+DIAGNOSTICS = "/diagnostics"
+CLOCK = "/clock"
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    """A QoS profile described without rclpy: ``reliable`` or best effort, keep-last ``depth``."""
+
+    reliable: bool = True
+    depth: int = 10
+    transient_local: bool = False
+
+
+SENSOR_DATA = QosSpec(reliable=False, depth=5)  # rclpy's qos_profile_sensor_data
+EVENTS = QosSpec(reliable=True, depth=20)  # game events: none may be lost
+STATE = QosSpec(reliable=True, depth=10)
+CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock
+
+# topic -> (message type, QoS)
+CONTRACT: dict[str, tuple[str, QosSpec]] = {
+    CAMERA_LEFT: ("sensor_msgs/msg/Image", SENSOR_DATA),
+    SKIN_LEFT_FOREARM: ("std_msgs/msg/Float32MultiArray", SENSOR_DATA),
+    SKIN_RIGHT_FOREARM: ("std_msgs/msg/Float32MultiArray", SENSOR_DATA),
+    SPEECH: ("std_msgs/msg/String", EVENTS),
+    FACE: ("std_msgs/msg/String", EVENTS),
+    RIGHT_ARM_COMMAND: ("trajectory_msgs/msg/JointTrajectory", EVENTS),
+    JOINT_STATES: ("sensor_msgs/msg/JointState", SENSOR_DATA),
+    ROBOT_MOVE: ("std_msgs/msg/String", EVENTS),
+    TUTOR_MOVE: ("std_msgs/msg/String", EVENTS),
+    ANSWER: ("std_msgs/msg/String", EVENTS),
+    REWARD: ("std_msgs/msg/Float32", EVENTS),
+    LEARNER_PATHWAYS: ("std_msgs/msg/Float32MultiArray", STATE),
+    LEARNER_OUTPUT_ACTIVITY: ("std_msgs/msg/Float32MultiArray", STATE),
+    LEARNER_MODULATION: ("std_msgs/msg/Float32", STATE),
+    LEARNER_THRESHOLDS: ("std_msgs/msg/Float32MultiArray", STATE),
+    DIAGNOSTICS: ("diagnostic_msgs/msg/DiagnosticArray", STATE),
+    CLOCK: ("rosgraph_msgs/msg/Clock", CLOCK_QOS),
+}
+
+
+def message_type(topic: str) -> str:
+    """The ``pkg/msg/Type`` of a contract topic; ``KeyError`` names an unknown topic."""
+    try:
+        return CONTRACT[topic][0]
+    except KeyError:
+        raise KeyError(f"{topic!r} is not a contract topic (see rps_interfaces.topics.CONTRACT)") from None
+
+
+def message_class(topic_or_type: str) -> Any:
+    """Import the rclpy message class of a topic or of a ``pkg/msg/Type`` string."""
+    name = topic_or_type if "/msg/" in topic_or_type else message_type(topic_or_type)
+    pkg, _, cls = name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), cls)
+
+
+def qos_profile(topic_or_spec: str | QosSpec) -> Any:
+    """The rclpy ``QoSProfile`` of a contract topic (or of a :class:`QosSpec`)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    spec = topic_or_spec if isinstance(topic_or_spec, QosSpec) else CONTRACT[topic_or_spec][1]
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=spec.depth,
+        reliability=ReliabilityPolicy.RELIABLE if spec.reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else DurabilityPolicy.VOLATILE,
+    )

@@ -1,0 +1,1 @@
+"""Perception of the rps robot loop: the tutor's hand (skin filter + ELM) and the forearm skin."""

@@ -1,0 +1,95 @@
+"""The gesture classifier: skin filter -> hand candidates -> features -> ELM.
+
+Every candidate region is scored by the ELM over rock, paper, scissors and none; the frame's
+answer is the candidate whose best hand class beats its "none" score by the widest margin, or
+"none" when no candidate does (a face, a wall, a bare arm, or no skin at all).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from rps_perception.elm import ExtremeLearningMachine
+from rps_perception.features import N_FEATURES, candidate_features
+from rps_perception.hand_finder import Candidate, find_candidates
+from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, SkinFilterParams, filtered_mask
+
+HAND_CLASSES = ("rock", "paper", "scissors")
+NONE = "none"
+DEFAULT_MODEL = "gesture_elm.npz"
+
+
+def default_model_path() -> Path:
+    """The model shipped inside the package (trained on rendered scenes)."""
+    return Path(str(resources.files("rps_perception") / "models" / DEFAULT_MODEL))
+
+
+@dataclass
+class GestureResult:
+    """What one frame shows."""
+
+    label: str  # rock / paper / scissors / none
+    margin: float  # best hand score minus the none score of the chosen candidate (<= 0: none)
+    box: tuple[int, int, int, int] | None = None  # (x, y, w, h) of the chosen candidate
+    scores: dict[str, float] = field(default_factory=dict)
+
+
+class GestureClassifier:
+    """Frame in, gesture out.  ``model`` defaults to the shipped one."""
+
+    def __init__(self, model: ExtremeLearningMachine | str | Path | None = None,
+                 skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
+                 min_area: int = 120, min_margin: float = 0.0) -> None:  # fmt: skip
+        if model is None or isinstance(model, (str, Path)):
+            model = ExtremeLearningMachine.load(model or default_model_path())
+        self.model = model
+        if model.input_weights_.shape[0] != N_FEATURES:
+            raise ValueError(f"model expects {model.input_weights_.shape[0]} features, this code makes {N_FEATURES}")
+        skin.validate()
+        self.skin = skin
+        self.max_candidates = max_candidates
+        self.min_area = min_area
+        self.min_margin = min_margin
+        classes = model.classes_.tolist()
+        self._hand_idx = [classes.index(c) for c in HAND_CLASSES if c in classes]
+        self._none_idx = classes.index(NONE) if NONE in classes else None
+
+    def candidates(self, rgb: np.ndarray) -> tuple[list[Candidate], np.ndarray]:
+        """Candidates of a frame and their features (n, N_FEATURES)."""
+        cands = find_candidates(filtered_mask(rgb, self.skin), self.max_candidates, self.min_area, rgb)
+        grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY) if cands else None
+        feats = np.array([candidate_features(c, grey) for c in cands], np.float32).reshape(len(cands), N_FEATURES)
+        return cands, feats
+
+    def margins(self, scores: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Best hand class index and its margin over "none" for rows of ELM scores."""
+        hand = scores[:, self._hand_idx]
+        best = np.argmax(hand, axis=1)
+        none = scores[:, self._none_idx] if self._none_idx is not None else 0.0
+        return np.asarray(self._hand_idx)[best], hand[np.arange(len(hand)), best] - none
+
+    def decide(self, feats: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
+        """(label, chosen candidate, margin, its scores) for the features of a frame's candidates."""
+        if len(feats) == 0:
+            return NONE, None, -np.inf, None
+        scores = self.model.decision_function(feats)
+        cls, margin = self.margins(scores)
+        k = int(np.argmax(margin))
+        if margin[k] <= self.min_margin:
+            return NONE, k, float(margin[k]), scores[k]
+        return str(self.model.classes_[cls[k]]), k, float(margin[k]), scores[k]
+
+    def classify(self, rgb: np.ndarray) -> GestureResult:
+        """Classify one (H, W, 3) uint8 rgb frame."""
+        cands, feats = self.candidates(rgb)
+        label, k, margin, scores = self.decide(feats)
+        named = (
+            {} if scores is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), scores, strict=True)}
+        )
+        box = cands[k].box if label != NONE and k is not None else None
+        return GestureResult(label, margin, box, named)

@@ -1,0 +1,56 @@
+"""Image-folder data sets: ``DIR/{rock,paper,scissors,none}/*`` of any size and usual format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+from rps_interfaces.images import CAMERA_HEIGHT, CAMERA_WIDTH
+
+CLASSES = ("rock", "paper", "scissors", "none")
+IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"}
+
+
+class DatasetError(ValueError):
+    """A folder that is not a usable gesture data set; the message says why."""
+
+
+def list_images(root: str | Path) -> list[tuple[Path, str]]:
+    """(path, class) of every image under ``root/<class>/`` for the classes found, sorted."""
+    root = Path(root)
+    if not root.is_dir():
+        raise DatasetError(f"{root}: not a directory")
+    items = []
+    for cls in CLASSES:
+        folder = root / cls
+        if folder.is_dir():
+            items += [(p, cls) for p in sorted(folder.rglob("*")) if p.suffix.lower() in IMAGE_SUFFIXES]
+    if not items:
+        raise DatasetError(f"{root}: no images in any of {', '.join(c + '/' for c in CLASSES)}")
+    return items
+
+
+def fit_to_camera(rgb: np.ndarray, width: int = CAMERA_WIDTH, height: int = CAMERA_HEIGHT) -> np.ndarray:
+    """Scale an image to fit ``width`` x ``height`` without distortion, centred, edges replicated.
+
+    Replicating the border (instead of black bars) keeps the padding out of the skin mask and
+    does not cut a forearm that leaves the frame.
+    """
+    h, w = rgb.shape[:2]
+    if (w, h) == (width, height):
+        return rgb
+    s = min(width / w, height / h)
+    nw, nh = max(1, round(w * s)), max(1, round(h * s))
+    small = cv2.resize(rgb, (nw, nh), interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+    top, left = (height - nh) // 2, (width - nw) // 2
+    return cv2.copyMakeBorder(small, top, height - nh - top, left, width - nw - left, cv2.BORDER_REPLICATE)
+
+
+def read_rgb(path: str | Path) -> np.ndarray:
+    """Read an image file as rgb8 (grey and alpha converted); ``DatasetError`` if unreadable."""
+    data = np.fromfile(str(path), dtype=np.uint8)
+    img = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    if img is None:
+        raise DatasetError(f"{path}: not a readable image")
+    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)

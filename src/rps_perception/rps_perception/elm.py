@@ -1,0 +1,159 @@
+"""Extreme learning machine (Huang et al. 2006), the classifier of the paper's section II.D.
+
+A single hidden layer with random, fixed input weights; only the output weights are learnt, in
+closed form, by regularised least squares (ridge regression on one-hot targets).  The interface
+follows scikit-learn: hyper-parameters in ``__init__``, ``fit`` / ``predict``, learnt state in
+attributes ending in ``_``, ``random_state`` for reproducibility.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+from rps_interfaces.files import atomic_write_bytes
+
+MODEL_FORMAT = "rps-elm"
+MODEL_VERSION = 1
+_ARRAYS = ("mean_", "scale_", "input_weights_", "biases_", "output_weights_")
+
+
+class ModelFileError(ValueError):
+    """A model file that is missing, damaged, or not an rps ELM; the message says which."""
+
+
+class ExtremeLearningMachine:
+    """ELM classifier.
+
+    Parameters
+    ----------
+    n_hidden : int
+        Hidden units (random features).
+    alpha : float
+        Ridge penalty on the output weights (relative to the mean of diag(H^T H)).
+    activation : {"tanh", "sigmoid", "relu"}
+        Hidden non-linearity.
+    random_state : int
+        Seed of the random input layer.
+    """
+
+    def __init__(self, n_hidden: int = 1500, alpha: float = 1e-3, activation: str = "tanh", random_state: int = 0):
+        if n_hidden < 1:
+            raise ValueError(f"n_hidden={n_hidden} must be >= 1")
+        if alpha < 0:
+            raise ValueError(f"alpha={alpha} must be >= 0")
+        if activation not in ("tanh", "sigmoid", "relu"):
+            raise ValueError(f"activation={activation!r} must be tanh, sigmoid or relu")
+        self.n_hidden = int(n_hidden)
+        self.alpha = float(alpha)
+        self.activation = activation
+        self.random_state = int(random_state)
+        self.meta: dict = {}
+
+    # ------------------------------------------------------------------ learning
+    def _hidden(self, x: np.ndarray) -> np.ndarray:
+        z = ((x - self.mean_) / self.scale_) @ self.input_weights_ + self.biases_
+        if self.activation == "tanh":
+            return np.tanh(z, out=z)
+        if self.activation == "sigmoid":
+            return 1.0 / (1.0 + np.exp(-z))
+        return np.maximum(z, 0.0, out=z)
+
+    def fit(self, x: np.ndarray, y: np.ndarray, classes: list[str] | None = None) -> ExtremeLearningMachine:
+        """Learn from features ``x`` (n, d) and labels ``y`` (n,); ``classes`` fixes their order."""
+        x = np.asarray(x, dtype=np.float32)
+        y = np.asarray(y)
+        if x.ndim != 2 or len(x) != len(y) or len(x) == 0:
+            raise ValueError(f"fit needs x of shape (n, d) and y of shape (n,), got {x.shape} and {y.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError("fit: features contain NaN or Inf")
+        self.classes_ = np.array(classes if classes is not None else sorted(set(y.tolist())))
+        index = {c: i for i, c in enumerate(self.classes_.tolist())}
+        missing = sorted(set(y.tolist()) - set(index))
+        if missing:
+            raise ValueError(f"fit: labels {missing} are not among classes {self.classes_.tolist()}")
+        rng = np.random.Generator(np.random.PCG64(self.random_state))
+        d = x.shape[1]
+        self.mean_ = x.mean(axis=0)
+        self.scale_ = np.maximum(x.std(axis=0), 1e-6).astype(np.float32)
+        # the random layer is kept at float16 precision (it needs none more), which halves the
+        # model file; the weights are rounded before the output layer is fitted to them
+        w = rng.standard_normal((d, self.n_hidden)) / np.sqrt(d)
+        self.input_weights_ = w.astype(np.float16).astype(np.float32)
+        self.biases_ = rng.uniform(-1.0, 1.0, self.n_hidden).astype(np.float32)
+        h = self._hidden(x).astype(np.float64)
+        targets = np.full((len(y), len(self.classes_)), -1.0)
+        targets[np.arange(len(y)), [index[v] for v in y.tolist()]] = 1.0
+        gram = h.T @ h
+        ridge = self.alpha * float(np.mean(np.diag(gram))) + 1e-10
+        gram[np.diag_indices_from(gram)] += ridge
+        self.output_weights_ = np.linalg.solve(gram, h.T @ targets).astype(np.float32)
+        return self
+
+    # ------------------------------------------------------------------ prediction
+    def decision_function(self, x: np.ndarray) -> np.ndarray:
+        """Output scores (n, n_classes); the larger, the more likely the class."""
+        self._check_fitted()
+        x = np.atleast_2d(np.asarray(x, dtype=np.float32))
+        if x.shape[1] != self.input_weights_.shape[0]:
+            raise ValueError(f"expected {self.input_weights_.shape[0]} features, got {x.shape[1]}")
+        return self._hidden(x) @ self.output_weights_
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        """Class labels (n,)."""
+        return self.classes_[np.argmax(self.decision_function(x), axis=1)]
+
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "output_weights_"):
+            raise RuntimeError("ExtremeLearningMachine is not fitted; call fit() or load()")
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the model to one ``.npz`` file atomically (temp file, fsync, rename)."""
+        self._check_fitted()
+        header = {
+            "format": MODEL_FORMAT, "version": MODEL_VERSION, "n_hidden": self.n_hidden, "alpha": self.alpha,
+            "activation": self.activation, "random_state": self.random_state, "classes": self.classes_.tolist(),
+            "meta": self.meta,
+        }  # fmt: skip
+        arrays = {k: getattr(self, k) for k in _ARRAYS}
+        arrays["input_weights_"] = arrays["input_weights_"].astype(np.float16)  # exact: see fit
+        buf = io.BytesIO()
+        np.savez_compressed(buf, header=np.array(json.dumps(header)), **arrays)
+        return atomic_write_bytes(path, buf.getvalue())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> ExtremeLearningMachine:
+        """Read a model written by :meth:`save`; raises :class:`ModelFileError` on a bad file."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                header = json.loads(str(data["header"]))
+                arrays = {k: data[k] for k in _ARRAYS}
+        except FileNotFoundError:
+            raise ModelFileError(f"{path}: no such model file") from None
+        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+            raise ModelFileError(f"{path}: not a readable rps ELM model ({exc})") from None
+        if header.get("format") != MODEL_FORMAT or header.get("version") != MODEL_VERSION:
+            raise ModelFileError(
+                f"{path}: format {header.get('format')!r} v{header.get('version')}, "
+                f"expected {MODEL_FORMAT} v{MODEL_VERSION}"
+            )
+        model = cls(header["n_hidden"], header["alpha"], header["activation"], header["random_state"])
+        model.meta = header.get("meta", {})
+        model.classes_ = np.array(header["classes"])
+        d, hdim = arrays["input_weights_"].shape
+        shapes_ok = (
+            hdim == model.n_hidden and arrays["mean_"].shape == (d,) and arrays["scale_"].shape == (d,)
+            and arrays["biases_"].shape == (hdim,) and arrays["output_weights_"].shape == (hdim, len(model.classes_))
+        )  # fmt: skip
+        if not shapes_ok:
+            raise ModelFileError(f"{path}: array shapes do not fit together")
+        if not all(np.all(np.isfinite(a)) for a in arrays.values()):
+            raise ModelFileError(f"{path}: model contains NaN or Inf")
+        for k, v in arrays.items():
+            setattr(model, k, v.astype(np.float32))
+        return model

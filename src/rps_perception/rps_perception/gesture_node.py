@@ -1,0 +1,134 @@
+"""``ros2 run rps_perception gesture``: the tutor's move from the iCub's left eye camera.
+
+Subscribes to ``/icub/cam/left/image_raw`` (sensor-data QoS), classifies every frame (skin
+filter + ELM) and publishes one ``/rps/tutor_move`` per shown gesture once its class is
+stable; nothing while no hand is seen.  Bad frames are dropped with a rate-limited warning
+saying what was wrong, and counted on ``/diagnostics``; the node never dies of its input.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import Counter
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rps_interfaces.images import (
+    CAMERA_HEIGHT,
+    CAMERA_WIDTH,
+    ImageFormatError,
+    array_to_rgb,
+    image_to_array,
+)  # fmt: skip
+from rps_interfaces.ros_params import ParameterValueError, declare
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from rps_interfaces import topics
+from rps_perception.classifier import GestureClassifier
+from rps_perception.dataset import fit_to_camera
+from rps_perception.elm import ModelFileError
+from rps_perception.stability import GestureDebouncer
+
+COLOUR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8")  # the skin filter needs colour
+WARN_PERIOD_S = 5.0  # at most one warning per kind of bad frame in this many seconds
+
+
+class GestureNode(Node):
+    """Frames in, one move per shown gesture out."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("gesture", **kwargs)
+        model_path = declare(self, "model_path", "", "ELM model file; empty for the model shipped in the package")
+        stable = declare(self, "stable_frames", 4, "frames of one class in a row before it is published", lo=1, hi=60)
+        release = declare(self, "release_frames", 3, "frames without a hand that end a showing", lo=1, hi=120)
+        min_margin = declare(
+            self, "min_margin", 0.0, "ELM hand-over-none margin below which a frame shows no hand", lo=-5.0, hi=5.0
+        )
+        self.fit_other_sizes = declare(
+            self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
+        )
+        try:
+            self.classifier = GestureClassifier(model_path or None, min_margin=min_margin)
+        except (ModelFileError, ValueError) as exc:
+            raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None
+        self.debouncer = GestureDebouncer(stable, release)
+        self.counts: Counter[str] = Counter()
+        self.pub = self.create_publisher(String, topics.TUTOR_MOVE, topics.qos_profile(topics.TUTOR_MOVE))
+        self.diag_pub = self.create_publisher(
+            DiagnosticArray, topics.DIAGNOSTICS, topics.qos_profile(topics.DIAGNOSTICS)
+        )
+        self.create_subscription(Image, topics.CAMERA_LEFT, self.on_image, topics.qos_profile(topics.CAMERA_LEFT))
+        self.create_timer(2.0, self.publish_diagnostics)
+
+    def on_image(self, msg: Image) -> None:
+        """Classify one frame; publish the move when a showing becomes stable."""
+        self.counts["frames"] += 1
+        try:
+            rgb = self.decode(msg)
+        except ImageFormatError as exc:
+            self.reject("bad_frame", f"dropped a camera frame: {exc}")
+            return
+        except Exception as exc:  # noqa: BLE001 - a frame must never kill the node
+            self.reject("bad_frame", f"dropped an undecodable camera frame: {type(exc).__name__}: {exc}")
+            return
+        result = self.classifier.classify(rgb)
+        self.counts[f"seen_{result.label}"] += 1
+        move = self.debouncer.update(result.label)
+        if move is not None:
+            self.pub.publish(String(data=move))
+            self.counts["published"] += 1
+            self.get_logger().info(f"tutor shows {move} (margin {result.margin:.2f})")
+
+    def decode(self, msg: Image):
+        """rgb array of a frame, or ImageFormatError saying what is wrong with it."""
+        if msg.encoding not in COLOUR_ENCODINGS:
+            raise ImageFormatError(f"encoding {msg.encoding!r}, expected one of {', '.join(COLOUR_ENCODINGS)}")
+        size = None if self.fit_other_sizes else (CAMERA_WIDTH, CAMERA_HEIGHT)
+        rgb = array_to_rgb(image_to_array(msg, expect_size=size), msg.encoding)
+        return fit_to_camera(rgb) if self.fit_other_sizes else rgb
+
+    def reject(self, kind: str, message: str) -> None:
+        """Count a rejected message and warn, at most once per WARN_PERIOD_S."""
+        self.counts[f"rejected_{kind}"] += 1
+        self.counts["rejected"] += 1
+        self.get_logger().warning(
+            f"{message} ({self.counts['rejected']} rejected so far)", throttle_duration_sec=WARN_PERIOD_S
+        )
+
+    def publish_diagnostics(self) -> None:
+        """Counters of frames, classes, publications and rejections on /diagnostics."""
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.WARN if self.counts["rejected"] else DiagnosticStatus.OK,
+            name="rps_perception/gesture", hardware_id="icub_left_eye",
+            message=f"{self.counts['rejected']} frames rejected" if self.counts["rejected"] else "ok",
+            values=[KeyValue(key=k, value=str(v)) for k, v in sorted(self.counts.items())],
+        )  # fmt: skip
+        arr = DiagnosticArray(status=[status])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(arr)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run rps_perception gesture``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = GestureNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterValueError as exc:
+        print(f"gesture: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,159 @@
+"""Finding hand candidates in a skin mask and normalising each one.
+
+Every connected skin region large enough is a candidate; which one is the hand (and not the
+face, a skin-coloured wall or a bare arm) is decided by the classifier, which was trained to
+answer "none" for those.  A large region may be a hand merged with a skin-coloured surface
+behind it, so it is also split into its two dominant colours and the parts become candidates.
+
+Each candidate is normalised around its palm: the centre of the largest inscribed circle (the
+maximum of the distance transform; the palm is the widest part of a hand and forearm) and that
+circle's radius ``R``, the scale unit of every feature.  Regions larger than ``MAX_CROP`` px are
+shrunk first: the features are in units of R, so they do not need more resolution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm centre:
+#   an extended middle finger ends at about 3.3 R, so this holds a whole hand and drops most
+#   of a forearm, a sleeve or the rest of a wall
+MAX_CROP = 96  # px: longest side of a region's crop after shrinking (speed; features use R units)
+SPLIT_MIN_AREA = 2500  # px: regions this large are also split by colour (a hand before a wall)
+SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the two colour centres for a split to count
+_KERNEL5 = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+
+
+@dataclass
+class Candidate:
+    """One skin region, normalised around its palm (crop coordinates)."""
+
+    mask: np.ndarray  # uint8 0/1, the region (holes filled) in a padded crop
+    holes: np.ndarray  # uint8 0/1, its holes (non-skin inside: eyes and mouth of a face)
+    centre: tuple[float, float]  # palm centre (x, y) in crop pixels
+    radius: float  # palm radius R in crop pixels
+    origin: tuple[int, int]  # image position (x, y) of crop pixel (0, 0)
+    scale: float  # crop pixels per image pixel (<= 1)
+    area: int  # pixels of the region in the image
+    touches_border: bool  # reaches the edge of the image
+
+    @property
+    def box(self) -> tuple[int, int, int, int]:
+        """(x, y, w, h) of the region's crop in image pixels."""
+        h, w = self.mask.shape
+        return self.origin[0], self.origin[1], int(round(w / self.scale)), int(round(h / self.scale))
+
+
+def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 120,
+                    rgb: np.ndarray | None = None) -> list[Candidate]:  # fmt: skip
+    """The ``max_candidates`` largest skin regions of at least ``min_area`` pixels, and, with
+    ``rgb`` given, the largest colour-split parts of the large ones (up to as many again)."""
+    n, labels, stats, _ = cv2.connectedComponentsWithStats((mask > 0).astype(np.uint8), connectivity=8)
+    if n <= 1:
+        return []
+    order = np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable")[:max_candidates] + 1
+    h, w = mask.shape
+    out: list[Candidate] = []
+    extra: list[Candidate] = []
+    for lab in order:
+        x, y, bw, bh, area = (int(v) for v in stats[lab])
+        if area < min_area:
+            break
+        s = min(1.0, MAX_CROP / max(bw, bh))
+        region = (labels[y : y + bh, x : x + bw] == lab).astype(np.uint8)
+        if s < 1.0:
+            size = (max(1, round(bw * s)), max(1, round(bh * s)))
+            region = (cv2.resize(region * 255, size, interpolation=cv2.INTER_AREA) > 127).astype(np.uint8)
+        sides = (x == 0, y == 0, x + bw == w, y + bh == h)
+        cand = _candidate(region, (x, y), s, area, sides)
+        if cand is not None:
+            out.append(cand)
+        if rgb is not None and area >= SPLIT_MIN_AREA:
+            crop = rgb[y : y + bh, x : x + bw]
+            if s < 1.0:
+                crop = cv2.resize(crop, (region.shape[1], region.shape[0]), interpolation=cv2.INTER_AREA)
+            extra += _split_by_colour(region, crop, (x, y), s, min_area, (w, h))
+    extra.sort(key=lambda c: -c.area)
+    return out + extra[:max_candidates]
+
+
+PALM_TIE = 0.8  # inscribed circles at least this share of the largest count as palm candidates;
+#   of those, the one farthest from where the region leaves the image is the palm: a forearm
+#   is often as wide as the palm, but it is the hand that is at the free end
+
+
+def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
+               sides: tuple[bool, bool, bool, bool]) -> Candidate | None:  # fmt: skip
+    """Normalise one region; ``sides`` = it reaches the image's left, top, right, bottom edge."""
+    if not region.any():
+        return None
+    pad = 2
+    padded = cv2.copyMakeBorder(region, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)
+    filled = _fill_holes(padded)
+    dist = cv2.distanceTransform(filled, cv2.DIST_L2, 3)
+    _, radius, _, (cx, cy) = cv2.minMaxLoc(dist)
+    if any(sides):
+        contact = np.zeros_like(filled)
+        left, top, right, bottom = sides
+        if left:
+            contact[:, pad] = filled[:, pad]
+        if right:
+            contact[:, -pad - 1] = filled[:, -pad - 1]
+        if top:
+            contact[pad, :] = filled[pad, :]
+        if bottom:
+            contact[-pad - 1, :] = filled[-pad - 1, :]
+        if contact.any():
+            from_edge = cv2.distanceTransform((contact == 0).astype(np.uint8), cv2.DIST_L2, 3)
+            score = np.where(dist >= PALM_TIE * radius, from_edge, -1.0)
+            cy, cx = np.unravel_index(int(np.argmax(score)), score.shape)
+            radius = float(dist[cy, cx])
+    return Candidate(
+        mask=filled, holes=filled - padded, centre=(float(cx), float(cy)), radius=max(float(radius), 1.0),
+        origin=(origin[0] - int(round(pad / s)), origin[1] - int(round(pad / s))), scale=s, area=area,
+        touches_border=any(sides),
+    )  # fmt: skip
+
+
+def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, int], s: float, min_area: int,
+                     image_size: tuple[int, int]) -> list[Candidate]:  # fmt: skip
+    """Largest parts of each colour after a two-means clustering of the region in YCrCb."""
+    ycc = cv2.cvtColor(np.ascontiguousarray(crop), cv2.COLOR_RGB2YCrCb).astype(np.float32)
+    inside = region > 0
+    pixels = ycc[inside]
+    if len(pixels) < 20:
+        return []
+    cv2.setRNGSeed(12345)  # k-means++ seeding: deterministic for a given frame
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
+    _, _, centres = cv2.kmeans(pixels, 2, None, crit, 1, cv2.KMEANS_PP_CENTERS)
+    if float(np.linalg.norm(centres[0] - centres[1])) < SPLIT_MIN_DISTANCE:
+        return []
+    d0 = ((ycc - centres[0]) ** 2).sum(axis=2)
+    d1 = ((ycc - centres[1]) ** 2).sum(axis=2)
+    out: list[Candidate] = []
+    for part in (inside & (d0 <= d1), inside & (d1 < d0)):
+        part = cv2.morphologyEx(part.astype(np.uint8), cv2.MORPH_OPEN, _KERNEL5)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(part, connectivity=8)
+        for lab in (np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable")[:2] + 1) if n > 1 else []:
+            px, py, pw, ph, parea = (int(v) for v in stats[lab])
+            area = int(round(parea / (s * s)))
+            if area < min_area:
+                continue
+            sub = (labels[py : py + ph, px : px + pw] == lab).astype(np.uint8)
+            ox, oy = origin[0] + int(round(px / s)), origin[1] + int(round(py / s))
+            sides = (ox <= 0, oy <= 0, ox + pw / s >= image_size[0] - 1, oy + ph / s >= image_size[1] - 1)
+            cand = _candidate(sub, (ox, oy), s, area, sides)
+            if cand is not None:
+                out.append(cand)
+    return out
+
+
+def _fill_holes(region: np.ndarray) -> np.ndarray:
+    """Region with its interior holes filled (flood fill of the background from the border)."""
+    flood = region.copy()
+    ff_mask = np.zeros((region.shape[0] + 2, region.shape[1] + 2), np.uint8)
+    cv2.floodFill(flood, ff_mask, (0, 0), 2)
+    return np.where(flood == 2, 0, 1).astype(np.uint8)

@@ -1,0 +1,66 @@
+"""The skin-colour filter (paper section II.D) and the clean-up of its mask.
+
+Skin is a box in the YCrCb chroma plane that holds for very light to very dark skin alike
+(chroma does not depend much on melanin, luminance does), plus a floor on luminance so that
+near-black pixels, whose chroma is noise, are not taken for skin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SkinFilterParams:
+    """Bounds of skin in YCrCb (OpenCV's 8-bit scaling) and the clean-up sizes."""
+
+    cr_min: int = 133  # Chai & Ngan (1999) give Cr 133-173, Cb 77-127, a box that is widely used
+    cr_max: int = 180  #   and holds across skin tones; Cr is widened to 180 for reddened and
+    cb_min: int = 70  #   warm-lit skin, Cb to 70 for dark skin under warm light (measured on
+    cb_max: int = 130  #   rendered scenes: more hand pixels found, no more background taken).
+    y_min: int = 20  # luminance floor: below it chroma is camera noise (very dark skin in dim light
+    #   sits at Y 20-30, so the floor is low)
+    open_px: int = 3  # opening removes speckles (camera noise, textured backgrounds)
+    close_px: int = 3  # closing fills nail highlights and creases; larger (5) merges fingers held
+    #   a few px apart, which is most of what tells paper and scissors from rock
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming a bound that is out of range."""
+        for name in ("cr_min", "cr_max", "cb_min", "cb_max", "y_min"):
+            if not 0 <= getattr(self, name) <= 255:
+                raise ValueError(f"skin filter {name}={getattr(self, name)} must be in 0..255")
+        if self.cr_min > self.cr_max or self.cb_min > self.cb_max:
+            raise ValueError("skin filter bounds: need cr_min <= cr_max and cb_min <= cb_max")
+        if self.open_px < 1 or self.close_px < 1:
+            raise ValueError("skin filter open_px and close_px must be >= 1")
+
+
+DEFAULT_SKIN_FILTER = SkinFilterParams()
+
+
+def skin_mask(rgb: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -> np.ndarray:
+    """Raw skin mask of an (H, W, 3) uint8 rgb image: uint8, 255 = skin."""
+    if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise ValueError(f"skin_mask needs an (H, W, 3) uint8 rgb image, got {rgb.shape} {rgb.dtype}")
+    ycrcb = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb)
+    lo = np.array([params.y_min, params.cr_min, params.cb_min], np.uint8)
+    hi = np.array([255, params.cr_max, params.cb_max], np.uint8)
+    return cv2.inRange(ycrcb, lo, hi)
+
+
+def _kernel(size: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+
+
+def clean_mask(mask: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -> np.ndarray:
+    """Opening then closing of a skin mask (uint8 0/255)."""
+    out = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _kernel(params.open_px))
+    return cv2.morphologyEx(out, cv2.MORPH_CLOSE, _kernel(params.close_px))
+
+
+def filtered_mask(rgb: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -> np.ndarray:
+    """Skin mask after clean-up: what the hand finder works on."""
+    return clean_mask(skin_mask(rgb, params), params)

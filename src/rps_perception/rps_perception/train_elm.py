@@ -1,0 +1,114 @@
+"""``rps-train-elm``: train the gesture ELM from an image folder.
+
+    rps-train-elm --data DIR --out MODEL [--hidden 1500] [--alpha 1e-3] [--seed 0] [--holdout 0.2]
+
+Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
+and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
+model.  ``--refit-all`` then retrains on every image before saving.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from rps_perception import training
+from rps_perception.classifier import GestureClassifier
+from rps_perception.dataset import DatasetError, list_images
+from rps_perception.elm import ExtremeLearningMachine
+
+
+def confusion_png(result: dict, path: Path, title: str) -> Path:
+    """Draw a confusion matrix (counts and row shares) to a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    conf = np.array(result["confusion"], dtype=float)
+    share = conf / np.maximum(conf.sum(axis=1, keepdims=True), 1)
+    fig, ax = plt.subplots(figsize=(4.8, 4.2), dpi=120)
+    ax.imshow(share, cmap="Blues", vmin=0, vmax=1)
+    ax.set_xticks(range(conf.shape[1]), result["predicted_classes"])
+    ax.set_yticks(range(conf.shape[0]), result["classes"])
+    ax.set_xlabel("predicted")
+    ax.set_ylabel("true")
+    for i in range(conf.shape[0]):
+        for j in range(conf.shape[1]):
+            ax.text(
+                j, i, f"{int(conf[i, j])}", ha="center", va="center", color="white" if share[i, j] > 0.5 else "black"
+            )
+    ax.set_title(f"{title}\naccuracy {result['accuracy']:.3f} (n = {result['n']})", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def format_confusion(result: dict) -> str:
+    """The confusion matrix as aligned text."""
+    cols = result["predicted_classes"]
+    lines = ["true \\ predicted  " + " ".join(f"{c:>9s}" for c in cols)]
+    for cls, row in zip(result["classes"], result["confusion"], strict=True):
+        lines.append(f"{cls:>17s}  " + " ".join(f"{v:9d}" for v in row))
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
+    ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
+    ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
+    ap.add_argument("--hidden", type=int, default=1500, help="hidden units (default 1500)")
+    ap.add_argument("--alpha", type=float, default=1e-2, help="ridge penalty (default 1e-2)")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the hidden layer and the split")
+    ap.add_argument("--holdout", type=float, default=0.2, help="share held out for the accuracy (default 0.2)")
+    ap.add_argument("--workers", type=int, default=0, help="processes for feature extraction (default: all cores)")
+    ap.add_argument("--refit-all", action="store_true", help="after measuring, retrain on every image")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    if not 0.0 <= args.holdout < 1.0:
+        ap.error("--holdout must be in [0, 1)")
+    t0 = time.perf_counter()
+    try:
+        items = list_images(args.data)
+    except DatasetError as exc:
+        print(f"rps-train-elm: {exc}", file=sys.stderr)
+        return 2
+    bar = tqdm(total=len(items), unit="img", desc="features", disable=args.quiet)
+    samples = training.extract(items, args.workers, bar.update)
+    bar.close()
+    by_path = {s.path: s for s in samples}
+    train_items, test_items = training.split(items, args.holdout, args.seed)
+    train = [by_path[str(p)] for p, _ in train_items]
+    test = [by_path[str(p)] for p, _ in test_items]
+    try:
+        model = training.fit(train, args.hidden, args.alpha, args.seed)
+    except ValueError as exc:
+        print(f"rps-train-elm: {exc}", file=sys.stderr)
+        return 2
+    fit_s = time.perf_counter() - t0
+    report: dict = {"images": len(items), "train": len(train), "held_out": len(test), "train_s": round(fit_s, 2)}
+    if test:
+        result = training.evaluate(GestureClassifier(model), test)
+        report.update(accuracy=result["accuracy"], per_class=result["per_class"])
+        print(f"held-out accuracy {result['accuracy']:.4f} on {len(test)} images")
+        print(format_confusion(result))
+        png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {args.data.name}")
+        print(f"confusion matrix: {png}")
+    if args.refit_all:
+        model = training.fit(samples, args.hidden, args.alpha, args.seed)
+    model.meta.update(data=str(args.data), report=report)
+    ExtremeLearningMachine.save(model, args.out)
+    print(json.dumps(report))
+    print(f"model: {args.out} (trained in {fit_s:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,175 @@
+"""Training the gesture ELM from an image folder, and measuring it.
+
+Labels belong to images, not to regions: an image of rock may also show a face.  So training
+alternates (a multiple-instance scheme): the hand region of each hand image is first taken to be
+its largest skin region, an ELM is fitted, then each hand image's region is re-chosen as the one
+the ELM finds most like its label, and the regions apart from it (faces, walls, arms) become
+examples of "none", as does every region of a "none" image.  Three rounds settle it.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from rps_perception.classifier import NONE, GestureClassifier
+from rps_perception.dataset import CLASSES, fit_to_camera, list_images, read_rgb
+from rps_perception.elm import ExtremeLearningMachine
+from rps_perception.features import N_FEATURES
+
+ROUNDS = 3
+
+
+@dataclass
+class Sample:
+    """The candidates of one labelled image."""
+
+    path: str
+    label: str
+    feats: np.ndarray  # (k, N_FEATURES)
+    boxes: np.ndarray  # (k, 4) x, y, w, h of each candidate in the image
+
+
+def _extract_one(item: tuple[str, str]) -> Sample:
+    path, label = item
+    clf = _worker_classifier()
+    cands, feats = clf.candidates(fit_to_camera(read_rgb(path)))
+    return Sample(path, label, feats, boxes_of(cands))
+
+
+def boxes_of(cands: Sequence) -> np.ndarray:
+    """(k, 4) boxes of candidates."""
+    return np.array([c.box for c in cands], np.int64).reshape(len(cands), 4)
+
+
+def _overlaps(boxes: np.ndarray, k: int) -> np.ndarray:
+    """Which boxes intersect box ``k`` (itself included)."""
+    x, y, w, h = boxes[k]
+    bx, by, bw, bh = boxes.T
+    return (bx < x + w) & (x < bx + bw) & (by < y + h) & (y < by + bh)
+
+
+_WORKER: GestureClassifier | None = None
+
+
+def _worker_classifier() -> GestureClassifier:
+    """A classifier shell (no model needed) for feature extraction."""
+    global _WORKER
+    if _WORKER is None:
+        dummy = ExtremeLearningMachine(n_hidden=1).fit(np.zeros((2, N_FEATURES)), np.array(["none", "rock"]))
+        _WORKER = GestureClassifier(dummy)
+    return _WORKER
+
+
+def extract(
+    items: Sequence[tuple[Path, str]], workers: int = 0, progress: Callable[[int], None] | None = None
+) -> list[Sample]:
+    """Candidate features of every image; ``workers`` processes (0 = all cores)."""
+    jobs = [(str(p), c) for p, c in items]
+    workers = workers or os.cpu_count() or 1
+    if workers == 1 or len(jobs) < 64:
+        out = []
+        for job in jobs:
+            out.append(_extract_one(job))
+            if progress:
+                progress(1)
+        return out
+    with get_context("fork").Pool(workers) as pool:
+        out = []
+        for s in pool.imap(_extract_one, jobs, chunksize=32):
+            out.append(s)
+            if progress:
+                progress(1)
+        return out
+
+
+def fit(samples: Sequence[Sample], n_hidden: int = 1500, alpha: float = 1e-2, seed: int = 0,
+        rounds: int = ROUNDS) -> ExtremeLearningMachine:  # fmt: skip
+    """Fit the ELM with the multiple-instance rounds described in the module docstring."""
+    classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
+    if NONE not in [s.label for s in samples]:
+        raise ValueError("training needs examples of 'none' (a none/ folder)")
+    choice = [0 if len(s.feats) else None for s in samples]
+    model = ExtremeLearningMachine(n_hidden=n_hidden, alpha=alpha, random_state=seed)
+    for rnd in range(rounds):
+        xs, ys = [], []
+        for s, ch in zip(samples, choice, strict=True):
+            if ch is None:
+                continue
+            if s.label == NONE:
+                xs.append(s.feats)
+                ys += [NONE] * len(s.feats)
+                continue
+            xs.append(s.feats[ch : ch + 1])
+            ys.append(s.label)
+            if rnd > 0 and len(s.feats) > 1:
+                # regions apart from the hand are examples of none (a face, a wall); regions that
+                # overlap it (the hand merged with a wall, or a part of it) are left out
+                others = s.feats[~_overlaps(s.boxes, ch)]
+                xs.append(others)
+                ys += [NONE] * len(others)
+        model.fit(np.concatenate(xs), np.array(ys), classes=classes)
+        if rnd == rounds - 1:
+            break
+        idx = {c: i for i, c in enumerate(classes)}
+        for i, s in enumerate(samples):
+            if s.label != NONE and len(s.feats) > 1:
+                sc = model.decision_function(s.feats)
+                choice[i] = int(np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]]))
+    model.meta = {"trained_on": len(samples), "rounds": rounds}
+    return model
+
+
+def evaluate(clf: GestureClassifier, samples: Sequence[Sample]) -> dict:
+    """Accuracy, per-class recall and the confusion matrix (rows true, columns predicted)."""
+    classes = [c for c in CLASSES if any(s.label == c for s in samples)]
+    preds = [clf.decide(s.feats)[0] for s in samples]
+    labels = classes + [c for c in CLASSES if c not in classes and c in preds]
+    conf = np.zeros((len(classes), len(labels)), np.int64)
+    for s, p in zip(samples, preds, strict=True):
+        conf[classes.index(s.label), labels.index(p)] += 1
+    per_class = {c: float(conf[i, labels.index(c)] / max(conf[i].sum(), 1)) for i, c in enumerate(classes)}
+    return {
+        "accuracy": float(np.trace(conf[:, : len(classes)]) / max(conf.sum(), 1)),
+        "per_class": per_class,
+        "classes": classes,
+        "predicted_classes": labels,
+        "confusion": conf.tolist(),
+        "n": len(samples),
+    }
+
+
+def split(items: Sequence[tuple[Path, str]], holdout: float, seed: int) -> tuple[list, list]:
+    """Stratified train / held-out split of (path, class) items."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    train, test = [], []
+    for cls in CLASSES:
+        group = [it for it in items if it[1] == cls]
+        order = rng.permutation(len(group))
+        n_test = int(round(holdout * len(group)))
+        test += [group[i] for i in order[:n_test]]
+        train += [group[i] for i in order[n_test:]]
+    return train, test
+
+
+def time_per_frame(clf: GestureClassifier, items: Sequence[tuple[Path, str]], limit: int = 200) -> float:
+    """Mean ms of ``classify`` (filter + features + ELM) per 320x240 frame."""
+    frames = [fit_to_camera(read_rgb(p)) for p, _ in list(items)[:limit]]
+    if not frames:
+        return float("nan")
+    clf.classify(frames[0])
+    t0 = time.perf_counter()
+    for f in frames:
+        clf.classify(f)
+    return (time.perf_counter() - t0) * 1000.0 / len(frames)
+
+
+def load_and_extract(data: str | Path, workers: int = 0, progress: Callable[[int], None] | None = None) -> list[Sample]:
+    """All samples of an image folder."""
+    return extract(list_images(data), workers, progress)

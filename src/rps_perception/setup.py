@@ -1,0 +1,31 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "rps_perception"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={package_name: ["models/*.npz", "models/*.json"]},
+    include_package_data=True,
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/params", glob("params/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=False,
+    maintainer="rps team",
+    maintainer_email="rps@example.org",
+    description="Skin-colour filter + extreme learning machine gesture recognition; gesture and skin nodes.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "gesture = rps_perception.gesture_node:main",
+            "rps-train-elm = rps_perception.train_elm:main",
+            "rps-eval-gestures = rps_perception.eval_gestures:main",
+        ],
+    },
+)

@@ -1,0 +1,72 @@
+"""``rps-render-hands``: write an image-folder data set of rendered camera frames.
+
+    rps-render-hands --out DIR --n N --seed S [--workers W]
+
+writes ``DIR/{rock,paper,scissors,none}/NNNNN.png`` (classes in turn, so balanced), image i
+drawn from its own generator (seed S, index i): any image can be re-made alone, and the set
+does not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from multiprocessing import get_context
+from pathlib import Path
+
+import cv2
+from tqdm import tqdm
+
+from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
+
+
+def _render_one(job: tuple[str, int, int]) -> str:
+    out, seed, i = job
+    label = CLASSES[i % len(CLASSES)]
+    scene = render_scene(label, scene_rng(seed, i))
+    path = Path(out) / label / f"{i:05d}.png"
+    if not cv2.imwrite(str(path), scene.image[:, :, ::-1]):
+        raise OSError(f"could not write {path}")
+    return label
+
+
+def render_dataset(out: Path, n: int, seed: int, workers: int = 0, quiet: bool = False) -> dict[str, int]:
+    """Render ``n`` frames into ``out``; returns images per class."""
+    for label in CLASSES:
+        (out / label).mkdir(parents=True, exist_ok=True)
+    jobs = [(str(out), seed, i) for i in range(n)]
+    counts = dict.fromkeys(CLASSES, 0)
+    workers = workers or os.cpu_count() or 1
+    bar = tqdm(total=n, unit="img", disable=quiet, desc="render")
+    if workers == 1:
+        results = map(_render_one, jobs)
+        for label in results:
+            counts[label] += 1
+            bar.update()
+    else:
+        with get_context("fork").Pool(workers) as pool:
+            for label in pool.imap_unordered(_render_one, jobs, chunksize=16):
+                counts[label] += 1
+                bar.update()
+    bar.close()
+    return counts
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="rps-render-hands", description=__doc__.split("\n")[0])
+    ap.add_argument("--out", required=True, type=Path, help="output folder")
+    ap.add_argument("--n", type=int, default=2000, help="number of images (default 2000)")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the set (default 0)")
+    ap.add_argument("--workers", type=int, default=0, help="processes (default: all cores)")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    if args.n < 1:
+        ap.error("--n must be >= 1")
+    counts = render_dataset(args.out, args.n, args.seed, args.workers, args.quiet)
+    print(f"wrote {sum(counts.values())} images to {args.out}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,115 @@
+"""The gesture node in-process: frames in, moves out; bad frames in, node alive and counting."""
+
+import numpy as np
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosutil import ros_context, spin_until
+from rps_interfaces.images import fill_image
+from rps_interfaces.ros_params import ParameterValueError
+from rps_perception.classifier import GestureClassifier
+from rps_perception.gesture_node import GestureNode
+from rps_tutor_sim.hand_renderer import render_scene, scene_rng
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from rps_interfaces import topics
+
+
+def frames_classified_as(label: str, n: int = 1) -> list[np.ndarray]:
+    """Rendered frames the shipped model classifies as ``label`` (the node test is about the
+    node, not about the classifier's accuracy)."""
+    clf = GestureClassifier()
+    out, i = [], 0
+    while len(out) < n:
+        img = render_scene(label, scene_rng(4242, i)).image
+        if clf.classify(img).label == label:
+            out.append(img)
+        i += 1
+    return out
+
+
+def publish_frames(ex, pub, images, repeat: int) -> None:
+    for img in images:
+        for _ in range(repeat):
+            pub.publish(fill_image(Image(), img))
+            ex.spin_once(timeout_sec=0.05)
+
+
+def test_frames_in_one_move_out_per_showing():
+    rock = frames_classified_as("rock")[0]
+    paper = frames_classified_as("paper")[0]
+    empty = frames_classified_as("none")[0]
+    with ros_context() as (ctx, ex):
+        node = GestureNode(context=ctx, parameter_overrides=[Parameter("stable_frames", value=3)])
+        helper = Node("helper", context=ctx)
+        got: list[str] = []
+        qos = topics.qos_profile(topics.TUTOR_MOVE)
+        helper.create_subscription(String, topics.TUTOR_MOVE, lambda m: got.append(m.data), qos)
+        pub = helper.create_publisher(Image, topics.CAMERA_LEFT, topics.qos_profile(topics.CAMERA_LEFT))
+        ex.add_node(node)
+        ex.add_node(helper)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        publish_frames(ex, pub, [empty], 4)
+        publish_frames(ex, pub, [rock], 8)  # one showing of rock, held for 8 frames
+        publish_frames(ex, pub, [empty], 5)
+        publish_frames(ex, pub, [paper], 6)
+        assert spin_until(ex, lambda: len(got) >= 2, timeout=5)
+        spin_until(ex, lambda: False, timeout=0.3)
+        assert got == ["rock", "paper"]
+        assert node.counts["published"] == 2 and node.counts["rejected"] == 0
+        node.destroy_node()
+        helper.destroy_node()
+
+
+def bad_images() -> list[tuple[str, Image]]:
+    good = fill_image(Image(), np.zeros((240, 320, 3), np.uint8))
+    cases = []
+    m = fill_image(Image(), np.zeros((240, 320, 3), np.uint8))
+    m.encoding = "mono16"
+    cases.append(("encoding", m))
+    cases.append(("size", fill_image(Image(), np.zeros((100, 100, 3), np.uint8))))
+    m = fill_image(Image(), np.zeros((240, 320, 3), np.uint8))
+    m.data = good.data[: len(good.data) // 2]
+    cases.append(("truncated", m))
+    m = fill_image(Image(), np.zeros((240, 320, 3), np.uint8))
+    m.step = 100
+    cases.append(("step", m))
+    m = Image(height=0, width=0, encoding="rgb8", step=0)
+    cases.append(("empty", m))
+    return cases
+
+
+def test_bad_frames_are_dropped_counted_and_the_node_lives():
+    with ros_context() as (ctx, ex):
+        node = GestureNode(context=ctx)
+        helper = Node("helper", context=ctx)
+        pub = helper.create_publisher(Image, topics.CAMERA_LEFT, topics.qos_profile(topics.CAMERA_LEFT))
+        ex.add_node(node)
+        ex.add_node(helper)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        cases = bad_images()
+        for _, msg in cases:
+            pub.publish(msg)
+        assert spin_until(ex, lambda: node.counts["rejected"] >= len(cases), timeout=5)
+        assert node.counts["published"] == 0
+        # still working afterwards
+        rock = frames_classified_as("rock")[0]
+        node.counts.clear()
+        publish_frames(ex, pub, [rock], 6)
+        assert spin_until(ex, lambda: node.counts["published"] == 1, timeout=5)
+        node.destroy_node()
+        helper.destroy_node()
+
+
+@pytest.mark.parametrize("name,value", [("stable_frames", 0), ("release_frames", 1000), ("min_margin", 9.0)])
+def test_out_of_range_parameters_are_refused_by_name(name, value):
+    with ros_context() as (ctx, _):
+        with pytest.raises(ParameterValueError, match=name):
+            GestureNode(context=ctx, parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_bad_model_path_is_refused():
+    with ros_context() as (ctx, _):
+        with pytest.raises(ParameterValueError, match="model_path"):
+            GestureNode(context=ctx, parameter_overrides=[Parameter("model_path", value="/nonexistent/model.npz")])

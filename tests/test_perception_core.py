@@ -1,0 +1,197 @@
+"""Skin filter, hand finder, features, ELM, debouncer, data-set tools (no ROS)."""
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+from rps_perception.classifier import GestureClassifier, default_model_path
+from rps_perception.dataset import DatasetError, fit_to_camera, list_images
+from rps_perception.elm import ExtremeLearningMachine, ModelFileError
+from rps_perception.features import N_FEATURES, candidate_features
+from rps_perception.hand_finder import find_candidates
+from rps_perception.skin_filter import SkinFilterParams, clean_mask, filtered_mask, skin_mask
+from rps_perception.stability import GestureDebouncer
+from rps_tutor_sim.hand_renderer import SKIN_TONES, render_scene, scene_rng
+
+BLUE = (40, 60, 200)
+
+
+def canvas(colour=BLUE, shape=(240, 320)):
+    img = np.zeros((*shape, 3), np.uint8)
+    img[:] = colour
+    return img
+
+
+@pytest.mark.parametrize("tone", [SKIN_TONES[0], SKIN_TONES[4], SKIN_TONES[-1]], ids=["light", "medium", "dark"])
+def test_skin_mask_finds_skin_of_every_tone_and_not_blue_or_grey(tone):
+    img = canvas()
+    img[50:150, 100:200] = tone.astype(np.uint8)
+    img[180:220, 10:60] = (128, 128, 128)  # grey: chroma neutral, not skin
+    mask = skin_mask(img)
+    assert mask[60:140, 110:190].all()
+    assert not mask[:40].any() and not mask[185:215, 15:55].any()
+
+
+def test_clean_mask_removes_speckles_and_fills_pinholes():
+    mask = np.zeros((100, 100), np.uint8)
+    mask[20:80, 20:80] = 255
+    mask[50, 50] = 0  # a nail highlight
+    mask[5, 5] = 255  # a speck of noise
+    out = clean_mask(mask, SkinFilterParams())
+    assert out[50, 50] == 255 and out[5, 5] == 0
+
+
+def test_skin_filter_params_refuse_bad_bounds():
+    with pytest.raises(ValueError, match="cr_min"):
+        SkinFilterParams(cr_min=300).validate()
+    with pytest.raises(ValueError, match="cr_min <= cr_max"):
+        SkinFilterParams(cr_min=170, cr_max=140).validate()
+
+
+def draw_hand_shape(fingers: int) -> np.ndarray:
+    """A synthetic skin silhouette: palm disc, forearm to the bottom edge, ``fingers`` fingers."""
+    img = canvas()
+    skin = tuple(int(v) for v in SKIN_TONES[2])
+    cv2.circle(img, (160, 130), 30, skin, -1)
+    cv2.rectangle(img, (140, 130), (180, 239), skin, -1)
+    for k in range(fingers):
+        ang = np.radians(-40 + 80 * (k + 0.5) / max(fingers, 1)) if fingers > 1 else 0.0
+        tip = (int(160 + 85 * np.sin(ang)), int(130 - 85 * np.cos(ang)))
+        cv2.line(img, (160, 130), tip, skin, 10)
+    return img
+
+
+def test_hand_finder_puts_the_palm_at_the_free_end_not_on_the_forearm():
+    img = draw_hand_shape(0)
+    cands = find_candidates(filtered_mask(img), rgb=img)
+    c = cands[0]
+    x, y = c.origin[0] + c.centre[0] / c.scale, c.origin[1] + c.centre[1] / c.scale
+    assert abs(x - 160) < 6 and abs(y - 130) < 8 and c.touches_border
+    assert 22 < c.radius / c.scale < 34
+
+
+def test_finger_features_count_fingers():
+    from rps_perception.features import FEATURE_NAMES
+
+    idx = FEATURE_NAMES.index("fingers_2_6r")
+    counts = []
+    for n in (0, 2, 5):
+        img = draw_hand_shape(n)
+        cand = find_candidates(filtered_mask(img))[0]
+        f = candidate_features(cand, cv2.cvtColor(img, cv2.COLOR_RGB2GRAY))
+        assert f.shape == (N_FEATURES,) and np.all(np.isfinite(f))
+        counts.append(f[idx])
+    assert counts[0] < counts[1] < counts[2]
+
+
+def test_features_do_not_depend_on_hand_size():
+    from rps_perception.features import FEATURE_NAMES
+
+    img = draw_hand_shape(2)
+    small = cv2.resize(img, (160, 120), interpolation=cv2.INTER_AREA)
+    small = cv2.copyMakeBorder(small, 0, 120, 80, 80, cv2.BORDER_REPLICATE)
+    fa = candidate_features(find_candidates(filtered_mask(img))[0], img[:, :, 0])
+    fb = candidate_features(find_candidates(filtered_mask(small))[0], small[:, :, 0])
+    idx = FEATURE_NAMES.index("fingers_2_6r")
+    assert fa[idx] == fb[idx]
+
+
+def test_elm_fits_separable_toy_problem_exactly():
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.normal(-2, 0.5, (40, 5)), rng.normal(2, 0.5, (40, 5))])
+    y = np.array(["a"] * 40 + ["b"] * 40)
+    elm = ExtremeLearningMachine(n_hidden=100, alpha=1e-6, random_state=1).fit(x, y)
+    assert (elm.predict(x) == y).all()
+    # more hidden units than samples and no ridge: the targets are interpolated
+    big = ExtremeLearningMachine(n_hidden=200, alpha=0.0, random_state=1).fit(x, y)
+    scores = big.decision_function(x)
+    assert np.allclose(scores[:40, 0], 1.0, atol=1e-2) and np.allclose(scores[40:, 1], 1.0, atol=1e-2)
+
+
+def test_elm_same_seed_same_model_and_save_load_identical(tmp_path):
+    rng = np.random.default_rng(1)
+    x, y = rng.normal(size=(60, 8)), rng.choice(["r", "p", "s"], 60)
+    a = ExtremeLearningMachine(50, random_state=3).fit(x, y)
+    b = ExtremeLearningMachine(50, random_state=3).fit(x, y)
+    c = ExtremeLearningMachine(50, random_state=4).fit(x, y)
+    assert np.array_equal(a.decision_function(x), b.decision_function(x))
+    assert not np.array_equal(a.decision_function(x), c.decision_function(x))
+    path = a.save(tmp_path / "m.npz")
+    loaded = ExtremeLearningMachine.load(path)
+    assert np.array_equal(loaded.decision_function(x), a.decision_function(x))
+    assert loaded.classes_.tolist() == a.classes_.tolist()
+
+
+def test_elm_refuses_bad_files(tmp_path):
+    with pytest.raises(ModelFileError, match="no such"):
+        ExtremeLearningMachine.load(tmp_path / "missing.npz")
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"not a model at all")
+    with pytest.raises(ModelFileError, match="not a readable"):
+        ExtremeLearningMachine.load(junk)
+    foreign = tmp_path / "foreign.npz"
+    np.savez(foreign, header=np.array(json.dumps({"format": "other", "version": 1})))
+    with pytest.raises(ModelFileError):
+        ExtremeLearningMachine.load(foreign)
+    with pytest.raises(ValueError, match="NaN"):
+        ExtremeLearningMachine(10).fit(np.array([[np.nan], [1.0]]), np.array(["a", "b"]))
+
+
+def test_debouncer_publishes_once_per_showing():
+    d = GestureDebouncer(stable_frames=3, release_frames=2)
+    seq = ["none", "rock", "paper", "paper", "paper", "paper", "rock", "paper", "none", "paper", "paper", "paper"]
+    out = [d.update(s) for s in seq]
+    # paper stable at frame 5 -> published; flicker and a one-frame gap do not re-publish
+    assert [o for o in out if o] == ["paper"] and out[4] == "paper"
+    d2 = GestureDebouncer(stable_frames=2, release_frames=2)
+    seq2 = ["rock", "rock", "none", "none", "scissors", "scissors"]
+    assert [o for o in (d2.update(s) for s in seq2) if o] == ["rock", "scissors"]
+
+
+def test_renderer_is_deterministic_and_labels_right():
+    a = render_scene("paper", scene_rng(5, 3))
+    b = render_scene("paper", scene_rng(5, 3))
+    c = render_scene("paper", scene_rng(5, 4))
+    assert a.image.shape == (240, 320, 3) and a.image.dtype == np.uint8
+    assert np.array_equal(a.image, b.image) and not np.array_equal(a.image, c.image)
+    assert a.label == "paper" and a.hand_mask.sum() > 300
+    none = render_scene("none", scene_rng(5, 5))
+    assert none.label == "none" and not none.hand_mask.any()
+
+
+def test_renderer_varies_skin_tone_and_hand_size():
+    tones, sizes = [], []
+    for i in range(40):
+        s = render_scene("rock", scene_rng(9, i))
+        tones.append(s.image[s.hand_mask].mean())
+        sizes.append(s.palm_width)
+    assert max(tones) - min(tones) > 80 and max(sizes) / min(sizes) > 1.6
+
+
+def test_fit_to_camera_keeps_aspect_ratio():
+    img = np.zeros((480, 1280, 3), np.uint8)
+    img[:, 600:680] = 255  # a vertical bar in the middle
+    out = fit_to_camera(img)
+    assert out.shape == (240, 320, 3)
+    cols = np.flatnonzero(out[120, :, 0] > 127)
+    assert 148 <= cols.min() and cols.max() <= 171  # 80 px -> 20 px, centred, not stretched
+
+
+def test_list_images_errors(tmp_path):
+    with pytest.raises(DatasetError, match="not a directory"):
+        list_images(tmp_path / "nope")
+    with pytest.raises(DatasetError, match="no images"):
+        list_images(tmp_path)
+
+
+def test_shipped_model_loads_and_classifies_rendered_frames():
+    clf = GestureClassifier()
+    assert default_model_path().is_file()
+    labels = [
+        clf.classify(render_scene(c, scene_rng(77, i)).image).label
+        for i, c in enumerate(["rock", "paper", "scissors", "none"] * 10)
+    ]
+    truth = ["rock", "paper", "scissors", "none"] * 10
+    acc = np.mean([a == b for a, b in zip(labels, truth, strict=True)])
+    assert acc > 0.5  # far above chance (0.25) on frames the model never saw
