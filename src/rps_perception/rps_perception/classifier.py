@@ -22,6 +22,9 @@ from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, SkinFilterParams, fi
 HAND_CLASSES = ("rock", "paper", "scissors")
 NONE = "none"
 DEFAULT_MODEL = "gesture_elm.npz"
+MIN_AREA = 250  # camera px: skin regions smaller than this are specks (the smallest hand the
+#   renderer draws, a 24 px palm, covers about 1400 px)
+WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
 
 
 def default_model_path() -> Path:
@@ -44,7 +47,7 @@ class GestureClassifier:
 
     def __init__(self, model: ExtremeLearningMachine | str | Path | None = None,
                  skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
-                 min_area: int = 120, min_margin: float = 0.0) -> None:  # fmt: skip
+                 min_area: int = MIN_AREA, min_margin: float = 0.0) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = ExtremeLearningMachine.load(model or default_model_path())
         self.model = model
@@ -60,9 +63,21 @@ class GestureClassifier:
         self._none_idx = classes.index(NONE) if NONE in classes else None
 
     def candidates(self, rgb: np.ndarray) -> tuple[list[Candidate], np.ndarray]:
-        """Candidates of a frame and their features (n, N_FEATURES)."""
-        cands = find_candidates(filtered_mask(rgb, self.skin), self.max_candidates, self.min_area, rgb)
-        grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY) if cands else None
+        """Candidates of a frame and their features (n, N_FEATURES).
+
+        The skin mask is made at full resolution; regions are found and described at half
+        resolution (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature,
+        at a quarter of the cost.  Candidate coordinates are in half-resolution pixels.
+        """
+        mask = filtered_mask(rgb, self.skin)
+        h, w = mask.shape
+        size = (max(1, round(w * WORK_SCALE)), max(1, round(h * WORK_SCALE)))
+        small_mask = cv2.resize(mask, size, interpolation=cv2.INTER_AREA)
+        small_mask = (small_mask > 127).astype(np.uint8)
+        small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+        min_area = max(1, int(self.min_area * WORK_SCALE * WORK_SCALE))
+        cands = find_candidates(small_mask, self.max_candidates, min_area, small)
+        grey = cv2.cvtColor(small, cv2.COLOR_RGB2GRAY) if cands else None
         feats = np.array([candidate_features(c, grey) for c in cands], np.float32).reshape(len(cands), N_FEATURES)
         return cands, feats
 
@@ -91,5 +106,7 @@ class GestureClassifier:
         named = (
             {} if scores is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), scores, strict=True)}
         )
-        box = cands[k].box if label != NONE and k is not None else None
+        box = None
+        if label != NONE and k is not None:
+            box = tuple(int(round(v / WORK_SCALE)) for v in cands[k].box)
         return GestureResult(label, margin, box, named)

@@ -30,6 +30,7 @@ _RING_DY = np.sin(_ring_theta)[None, :] * RING_RADII[:, None]
 _ray_theta = np.linspace(0.0, 2 * math.pi, RAY_ANGLES, endpoint=False)
 _RAY_DX = np.cos(_ray_theta)[:, None] * RAY_STEPS[None, :]
 _RAY_DY = np.sin(_ray_theta)[:, None] * RAY_STEPS[None, :]
+_QUANTILE_INDEX = np.minimum((np.array([0.10, 0.25, 0.50, 0.75, 0.90, 1.0]) * RAY_ANGLES).astype(int), RAY_ANGLES - 1)
 
 
 PATCH_SIZE = 32  # grey-level patch over [-4 R, 4 R]^2, same orientation as the silhouette
@@ -41,7 +42,7 @@ _HOG = cv2.HOGDescriptor((PATCH_SIZE, PATCH_SIZE), (16, 16), (8, 8), (8, 8), 9)
 def _feature_names() -> list[str]:
     names = [f"ring_runs_{r:.1f}" for r in RING_RADII] + [f"ring_cover_{r:.1f}" for r in RING_RADII]
     names += ["extent_mean"] + [f"extent_fourier_{k}" for k in range(1, FOURIER_TERMS + 1)]
-    names += [f"extent_q{q}" for q in (10, 25, 50, 75, 90, 100)]
+    names += [f"extent_q{q}" for q in (10, 25, 50, 75, 90, 100)]  # order statistics of the profile
     names += ["fingers_2r", "fingers_2_6r", "widest_gap"]
     names += ["area_r2", "solidity", "compactness", "defects_05", "defects_10", "defect_depth_max",
               "hole_fraction", "holes", "touches_border", "elongation", "beyond_crop", "radius_frac"]  # fmt: skip
@@ -72,19 +73,19 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     f: list[float] = []
     # rings: runs of skin (fingers, forearm) and coverage at each radius
     rings = _sample(mask, cx + _RING_DX * r, cy + _RING_DY * r)
-    starts = (rings == 1) & (np.roll(rings, 1, axis=1) == 0)
+    starts = (rings[:, :] == 1) & (np.concatenate([rings[:, -1:], rings[:, :-1]], axis=1) == 0)
     runs = starts.sum(axis=1).astype(np.float64)
     full = rings.all(axis=1)
     runs[full] = 0.0  # a closed ring (a face, a wall) has no separate runs
-    f += list(runs) + list(rings.mean(axis=1))
+    f += runs.tolist() + rings.mean(axis=1).tolist()
     # angular extent profile: how far skin reaches, contiguously from the palm, along each ray
     rays = _sample(mask, cx + _RAY_DX * r, cy + _RAY_DY * r)
     broken = np.cumprod(rays, axis=1)
     extent = RAY_STEPS[np.maximum(broken.sum(axis=1) - 1, 0)] * (broken[:, 0] > 0)
     spec = np.abs(np.fft.rfft(extent))
     f.append(spec[0] / RAY_ANGLES)
-    f += list(spec[1 : FOURIER_TERMS + 1] / max(spec[0], 1e-6))
-    f += list(np.percentile(extent, (10, 25, 50, 75, 90, 100)))
+    f += (spec[1 : FOURIER_TERMS + 1] / max(spec[0], 1e-6)).tolist()
+    f += np.sort(extent)[_QUANTILE_INDEX].tolist()
     f.append(float(runs[np.argmin(np.abs(RING_RADII - 2.0))]))
     f.append(float(runs[np.argmin(np.abs(RING_RADII - 2.6))]))
     outside = extent < 1.5
@@ -98,9 +99,9 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     contour = max(contours, key=cv2.contourArea) if contours else None
     hull_area, perimeter, d05, d10, dmax = 1.0, 1.0, 0.0, 0.0, 0.0
     if contour is not None and len(contour) >= 5:
-        hull_area = max(cv2.contourArea(cv2.convexHull(contour)), 1.0)
-        perimeter = cv2.arcLength(contour, True)
         hull_idx = cv2.convexHull(contour, returnPoints=False)
+        hull_area = max(cv2.contourArea(contour[hull_idx[:, 0]]), 1.0)
+        perimeter = cv2.arcLength(contour, True)
         try:
             defects = cv2.convexityDefects(contour, hull_idx)
         except cv2.error:  # self-intersecting hull order on odd contours
@@ -123,11 +124,9 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
         float(cand.area) * cand.scale**2 / max(area, 1.0), r / cand.scale / max(image_shape),
     ]  # fmt: skip
     hu = cv2.HuMoments(m).ravel()
-    f += list(-np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0)
+    f += (-np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0).tolist()
     sil, rot = _silhouette(clipped, cx, cy, r, m)
-    f += list(sil.ravel())
-    f += list(_patch_hog(grey, cand, rot))
-    return np.asarray(f, dtype=np.float32)
+    return np.concatenate([np.asarray(f, dtype=np.float32), sil.ravel(), _patch_hog(grey, cand, rot)])
 
 
 def _patch_hog(grey: np.ndarray, cand: Candidate, crop_to_sil: np.ndarray) -> np.ndarray:
@@ -144,14 +143,15 @@ def _patch_hog(grey: np.ndarray, cand: Candidate, crop_to_sil: np.ndarray) -> np
 
 
 def _longest_circular_run(flags: np.ndarray) -> int:
+    """Length of the longest run of True in a circular array."""
     if flags.all():
         return len(flags)
-    doubled = np.concatenate([flags, flags]).astype(np.int8)
-    best = run = 0
-    for v in doubled:
-        run = run + 1 if v else 0
-        best = max(best, run)
-    return min(best, len(flags))
+    if not flags.any():
+        return 0
+    start = int(np.argmin(flags))  # rotate so the array starts on a False: no run wraps around
+    f = np.concatenate([np.roll(flags, -start), [False]]).astype(np.int8)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], f])))
+    return int((edges[1::2] - edges[::2]).max()) if len(edges) >= 2 else 0
 
 
 def _silhouette(clipped: np.ndarray, cx: float, cy: float, r: float, m: dict) -> tuple[np.ndarray, np.ndarray]:

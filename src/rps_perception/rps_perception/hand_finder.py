@@ -22,9 +22,14 @@ CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm 
 #   an extended middle finger ends at about 3.3 R, so this holds a whole hand and drops most
 #   of a forearm, a sleeve or the rest of a wall
 MAX_CROP = 96  # px: longest side of a region's crop after shrinking (speed; features use R units)
-SPLIT_MIN_AREA = 2500  # px: regions this large are also split by colour (a hand before a wall)
-SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the two colour centres for a split to count
-_KERNEL5 = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+SPLIT_MIN_AREA = 600  # px (at the half resolution the classifier works at, 2400 camera px):
+#   regions this large are also split by colour (a hand before a wall)
+MAX_SPLIT_PARTS = 3  # colour-split parts kept as candidates (the largest ones)
+SPLIT_CLUSTERS = 3  # a hand, the surface behind it and a third object often merge into one region
+SPLIT_LUMA_WEIGHT = 0.4  # shading changes luminance across a hand; colour tells hand from wall better
+SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the farthest colour centres for a split to count
+SPLIT_MAX_SHARE = 0.9  # a part with this share of its region or more is the region again: skipped
+_KERNEL3 = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
 
 
 @dataclass
@@ -77,7 +82,7 @@ def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 1
                 crop = cv2.resize(crop, (region.shape[1], region.shape[0]), interpolation=cv2.INTER_AREA)
             extra += _split_by_colour(region, crop, (x, y), s, min_area, (w, h))
     extra.sort(key=lambda c: -c.area)
-    return out + extra[:max_candidates]
+    return out + extra[:MAX_SPLIT_PARTS]
 
 
 PALM_TIE = 0.8  # inscribed circles at least this share of the largest count as palm candidates;
@@ -120,34 +125,40 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
 
 def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, int], s: float, min_area: int,
                      image_size: tuple[int, int]) -> list[Candidate]:  # fmt: skip
-    """Largest parts of each colour after a two-means clustering of the region in YCrCb."""
+    """The largest parts of a region after k-means clustering of its colours (YCrCb)."""
     ycc = cv2.cvtColor(np.ascontiguousarray(crop), cv2.COLOR_RGB2YCrCb).astype(np.float32)
+    ycc[:, :, 0] *= SPLIT_LUMA_WEIGHT
     inside = region > 0
     pixels = ycc[inside]
     if len(pixels) < 20:
         return []
     cv2.setRNGSeed(12345)  # k-means++ seeding: deterministic for a given frame
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
-    _, _, centres = cv2.kmeans(pixels, 2, None, crit, 1, cv2.KMEANS_PP_CENTERS)
-    if float(np.linalg.norm(centres[0] - centres[1])) < SPLIT_MIN_DISTANCE:
+    _, labels_px, centres = cv2.kmeans(pixels, SPLIT_CLUSTERS, None, crit, 1, cv2.KMEANS_PP_CENTERS)
+    gaps = [np.linalg.norm(a - b) for i, a in enumerate(centres) for b in centres[i + 1 :]]
+    if max(gaps) < SPLIT_MIN_DISTANCE:
         return []
-    d0 = ((ycc - centres[0]) ** 2).sum(axis=2)
-    d1 = ((ycc - centres[1]) ** 2).sum(axis=2)
-    out: list[Candidate] = []
-    for part in (inside & (d0 <= d1), inside & (d1 < d0)):
-        part = cv2.morphologyEx(part.astype(np.uint8), cv2.MORPH_OPEN, _KERNEL5)
+    cluster = np.zeros(region.shape, np.uint8)
+    cluster[inside] = labels_px[:, 0].astype(np.uint8) + 1
+    region_area = int(inside.sum())
+    parts = []  # (area, labels image, label) of every part large enough, not the whole region again
+    for k in range(1, len(centres) + 1):
+        part = cv2.morphologyEx((cluster == k).astype(np.uint8), cv2.MORPH_OPEN, _KERNEL3)
         n, labels, stats, _ = cv2.connectedComponentsWithStats(part, connectivity=8)
-        for lab in (np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable")[:2] + 1) if n > 1 else []:
-            px, py, pw, ph, parea = (int(v) for v in stats[lab])
-            area = int(round(parea / (s * s)))
-            if area < min_area:
-                continue
-            sub = (labels[py : py + ph, px : px + pw] == lab).astype(np.uint8)
-            ox, oy = origin[0] + int(round(px / s)), origin[1] + int(round(py / s))
-            sides = (ox <= 0, oy <= 0, ox + pw / s >= image_size[0] - 1, oy + ph / s >= image_size[1] - 1)
-            cand = _candidate(sub, (ox, oy), s, area, sides)
-            if cand is not None:
-                out.append(cand)
+        for lab in range(1, n):
+            parea = int(stats[lab, cv2.CC_STAT_AREA])
+            if parea / (s * s) >= min_area and parea < SPLIT_MAX_SHARE * region_area:
+                parts.append((parea, labels, lab, stats[lab]))
+    parts.sort(key=lambda p: -p[0])
+    out: list[Candidate] = []
+    for parea, labels, lab, st in parts[:MAX_SPLIT_PARTS]:
+        px, py, pw, ph = (int(v) for v in st[:4])
+        sub = (labels[py : py + ph, px : px + pw] == lab).astype(np.uint8)
+        ox, oy = origin[0] + int(round(px / s)), origin[1] + int(round(py / s))
+        sides = (ox <= 0, oy <= 0, ox + pw / s >= image_size[0] - 1, oy + ph / s >= image_size[1] - 1)
+        cand = _candidate(sub, (ox, oy), s, int(round(parea / (s * s))), sides)
+        if cand is not None:
+            out.append(cand)
     return out
 
 

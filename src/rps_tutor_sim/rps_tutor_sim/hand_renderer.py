@@ -18,7 +18,7 @@ The same seed gives the same image, bit for bit.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -52,6 +52,7 @@ class Scene:
     label: str  # one of CLASSES
     hand_mask: np.ndarray  # (240, 320) bool, pixels of the hand and forearm (empty for none)
     palm_width: float  # px (0 for none)
+    meta: dict = field(default_factory=dict)  # what was drawn: background kind, face, tone, ...
 
 
 def skin_tone(t: float, rng: np.random.Generator) -> np.ndarray:
@@ -218,8 +219,8 @@ def _random_colour(rng: np.random.Generator, skin_like: float = 0.0, avoid: np.n
     return col
 
 
-def _background(rng: np.random.Generator, h: int, w: int, tone: np.ndarray | None = None) -> np.ndarray:
-    """A float32 (h, w, 3) background, 0..255."""
+def _background(rng: np.random.Generator, h: int, w: int, tone: np.ndarray | None = None) -> tuple[np.ndarray, str]:
+    """A float32 (h, w, 3) background, 0..255, and its kind."""
     kind = rng.choice(
         ["plain", "gradient", "clutter", "room", "texture", "skin_wall"], p=[0.1, 0.12, 0.3, 0.22, 0.13, 0.13]
     )
@@ -274,7 +275,7 @@ def _background(rng: np.random.Generator, h: int, w: int, tone: np.ndarray | Non
         img = np.where(region[:, :, None] > 0, col * grain, img)
     if rng.random() < 0.5:  # fine texture everywhere
         img = img * (1.0 + rng.uniform(0.02, 0.15) * (_smooth_noise((h, w), rng.uniform(1, 4), rng)[:, :, None] - 0.5))
-    return img.astype(np.float32)
+    return img.astype(np.float32), str(kind)
 
 
 def _draw_face(
@@ -460,8 +461,10 @@ def render_scene(label: str | Move | None, rng: np.random.Generator, width: int 
     """Render one frame showing ``label`` (a Move, its word, or None / "none" for no hand)."""
     if isinstance(label, str):
         label = None if label == "none" else Move.from_word(label)
-    tone = skin_tone(rng.beta(1.1, 1.1), rng)
-    img = _background(rng, height, width, tone if label is not None else None)
+    darkness = float(rng.beta(1.1, 1.1))
+    tone = skin_tone(darkness, rng)
+    img, kind = _background(rng, height, width, tone if label is not None else None)
+    meta: dict = {"background": kind, "darkness": round(darkness, 3), "face": False}
     hand_mask = np.zeros((height, width), bool)
     palm_px = 0.0
     centre = None
@@ -473,6 +476,7 @@ def render_scene(label: str | Move | None, rng: np.random.Generator, width: int 
         face_tone = tone if rng.random() < 0.8 else skin_tone(rng.random(), rng)
         avoid = (centre[0], centre[1] - palm_px, 2.2 * palm_px) if centre is not None else None
         _draw_face(img, rng, face_tone, avoid)
+        meta["face"] = True
     if label is not None:
         # fingers mostly up, the forearm towards the bottom or a side of the frame
         angle = math.radians(rng.normal(0.0, 35.0)) if rng.random() < 0.85 else math.radians(rng.uniform(-110, 110))
@@ -491,7 +495,8 @@ def render_scene(label: str | Move | None, rng: np.random.Generator, width: int 
         img[:] = img * (1 - a) + arm_tone.astype(np.float32) * a
     image = _camera(img, rng)
     name = "none" if label is None else label.word
-    return Scene(image=image, label=name, hand_mask=hand_mask, palm_width=palm_px)
+    meta["palm_px"] = round(palm_px, 1)
+    return Scene(image=image, label=name, hand_mask=hand_mask, palm_width=palm_px, meta=meta)
 
 
 def scene_rng(seed: int, index: int) -> np.random.Generator:

@@ -1,0 +1,116 @@
+"""Gesture recognition: speed and accuracy of ours (skin filter + ELM) and of MediaPipe Hands.
+
+    .venv/bin/python bench/gesture_speed.py [--n 2000] [--seed 2] [--data DIR] [--train-n 5000]
+
+Held-out frames: ``--n`` freshly rendered 320x240 scenes (seed ``--seed``, never used for the
+shipped model), or an image folder ``--data`` (e.g. your own photos), fitted to 320x240.
+Prints, on one core: ms per frame for filter + features + ELM and the accuracy of the shipped
+model; the time to train an ELM on ``--train-n`` rendered images (feature extraction on all
+cores, and on one); and, when bench/peers/setup_mediapipe.sh has been run, MediaPipe Hands with a
+finger-counting rule on the same frames.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, as the target says
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+from rps_perception.classifier import GestureClassifier  # noqa: E402
+from rps_perception.dataset import CLASSES, fit_to_camera, list_images, read_rgb  # noqa: E402
+from rps_tutor_sim.hand_renderer import render_scene, scene_rng  # noqa: E402
+from rps_tutor_sim.render_hands import render_dataset  # noqa: E402
+
+from rps_perception import training  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+PEER_PY = HERE / "peers" / ".venv-mediapipe" / "bin" / "python"
+
+
+def held_out(args) -> tuple[np.ndarray, list[str]]:
+    if args.data:
+        items = list_images(args.data)
+        return np.stack([fit_to_camera(read_rgb(p)) for p, _ in items]), [c for _, c in items]
+    scenes = [render_scene(CLASSES[i % 4], scene_rng(args.seed, i)) for i in range(args.n)]
+    return np.stack([s.image for s in scenes]), [s.label for s in scenes]
+
+
+def score(labels: list[str], truth: list[str]) -> tuple[float, dict[str, float]]:
+    acc = float(np.mean([a == b for a, b in zip(labels, truth, strict=True)]))
+    per = {}
+    for c in CLASSES:
+        idx = [i for i, t in enumerate(truth) if t == c]
+        if idx:
+            per[c] = float(np.mean([labels[i] == c for i in idx]))
+    return acc, per
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--n", type=int, default=2000)
+    ap.add_argument("--seed", type=int, default=2)
+    ap.add_argument("--data", type=Path, default=None)
+    ap.add_argument("--train-n", type=int, default=5000)
+    args = ap.parse_args()
+    cv2.setNumThreads(1)
+    frames, truth = held_out(args)
+    source = f"folder {args.data}" if args.data else f"rendered, seed {args.seed}"
+    print(f"held-out frames: {len(frames)} ({source})")
+
+    clf = GestureClassifier()
+    for f in frames[:20]:
+        clf.classify(f)
+    t0 = time.perf_counter()
+    ours = [clf.classify(f).label for f in frames]
+    ms = (time.perf_counter() - t0) * 1000 / len(frames)
+    acc, per = score(ours, truth)
+    print(f"ours (skin filter + ELM, shipped model): {ms:.2f} ms/frame, accuracy {acc:.4f}  "
+          + " ".join(f"{k} {v:.3f}" for k, v in per.items()))  # fmt: skip
+
+    if args.train_n:
+        with tempfile.TemporaryDirectory() as tmp:
+            render_dataset(Path(tmp), args.train_n, seed=1, quiet=True)
+            items = list_images(tmp)
+            for workers in (0, 1):
+                t0 = time.perf_counter()
+                samples = training.extract(items, workers)
+                t1 = time.perf_counter()
+                training.fit(samples)
+                t2 = time.perf_counter()
+                label = "all cores" if workers == 0 else "one core"
+                print(f"training on {len(items)} images ({label}): {t2 - t0:.1f} s "
+                      f"(features {t1 - t0:.1f} s, ELM fit {t2 - t1:.1f} s)")  # fmt: skip
+
+    if PEER_PY.exists():
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "frames.npy"
+            np.save(path, frames)
+            env = {**os.environ, "OMP_NUM_THREADS": "1"}
+            out = subprocess.run([str(PEER_PY), str(HERE / "peers" / "mediapipe_peer.py"), str(path)],
+                                 capture_output=True, text=True, env=env, check=False)  # fmt: skip
+        if out.returncode != 0:
+            print(f"MediaPipe peer failed: {out.stderr.strip().splitlines()[-1] if out.stderr else out.returncode}")
+        else:
+            res = json.loads(out.stdout.strip().splitlines()[-1])
+            acc_p, per_p = score(res["labels"], truth)
+            print(f"MediaPipe Hands 0.10.21 + finger rule: {res['ms_per_frame']:.2f} ms/frame, accuracy {acc_p:.4f}  "
+                  + " ".join(f"{k} {v:.3f}" for k, v in per_p.items()))  # fmt: skip
+            print(f"ratio: ours is {res['ms_per_frame'] / ms:.1f}x faster; accuracy {acc:.3f} vs {acc_p:.3f}")
+    else:
+        print(f"MediaPipe peer not set up ({PEER_PY} missing): bash bench/peers/setup_mediapipe.sh")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
