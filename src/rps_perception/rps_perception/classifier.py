@@ -54,6 +54,10 @@ class GestureClassifier:
         if model.input_weights_.shape[0] != N_FEATURES:
             raise ValueError(f"model expects {model.input_weights_.shape[0]} features, this code makes {N_FEATURES}")
         skin.validate()
+        # one OpenCV thread: a 320x240 frame is too small to gain from more, and k-means and
+        # reductions split over threads can round differently from run to run; with one
+        # thread a frame always gets the same answer
+        cv2.setNumThreads(1)
         self.skin = skin
         self.max_candidates = max_candidates
         self.min_area = min_area

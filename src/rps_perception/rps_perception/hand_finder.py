@@ -24,7 +24,8 @@ CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm 
 MAX_CROP = 96  # px: longest side of a region's crop after shrinking (speed; features use R units)
 SPLIT_MIN_AREA = 600  # px (at the half resolution the classifier works at, 2400 camera px):
 #   regions this large are also split by colour (a hand before a wall)
-MAX_SPLIT_PARTS = 3  # colour-split parts kept as candidates (the largest ones)
+MAX_SPLIT_PARTS = 5  # colour-split parts kept as candidates (the largest ones); 3 -> 5 finds
+#   the hand as a region of its own in 89 % of rendered frames instead of 85 %
 SPLIT_CLUSTERS = 3  # a hand, the surface behind it and a third object often merge into one region
 SPLIT_LUMA_WEIGHT = 0.4  # shading changes luminance across a hand; colour tells hand from wall better
 SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the farthest colour centres for a split to count
