@@ -1,7 +1,8 @@
-# Parameters of `ros2 run rps_perception gesture` (ros2 run ... --ros-args --params-file this).
+# Parameters of `ros2 run rps_perception gesture --ros-args --params-file <this file>`.
 gesture:
   ros__parameters:
-    model_path: ""        # empty: the model shipped inside the package
-    stable_frames: 4      # frames of one class in a row before it is published
-    release_frames: 3     # frames without a hand before the next gesture may be published
-    min_score: 0.0        # ELM hand-vs-none margin below which a frame counts as "no hand"
+    model_path: ""          # ELM model file; empty: the model shipped inside the package
+    stable_frames: 4        # frames of one class in a row before it is published (1..60)
+    release_frames: 3       # frames without a hand that end a showing (1..120)
+    min_margin: 0.0         # hand-over-none ELM margin below which a frame shows no hand (-5..5)
+    fit_other_sizes: false  # true: fit frames of other sizes (a webcam) to 320x240 instead of dropping them
