@@ -195,3 +195,19 @@ def test_shipped_model_loads_and_classifies_rendered_frames():
     truth = ["rock", "paper", "scissors", "none"] * 10
     acc = np.mean([a == b for a, b in zip(labels, truth, strict=True)])
     assert acc > 0.5  # far above chance (0.25) on frames the model never saw
+
+
+def test_silhouette_follows_the_hand_when_it_turns():
+    from rps_perception.features import FEATURE_NAMES
+
+    sil = np.char.startswith(np.array(FEATURE_NAMES), "sil_")
+    img = draw_hand_shape(2)
+    feats = []
+    for angle in (0, 30, 150):
+        turned = cv2.warpAffine(
+            img, cv2.getRotationMatrix2D((160, 130), angle, 1.0), (320, 240), borderMode=cv2.BORDER_REPLICATE
+        )
+        cand = find_candidates(filtered_mask(turned))[0]
+        feats.append(candidate_features(cand, cv2.cvtColor(turned, cv2.COLOR_RGB2GRAY))[sil])
+    assert np.corrcoef(feats[0], feats[1])[0, 1] > 0.95
+    assert np.corrcoef(feats[0], feats[2])[0, 1] > 0.95

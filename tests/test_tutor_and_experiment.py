@@ -6,8 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from rps_interfaces.protocol import TrialProtocol
 from rps_tutor_sim.offline_session import TRIAL_COLUMNS, run_session
-from rps_tutor_sim.protocol import TrialProtocol
 from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
 
 from rps_tutor_sim import experiment, rules

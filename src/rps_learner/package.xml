@@ -6,6 +6,9 @@
   <description>RCHP random rate network (Soltoggio et al. 2013): numpy/numba core, no ROS.</description>
   <maintainer email="rps@example.org">rps team</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rps_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -17,6 +17,8 @@ setup(
     description="RCHP random rate network core.",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [],
+        "console_scripts": [
+            "learner = rps_learner.learner_node:main",
+        ],
     },
 )

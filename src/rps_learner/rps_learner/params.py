@@ -129,3 +129,21 @@ class LearnerParams:
                 f"learner parameter group_size={self.group_size}: {need} disjoint group neurons "
                 f"do not fit in {pool} candidate neurons"
             )
+
+
+# Allowed range of every numeric value, inclusive: what the learner node declares its
+# parameters with (a value outside is refused at start-up, naming the parameter and the range).
+# The stimulus index and the answer words fix 9 inputs and 3 outputs.
+PARAM_RANGES: dict[str, tuple[float, float]] = {
+    "n_neurons": (2, 100_000), "n_excitatory": (1, 100_000), "p_connect": (0.0, 1.0),
+    "kappa_exc": (0.0, 100.0), "kappa_inh": (-100.0, 0.0), "dt": (0.001, 10.0), "noise": (0.0, 10.0),
+    "alpha": (0.0, 10.0), "beta": (0.0, 10.0), "theta_hi0": (-10.0, 10.0), "theta_lo0": (-10.0, 10.0),
+    "rate_window": (0.001, 3600.0), "mu": (0.0, 100.0), "rate_high": (0.0, 100.0), "rate_low": (0.0, 100.0),
+    "eta": (0.0, 10.0), "tau_c": (0.001, 3600.0), "tau_m": (0.001, 3600.0), "w_max": (0.001, 100.0),
+    "group_size": (1, 10_000), "n_inputs": (9, 9), "n_outputs": (3, 3), "input_strength": (0.0, 1000.0),
+    "action_feedback": (0.0, 1000.0), "gamma": (0.001, 100.0), "lam": (0.0, 100.0), "b": (-10.0, 10.0),
+    "w_exc_init": (0.0, 100.0), "w_exc_init_spread": (0.0, 100.0), "w_inh": (0.0, 100.0),
+    "w_to_inh": (0.0, 100.0), "w_inh_to_inh": (0.0, 100.0), "trace_clip": (0.001, 1000.0),
+    "m_clip": (0.001, 1000.0), "weight_rate": (0.0, 100.0), "theta_lo_max": (-10.0, 10.0),
+    "theta_hi_min": (-10.0, 10.0),
+}  # fmt: skip

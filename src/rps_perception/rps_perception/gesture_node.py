@@ -9,11 +9,8 @@ saying what was wrong, and counted on ``/diagnostics``; the node never dies of i
 from __future__ import annotations
 
 import sys
-from collections import Counter
 
-import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.executors import ExternalShutdownException
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rps_interfaces.images import (
     CAMERA_HEIGHT,
@@ -22,6 +19,8 @@ from rps_interfaces.images import (
     array_to_rgb,
     image_to_array,
 )  # fmt: skip
+from rps_interfaces.node_health import InputHealth
+from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
@@ -33,7 +32,6 @@ from rps_perception.elm import ModelFileError
 from rps_perception.stability import GestureDebouncer
 
 COLOUR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8")  # the skin filter needs colour
-WARN_PERIOD_S = 5.0  # at most one warning per kind of bad frame in this many seconds
 
 
 class GestureNode(Node):
@@ -55,7 +53,8 @@ class GestureNode(Node):
         except (ModelFileError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None
         self.debouncer = GestureDebouncer(stable, release)
-        self.counts: Counter[str] = Counter()
+        self.health = InputHealth(self, "rps_perception/gesture", "icub_left_eye")
+        self.counts = self.health.counts
         self.pub = self.create_publisher(String, topics.TUTOR_MOVE, topics.qos_profile(topics.TUTOR_MOVE))
         self.diag_pub = self.create_publisher(
             DiagnosticArray, topics.DIAGNOSTICS, topics.qos_profile(topics.DIAGNOSTICS)
@@ -69,10 +68,10 @@ class GestureNode(Node):
         try:
             rgb = self.decode(msg)
         except ImageFormatError as exc:
-            self.reject("bad_frame", f"dropped a camera frame: {exc}")
+            self.health.reject("bad_frame", f"dropped a camera frame: {exc}")
             return
         except Exception as exc:  # noqa: BLE001 - a frame must never kill the node
-            self.reject("bad_frame", f"dropped an undecodable camera frame: {type(exc).__name__}: {exc}")
+            self.health.reject("bad_frame", f"dropped an undecodable camera frame: {type(exc).__name__}: {exc}")
             return
         result = self.classifier.classify(rgb)
         self.counts[f"seen_{result.label}"] += 1
@@ -90,45 +89,14 @@ class GestureNode(Node):
         rgb = array_to_rgb(image_to_array(msg, expect_size=size), msg.encoding)
         return fit_to_camera(rgb) if self.fit_other_sizes else rgb
 
-    def reject(self, kind: str, message: str) -> None:
-        """Count a rejected message and warn, at most once per WARN_PERIOD_S."""
-        self.counts[f"rejected_{kind}"] += 1
-        self.counts["rejected"] += 1
-        self.get_logger().warning(
-            f"{message} ({self.counts['rejected']} rejected so far)", throttle_duration_sec=WARN_PERIOD_S
-        )
-
     def publish_diagnostics(self) -> None:
         """Counters of frames, classes, publications and rejections on /diagnostics."""
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if self.counts["rejected"] else DiagnosticStatus.OK,
-            name="rps_perception/gesture", hardware_id="icub_left_eye",
-            message=f"{self.counts['rejected']} frames rejected" if self.counts["rejected"] else "ok",
-            values=[KeyValue(key=k, value=str(v)) for k, v in sorted(self.counts.items())],
-        )  # fmt: skip
-        arr = DiagnosticArray(status=[status])
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.diag_pub.publish(arr)
+        self.diag_pub.publish(self.health.diagnostics())
 
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``ros2 run rps_perception gesture``."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = GestureNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterValueError as exc:
-        print(f"gesture: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
-
+    return spin_node(GestureNode, args, "gesture")
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -19,12 +19,12 @@ from typing import Any
 
 import numpy as np
 import yaml
+from rps_interfaces.protocol import TrialProtocol
 from rps_learner.params import LearnerParams
 from tqdm import tqdm
 
 from rps_tutor_sim import rules
 from rps_tutor_sim.offline_session import TRIAL_COLUMNS, SessionResult, run_session
-from rps_tutor_sim.protocol import TrialProtocol
 from rps_tutor_sim.tutor_policy import TutorPolicy
 
 _progress_queue: Any = None

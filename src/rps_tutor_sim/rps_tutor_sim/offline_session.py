@@ -8,12 +8,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from rps_interfaces.protocol import TrialProtocol
 from rps_interfaces.vocabulary import N_MOVES, Move, Outcome, stimulus_index
 from rps_learner.network import RCHPNetwork
 from rps_learner.params import LearnerParams
 
 from rps_tutor_sim import rules
-from rps_tutor_sim.protocol import TrialProtocol
 from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
 
 # event kinds, in the order they are handled when they fall on the same step

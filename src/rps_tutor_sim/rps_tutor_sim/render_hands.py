@@ -1,6 +1,6 @@
 """``rps-render-hands``: write an image-folder data set of rendered camera frames.
 
-    rps-render-hands --out DIR --n N --seed S [--workers W]
+    rps-render-hands --out DIR --n N --seed S [--start K] [--workers W]
 
 writes ``DIR/{rock,paper,scissors,none}/NNNNN.png`` (classes in turn, so balanced), image i
 drawn from its own generator (seed S, index i): any image can be re-made alone, and the set
@@ -31,11 +31,13 @@ def _render_one(job: tuple[str, int, int]) -> str:
     return label
 
 
-def render_dataset(out: Path, n: int, seed: int, workers: int = 0, quiet: bool = False) -> dict[str, int]:
-    """Render ``n`` frames into ``out``; returns images per class."""
+def render_dataset(
+    out: Path, n: int, seed: int, workers: int = 0, quiet: bool = False, start: int = 0
+) -> dict[str, int]:
+    """Render frames ``start`` .. ``start + n - 1`` of set ``seed`` into ``out``; returns images per class."""
     for label in CLASSES:
         (out / label).mkdir(parents=True, exist_ok=True)
-    jobs = [(str(out), seed, i) for i in range(n)]
+    jobs = [(str(out), seed, i) for i in range(start, start + n)]
     counts = dict.fromkeys(CLASSES, 0)
     workers = workers or os.cpu_count() or 1
     bar = tqdm(total=n, unit="img", disable=quiet, desc="render")
@@ -58,12 +60,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", required=True, type=Path, help="output folder")
     ap.add_argument("--n", type=int, default=2000, help="number of images (default 2000)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the set (default 0)")
+    ap.add_argument("--start", type=int, default=0, help="index of the first image (to extend a set; default 0)")
     ap.add_argument("--workers", type=int, default=0, help="processes (default: all cores)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     if args.n < 1:
         ap.error("--n must be >= 1")
-    counts = render_dataset(args.out, args.n, args.seed, args.workers, args.quiet)
+    if args.start < 0:
+        ap.error("--start must be >= 0")
+    counts = render_dataset(args.out, args.n, args.seed, args.workers, args.quiet, args.start)
     print(f"wrote {sum(counts.values())} images to {args.out}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     return 0
 

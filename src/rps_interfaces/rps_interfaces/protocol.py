@@ -1,4 +1,4 @@
-"""Timings of one trial of the robot loop, shared by the offline harness and the ROS graph.
+"""Timings of one trial of the robot loop, shared by the offline harness and the ROS graph nodes.
 
 The paper gives the trial interval (6-12 s); the rest is the choreography of section II.A
 ("one, two, three, go", the tutor's move, the answer) turned into numbers, each a named choice.

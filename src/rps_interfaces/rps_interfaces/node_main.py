@@ -1,0 +1,34 @@
+"""The one ``main()`` of every rps node: init, spin, clean shutdown, parameter errors as exit 2.
+
+Written the stock-Jazzy way (no ``with rclpy.init()``): try/finally and ``rclpy.try_shutdown``.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from typing import Any
+
+from rps_interfaces.ros_params import ParameterValueError
+
+
+def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name: str = "node") -> int:
+    """Create the node with ``make_node()`` and spin it until Ctrl-C or shutdown; exit code."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = make_node()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterValueError as exc:
+        print(f"{name}: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,140 @@
+"""The learner's side of a trial, step by step: the core of the learner node (no ROS).
+
+Events arrive as they happen (the robot's move at "go", the tutor's move once the camera has
+seen it, touches as reward), and the network advances one step of dt per :meth:`step`.  The
+two moves of a trial form the stimulus (Table I order); the input group stays on for
+``input_duration``; the answer is the output group with the highest mean activity over the
+``readout_window`` from one step after onset (as in the offline harness); the answering group
+then gets the action feedback for ``feedback_duration``.  Rewards are summed between steps and
+enter the modulation as one impulse at the next step.
+
+The loop knows moves and actions only as indices; it never knows which answer is right.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+from rps_interfaces.protocol import TrialProtocol
+from rps_interfaces.vocabulary import N_MOVES, stimulus_index
+
+from rps_learner.network import RCHPNetwork
+
+PAIR_WINDOW = 3.0  # s: a tutor move is paired with the robot move of the trial only if they are
+#   at most this far apart (the gesture node answers about 0.4 s after "go"; a move seen much
+#   later belongs to no trial and is dropped)
+MAX_ABS_REWARD = 10.0  # |r| summed over one step beyond this is clipped (a stuck sensor, a burst)
+
+
+@dataclass
+class Answer:
+    """The learner's answer to a trial."""
+
+    trial: int
+    stimulus: int
+    action: int
+    activity: np.ndarray  # mean output-group activity over the readout window
+
+
+class LearnerLoop:
+    """Drives an :class:`RCHPNetwork` from trial events, one step at a time."""
+
+    def __init__(self, net: RCHPNetwork, protocol: TrialProtocol | None = None) -> None:
+        self.net = net
+        protocol = protocol or TrialProtocol()
+        dt = net.params.dt
+        self.dt = dt
+        self.input_steps = max(1, round(protocol.input_duration / dt))
+        self.readout_steps = max(1, round(protocol.readout_window / dt))
+        self.feedback_steps = max(1, round(protocol.feedback_duration / dt))
+        self.counts: Counter[str] = Counter()
+        self.trial = -1
+        self._robot: tuple[int, float] | None = None  # (move, time) of the current trial
+        self._tutor: tuple[int, float] | None = None  # a tutor move waiting for its robot move
+        self._paired = False
+        self._onset: int | None = None  # step of stimulus onset
+        self._window: list[np.ndarray] = []
+        self._input_off_at: int | None = None
+        self._feedback_off_at: int | None = None
+        self._pending_reward = 0.0
+
+    @property
+    def time(self) -> float:
+        """Simulated time of the network (s)."""
+        return self.net.time
+
+    # ------------------------------------------------------------------ events
+    def on_robot_move(self, move: int) -> None:
+        """The robot showed ``move`` (index 0..2): a new trial starts."""
+        if not 0 <= move < N_MOVES:
+            raise ValueError(f"robot move {move} out of range 0..{N_MOVES - 1}")
+        self.trial += 1
+        self._robot = (move, self.time)
+        self._paired = False
+        if self._tutor is not None and abs(self.time - self._tutor[1]) <= PAIR_WINDOW:
+            self._start_stimulus(self._tutor[0])
+        self._tutor = None
+
+    def on_tutor_move(self, move: int) -> bool:
+        """The tutor's ``move`` was seen; returns False if it belongs to no trial (dropped)."""
+        if not 0 <= move < N_MOVES:
+            raise ValueError(f"tutor move {move} out of range 0..{N_MOVES - 1}")
+        if self._robot is not None and not self._paired and self.time - self._robot[1] <= PAIR_WINDOW:
+            self._start_stimulus(move)
+            return True
+        if self._robot is not None and self._paired and self.time - self._robot[1] <= PAIR_WINDOW:
+            self.counts["duplicate_tutor_move"] += 1
+            return False
+        self._tutor = (move, self.time)  # may be early: wait for the robot's move
+        return True
+
+    def on_reward(self, r: float) -> None:
+        """Add a touch's reward (signed) to the next step's impulse."""
+        if not math.isfinite(r):
+            raise ValueError(f"reward {r!r} is not a finite number")
+        self._pending_reward += float(r)
+
+    def _start_stimulus(self, tutor_move: int) -> None:
+        robot = self._robot[0]
+        stim = stimulus_index(robot, tutor_move)
+        self._paired = True
+        self._stimulus = int(stim)
+        self.net.set_input(self._stimulus)
+        self._onset = self.net.step_count
+        self._window = []
+        self._input_off_at = self._onset + self.input_steps
+        self.counts["stimuli"] += 1
+
+    # ------------------------------------------------------------------ time
+    def step(self) -> Answer | None:
+        """Advance the network one step; returns the answer when one is made at this step."""
+        r = np.zeros(1)
+        if self._pending_reward:
+            r[0] = float(np.clip(self._pending_reward, -MAX_ABS_REWARD, MAX_ABS_REWARD))
+            if r[0] != self._pending_reward:
+                self.counts["reward_clipped"] += 1
+            self._pending_reward = 0.0
+        rec = self.net.advance(1, r)
+        now = self.net.step_count
+        answer = None
+        if self._onset is not None:
+            if now > self._onset + 1:  # the window starts one step after onset
+                self._window.append(rec.output_activity[0])
+            if len(self._window) >= self.readout_steps:
+                activity = np.mean(self._window, axis=0)
+                action = int(np.argmax(activity))
+                self.net.set_action_feedback(action)
+                self._feedback_off_at = now + self.feedback_steps
+                answer = Answer(self.trial, self._stimulus, action, activity)
+                self._onset = None
+                self.counts["answers"] += 1
+        if self._input_off_at is not None and now >= self._input_off_at:
+            self.net.set_input(None)
+            self._input_off_at = None
+        if self._feedback_off_at is not None and now >= self._feedback_off_at:
+            self.net.set_action_feedback(None)
+            self._feedback_off_at = None
+        return answer
