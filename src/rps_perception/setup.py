@@ -24,6 +24,7 @@ setup(
     entry_points={
         "console_scripts": [
             "gesture = rps_perception.gesture_node:main",
+            "skin_reader = rps_perception.skin_reader_node:main",
             "rps-train-elm = rps_perception.train_elm:main",
             "rps-eval-gestures = rps_perception.eval_gestures:main",
         ],
