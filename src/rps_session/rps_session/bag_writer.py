@@ -1,0 +1,83 @@
+"""Writing a session to a rosbag2 directory: MCAP storage, metadata.yaml version 9 (rosbags).
+
+No rclpy: messages arrive already serialized (CDR), as a ``raw=True`` subscription delivers
+them, so they are stored byte for byte.  Connections (topic, type, QoS) are added on first use.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import TracebackType
+
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+BAG_VERSION = 9  # the rosbag2 metadata version of ROS 2 Jazzy
+
+
+class BagWriteError(OSError):
+    """The bag could not be created or written; the message says where and why."""
+
+
+def _qos(reliable: bool, depth: int) -> Qos:
+    """The rosbag2 description of a QoS profile (what ``ros2 bag play`` offers again)."""
+    infinite = QosTime(sec=2147483647, nsec=4294967295)  # rosbag2's "infinite" duration
+    return Qos(
+        history=QosHistory.KEEP_LAST,
+        depth=depth,
+        reliability=QosReliability.RELIABLE if reliable else QosReliability.BEST_EFFORT,
+        durability=QosDurability.VOLATILE,
+        deadline=infinite,
+        lifespan=infinite,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=infinite,
+        avoid_ros_namespace_conventions=False,
+    )
+
+
+class BagRecorder:
+    """Append serialized messages to a new bag directory; use as a context manager."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if self.path.exists():
+            raise BagWriteError(f"{self.path}: already exists (a bag is never overwritten)")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+        try:
+            self._writer.open()
+        except Exception as exc:  # noqa: BLE001 - rosbags raises its own and OS errors
+            raise BagWriteError(f"{self.path}: cannot create the bag ({exc})") from exc
+        self._connections: dict[str, object] = {}
+        self.counts: dict[str, int] = {}
+        self.closed = False
+
+    def write(self, topic: str, msgtype: str, timestamp_ns: int, data: bytes,
+              reliable: bool = True, depth: int = 10) -> None:  # fmt: skip
+        """Store one serialized message of ``msgtype`` received on ``topic`` at ``timestamp_ns``."""
+        if self.closed:
+            raise BagWriteError(f"{self.path}: bag already closed")
+        conn = self._connections.get(topic)
+        if conn is None:
+            conn = self._writer.add_connection(
+                topic, msgtype, typestore=self._typestore, offered_qos_profiles=[_qos(reliable, depth)]
+            )
+            self._connections[topic] = conn
+        self._writer.write(conn, int(timestamp_ns), bytes(data))
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def close(self) -> None:
+        """Finish the MCAP file and write metadata.yaml; safe to call twice."""
+        if not self.closed:
+            self.closed = True
+            self._writer.close()
+
+    def __enter__(self) -> BagRecorder:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()

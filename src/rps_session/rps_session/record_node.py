@@ -1,0 +1,65 @@
+"""``ros2 run rps_session record``: every contract topic to a rosbag2 directory.
+
+MCAP storage, metadata.yaml version 9, written with rosbags; messages are stored serialized,
+byte for byte, stamped with the node's clock (sim time under ``use_sim_time``).  The bag is
+closed cleanly on SIGINT and SIGTERM.  Parameters: ``output`` (the bag directory, which must
+not exist yet; default ``bags/<UTC timestamp>``) and ``topics`` (default: all of the contract).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from rclpy.node import Node
+from rps_interfaces.node_main import spin_node
+from rps_interfaces.ros_params import ParameterValueError, declare
+
+from rps_interfaces import topics
+from rps_session.bag_writer import BagRecorder, BagWriteError
+
+
+class RecordNode(Node):
+    """Subscribes (raw) to each topic and appends every message to the bag."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("record", **kwargs)
+        default_out = f"bags/{time.strftime('%Y%m%d-%H%M%S', time.gmtime())}"
+        output = declare(self, "output", default_out, "bag directory to create (must not exist)")
+        wanted = declare(self, "topics", list(topics.CONTRACT), "topics to record (default: the whole contract)")
+        unknown = [t for t in wanted if t not in topics.CONTRACT]
+        if unknown:
+            raise ParameterValueError(f"parameter 'topics' of node 'record': not contract topics: {', '.join(unknown)}")
+        try:
+            self.bag = BagRecorder(Path(output))
+        except BagWriteError as exc:
+            raise ParameterValueError(f"parameter 'output' of node 'record': {exc}") from None
+        for topic in wanted:
+            msgtype, spec = topics.CONTRACT[topic]
+            self.create_subscription(
+                topics.message_class(msgtype), topic,
+                lambda data, t=topic, m=msgtype, s=spec: self.on_message(t, m, s, data),
+                topics.qos_profile(spec), raw=True,
+            )  # fmt: skip
+        self.get_logger().info(f"recording {len(wanted)} topics to {self.bag.path}")
+
+    def on_message(self, topic: str, msgtype: str, spec: topics.QosSpec, data: bytes) -> None:
+        """Append one serialized message."""
+        self.bag.write(topic, msgtype, self.get_clock().now().nanoseconds, data, spec.reliable, spec.depth)
+
+    def destroy_node(self) -> None:
+        """Close the bag (MCAP summary, metadata.yaml) before the node goes."""
+        self.bag.close()
+        total = sum(self.bag.counts.values())
+        self.get_logger().info(f"closed {self.bag.path}: {total} messages on {len(self.bag.counts)} topics")
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run rps_session record``."""
+    return spin_node(RecordNode, args, "record")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

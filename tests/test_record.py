@@ -1,0 +1,99 @@
+"""Recording to a rosbag2 directory (MCAP, version 9): in-process, and the executable on SIGTERM."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+from rosutil import ros_context, spin_until
+from rps_interfaces.images import fill_image
+from rps_interfaces.ros_params import ParameterValueError
+from rps_session.record_node import RecordNode
+from sensor_msgs.msg import Image
+from std_msgs.msg import Float32, String
+
+from rps_interfaces import topics
+
+
+def read_all(bag):
+    store = get_typestore(Stores.ROS2_JAZZY)
+    out = {}
+    with Reader(bag) as reader:
+        for conn, _, raw in reader.messages():
+            out.setdefault(conn.topic, []).append(store.deserialize_cdr(raw, conn.msgtype))
+    return out
+
+
+def test_records_contract_topics_readable_by_rosbags_and_mcap(tmp_path):
+    bag = tmp_path / "bag"
+    with ros_context() as (ctx, ex):
+        rec = RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(bag))])
+        helper = Node("helper", context=ctx)
+        pubs = {
+            t: helper.create_publisher(cls, t, topics.qos_profile(t))
+            for t, cls in [(topics.ANSWER, String), (topics.REWARD, Float32), (topics.CAMERA_LEFT, Image)]
+        }
+        ex.add_node(rec)
+        ex.add_node(helper)
+        assert spin_until(ex, lambda: all(p.get_subscription_count() > 0 for p in pubs.values()))
+        img = np.arange(240 * 320 * 3, dtype=np.uint8).reshape(240, 320, 3)
+        for i in range(3):
+            pubs[topics.ANSWER].publish(String(data=f"i_win{i}"))
+            pubs[topics.REWARD].publish(Float32(data=0.5 * i))
+            pubs[topics.CAMERA_LEFT].publish(fill_image(Image(), img))
+            ex.spin_once(timeout_sec=0.05)
+        assert spin_until(ex, lambda: sum(rec.bag.counts.values()) == 9, timeout=5)
+        rec.destroy_node()
+        helper.destroy_node()
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["version"] == 9 and meta["storage_identifier"] == "mcap" and meta["message_count"] == 9
+    msgs = read_all(bag)
+    assert [m.data for m in msgs[topics.ANSWER]] == ["i_win0", "i_win1", "i_win2"]
+    assert [m.data for m in msgs[topics.REWARD]] == [0.0, 0.5, 1.0]
+    assert np.array_equal(np.asarray(msgs[topics.CAMERA_LEFT][0].data).reshape(240, 320, 3), img)
+    # an independent reader: the mcap library with its ROS 2 decoder
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    (mcap_file,) = bag.glob("*.mcap")
+    with open(mcap_file, "rb") as fh:
+        decoded = [
+            (ch.topic, m)
+            for _, ch, _, m in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages()
+        ]
+    assert len(decoded) == 9 and {t for t, _ in decoded} == {topics.ANSWER, topics.REWARD, topics.CAMERA_LEFT}
+
+
+def test_existing_output_is_refused(tmp_path):
+    with ros_context() as (ctx, _):
+        with pytest.raises(ParameterValueError, match="already exists"):
+            RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(tmp_path))])
+
+
+def test_the_executable_closes_the_bag_on_sigterm(tmp_path):
+    bag = tmp_path / "bag"
+    env = {**os.environ, "ROS_DOMAIN_ID": str(100 + os.getpid() % 100)}
+    code = "import sys; from rps_session.record_node import main; sys.exit(main())"
+    proc = subprocess.Popen([sys.executable, "-c", code, "--ros-args", "-p", f"output:={bag}"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 30
+        while not (bag / "").exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGTERM)
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["version"] == 9
