@@ -32,3 +32,36 @@ def spin_until(ex: SingleThreadedExecutor, cond: Callable[[], bool], timeout: fl
             return True
         ex.spin_once(timeout_sec=step)
     return cond()
+
+
+class LockStepClock:
+    """Drives ``/clock`` from the test: every node with use_sim_time sees time advance only
+    when the test says, and the executor handles everything due before time moves on."""
+
+    def __init__(self, ctx, ex, start: float = 1.0) -> None:
+        from rclpy.node import Node
+        from rosgraph_msgs.msg import Clock
+
+        from rps_interfaces import topics
+
+        self._Clock = Clock
+        self.node = Node("lockstep_clock", context=ctx)
+        self.pub = self.node.create_publisher(Clock, topics.CLOCK, topics.qos_profile(topics.CLOCK))
+        self.ex = ex
+        self.t = start
+        ex.add_node(self.node)
+
+    def publish(self) -> None:
+        msg = self._Clock()
+        sec = int(self.t)
+        msg.clock.sec, msg.clock.nanosec = sec, int(round((self.t - sec) * 1e9))
+        self.pub.publish(msg)
+
+    def advance(self, seconds: float, step: float = 0.02, spins: int = 6) -> None:
+        """Move time on by ``seconds`` in steps of ``step``, spinning after each."""
+        n = int(round(seconds / step))
+        for _ in range(n):
+            self.t += step
+            self.publish()
+            for _ in range(spins):
+                self.ex.spin_once(timeout_sec=0.0)

@@ -8,6 +8,12 @@
   <license>Apache-2.0</license>
   <exec_depend>rps_interfaces</exec_depend>
   <exec_depend>rps_learner</exec_depend>
+  <exec_depend>rps_motion</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -21,6 +21,8 @@ setup(
             "experiment = rps_tutor_sim.experiment:main",
             "rps-experiment = rps_tutor_sim.experiment:main",
             "render_hands = rps_tutor_sim.render_hands:main",
+            "tutor = rps_tutor_sim.tutor_node:main",
+            "sim_clock = rps_tutor_sim.sim_clock_node:main",
             "rps-render-hands = rps_tutor_sim.render_hands:main",
         ],
     },

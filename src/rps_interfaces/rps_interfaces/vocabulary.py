@@ -58,6 +58,15 @@ class Outcome(IntEnum):
             allowed = ", ".join(o.word for o in cls)
             raise ValueError(f"unknown answer word {word!r} (allowed: {allowed})") from None
 
+    @classmethod
+    def from_sentence(cls, text: str) -> Outcome | None:
+        """The answer a spoken sentence gives (case and punctuation ignored), None if it is none."""
+        key = " ".join(text.lower().replace(",", " ").replace(".", " ").replace("!", " ").split())
+        for o in cls:
+            if o.sentence.lower() == key:
+                return o
+        return None
+
 
 N_MOVES = len(Move)
 N_STIMULI = N_MOVES * N_MOVES

@@ -1,0 +1,156 @@
+"""``ros2 run rps_motion game_driver``: the robot's side of the game loop.
+
+Every 6-12 s (ROS time): "one, two, three, go" on ``/iSpeak``, the arm raised at "one" and
+lowered at "go" into the hand configuration of a random move (``/icub/right_arm/command``,
+JointTrajectory of the 16 right-arm joints, radians, within the limits), ``/rps/robot_move`` at
+"go".  The learner's answer is spoken ("I win" / "you win" / "no one wins"); after the tutor's
+touch a happy or sad face goes to ``/icub/face/emotions/in``.  The simulated arm publishes
+``/joint_states`` at 50 Hz.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from builtin_interfaces.msg import Duration
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.node import Node
+from rps_interfaces.node_health import InputHealth
+from rps_interfaces.node_main import spin_node
+from rps_interfaces.protocol import TrialProtocol
+from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_interfaces.vocabulary import N_MOVES, Move, Outcome
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32, String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from rps_interfaces import topics
+from rps_motion.choreography import (
+    FACE_HAPPY,
+    FACE_NEUTRAL,
+    FACE_SAD,
+    RIGHT_ARM_JOINTS,
+    SimulatedArm,
+    next_interval,
+    trial_cues,
+)  # fmt: skip
+
+FACE_REWARD_THRESHOLD = 0.05  # summed |reward| of a trial at which the touch is taken as given
+
+
+class GameDriverNode(Node):
+    """Schedules trials and plays the robot's part of each."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("game_driver", **kwargs)
+        proto = TrialProtocol()
+        seed = declare(self, "seed", 0, "seed of the robot's moves and the trial intervals", lo=0, hi=2**31 - 1)
+        self.interval_min = declare(
+            self, "interval_min", proto.interval_min, "s, shortest gap between trials", lo=3.0, hi=600.0
+        )
+        self.interval_max = declare(
+            self, "interval_max", proto.interval_max, "s, longest gap between trials", lo=3.0, hi=600.0
+        )
+        rate = declare(self, "joint_state_rate", 50.0, "Hz of the simulated /joint_states", lo=1.0, hi=500.0)
+        if self.interval_min > self.interval_max:
+            raise ParameterValueError("parameters 'interval_min'/'interval_max' of node 'game_driver': need min <= max")
+        self.rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x726F626F74])))
+        self.arm = SimulatedArm()
+        self.health = InputHealth(self, "rps_motion/game_driver", "icub_right_arm")
+        self.counts = self.health.counts
+        qos = topics.qos_profile
+        self.pub_speech = self.create_publisher(String, topics.SPEECH, qos(topics.SPEECH))
+        self.pub_face = self.create_publisher(String, topics.FACE, qos(topics.FACE))
+        self.pub_arm = self.create_publisher(JointTrajectory, topics.RIGHT_ARM_COMMAND, qos(topics.RIGHT_ARM_COMMAND))
+        self.pub_joints = self.create_publisher(JointState, topics.JOINT_STATES, qos(topics.JOINT_STATES))
+        self.pub_move = self.create_publisher(String, topics.ROBOT_MOVE, qos(topics.ROBOT_MOVE))
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos(topics.DIAGNOSTICS))
+        self.create_subscription(String, topics.ANSWER, self.on_answer, qos(topics.ANSWER))
+        self.create_subscription(Float32, topics.REWARD, self.on_reward, qos(topics.REWARD))
+        self.trial = -1
+        self.move: Move | None = None
+        self.cues: list = []
+        self.trial_start = None
+        self.next_trial_at = None
+        self.answered = self.face_shown = False
+        self.reward_sum = 0.0
+        self.create_timer(1.0 / rate, self.on_tick)
+        self.create_timer(2.0, lambda: self.pub_diag.publish(self.health.diagnostics({"trials": self.trial + 1})))
+
+    def now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_tick(self) -> None:
+        """Publish joint states; play due cues; start the next trial when it is time."""
+        t = self.now()
+        if self.next_trial_at is None or t < (self.trial_start or 0.0) - 1.0:  # first tick, or time went back
+            self.next_trial_at = t + next_interval(self.rng, self.interval_min, self.interval_max)
+        if t >= self.next_trial_at:
+            self.start_trial(t)
+        while self.cues and t >= self.trial_start + self.cues[0].t:
+            self.play(self.cues.pop(0), t)
+        pos = self.arm.position_at(t)
+        msg = JointState(name=list(RIGHT_ARM_JOINTS), position=pos.tolist(), velocity=self.arm.velocity_at(t).tolist())
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.pub_joints.publish(msg)
+
+    def start_trial(self, t: float) -> None:
+        self.trial += 1
+        self.trial_start = t
+        self.next_trial_at = t + next_interval(self.rng, self.interval_min, self.interval_max)
+        self.move = Move(int(self.rng.integers(N_MOVES)))
+        self.cues = trial_cues(self.move)
+        self.answered = self.face_shown = False
+        self.reward_sum = 0.0
+        self.pub_face.publish(String(data=FACE_NEUTRAL))
+
+    def play(self, cue, t: float) -> None:
+        if cue.word:
+            self.pub_speech.publish(String(data=cue.word))
+        if cue.pose is not None:
+            self.arm.command(cue.pose, cue.duration, t)
+            secs = int(cue.duration)
+            point = JointTrajectoryPoint(
+                positions=cue.pose.tolist(),
+                time_from_start=Duration(sec=secs, nanosec=int(round((cue.duration - secs) * 1e9))),
+            )
+            traj = JointTrajectory(joint_names=list(RIGHT_ARM_JOINTS), points=[point])
+            traj.header.stamp = self.get_clock().now().to_msg()
+            self.pub_arm.publish(traj)
+        if cue.show_move:
+            self.pub_move.publish(String(data=self.move.word))
+            self.get_logger().info(f"trial {self.trial}: robot plays {self.move.word}")
+
+    def on_answer(self, msg: String) -> None:
+        """Say the learner's answer, once per trial."""
+        try:
+            outcome = Outcome.from_word(msg.data)
+        except ValueError as exc:
+            self.health.reject("bad_answer", f"dropped /rps/answer: {exc}")
+            return
+        if self.trial < 0 or self.answered:
+            self.health.reject("unexpected_answer", f"dropped answer {outcome.word!r}: no trial is waiting for one")
+            return
+        self.answered = True
+        self.pub_speech.publish(String(data=outcome.sentence))
+
+    def on_reward(self, msg: Float32) -> None:
+        """Show a happy or sad face once the tutor's touch of this trial is clear."""
+        r = float(msg.data)
+        if not np.isfinite(r):
+            self.health.reject("bad_reward", f"dropped reward {r!r}: not finite")
+            return
+        self.reward_sum += r
+        if not self.face_shown and abs(self.reward_sum) >= FACE_REWARD_THRESHOLD:
+            self.face_shown = True
+            self.pub_face.publish(String(data=FACE_HAPPY if self.reward_sum > 0 else FACE_SAD))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run rps_motion game_driver``."""
+    return spin_node(GameDriverNode, args, "game_driver")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""``ros2 run rps_tutor_sim sim_clock``: ``/clock`` running ``speedup`` times faster than the wall.
+
+Publishes simulated time in steps of ``step`` s, ``speedup / step`` times per wall second, so
+nodes started with ``use_sim_time:=true`` run the session faster than real time.  This node
+itself runs on the wall clock (it must not be started with ``use_sim_time``).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from rps_interfaces.node_main import spin_node
+from rps_interfaces.ros_params import ParameterValueError, declare
+
+from rps_interfaces import topics
+
+
+class SimClockNode(Node):
+    """The session's clock."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("sim_clock", **kwargs)
+        if self.get_parameter("use_sim_time").value:
+            raise ParameterValueError("node 'sim_clock': parameter 'use_sim_time' must be false (it makes the clock)")
+        self.speedup = declare(self, "speedup", 10.0, "simulated seconds per wall second", lo=0.01, hi=1000.0)
+        self.step = declare(self, "step", 0.01, "s of simulated time per /clock message", lo=0.001, hi=1.0)
+        self.t_sim = declare(self, "start", 0.0, "simulated time of the first /clock (s)", lo=0.0, hi=1e9)
+        self.pub = self.create_publisher(Clock, topics.CLOCK, topics.qos_profile(topics.CLOCK))
+        self._wall0 = time.monotonic()
+        self._sim0 = self.t_sim
+        self.create_timer(self.step / self.speedup, self.tick)
+
+    def tick(self) -> None:
+        """Publish the simulated time that corresponds to the wall time elapsed (no drift)."""
+        self.t_sim = self._sim0 + (time.monotonic() - self._wall0) * self.speedup
+        msg = Clock()
+        sec = int(self.t_sim)
+        msg.clock.sec, msg.clock.nanosec = sec, int((self.t_sim - sec) * 1e9)
+        self.pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run rps_tutor_sim sim_clock``."""
+    return spin_node(SimClockNode, args, "sim_clock")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,117 @@
+"""The simulated person at the table (no ROS): hears, shows, sees, judges, touches.
+
+At "go" the tutor picks a move and shows it to the robot's eye for ``show_duration`` (one
+rendered scene, re-published every camera frame); otherwise the eye sees the scene without
+a hand.  It reads the robot's move from the hand joints, judges the spoken answer by the rules
+(Table I), and after the feedback delay presses the left forearm (right answer) or the right one
+(wrong answer), following :class:`TutorPolicy`: delays, missing and wrong feedback, varying
+intensity, habituation.  A touch of strength |r| presses a patch of taxels at pressure
+min(|r|, 1) for max(|r|, 1) x ``press_duration`` s, so the skin reader's reward is |r|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from rps_interfaces.vocabulary import N_MOVES, Move, Outcome
+
+from rps_tutor_sim import rules
+from rps_tutor_sim.hand_renderer import render_scene
+from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
+
+N_TAXEL_VALUES = 384
+PATCH_TAXELS = 24  # taxels under a fingertip press (two triangles of 12)
+
+
+@dataclass
+class Press:
+    """A planned touch."""
+
+    side: str  # "left" (reward) or "right" (punishment)
+    start: float
+    duration: float
+    pressure: float  # 0..1
+    taxels: np.ndarray  # indices pressed
+
+
+@dataclass(frozen=True)
+class TutorTiming:
+    """How the simulated person acts (seconds)."""
+
+    show_duration: float = 1.5  # the hand is held up about 1.5 s (DESIGN.md, the game loop)
+    press_duration: float = 1.0  # a touch of |r| = 1 lasts 1 s at full pressure
+
+
+class SimulatedTutor:
+    """Event-driven core of the tutor node."""
+
+    def __init__(self, policy: TutorPolicy | None = None, seed: int = 0, timing: TutorTiming | None = None) -> None:
+        self.policy = policy or TutorPolicy()
+        self.policy.validate()
+        self.timing = timing or TutorTiming()
+        self.rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x7475746F72])))
+        self.move: Move | None = None
+        self.robot_move: Move | None = None
+        self.show_until = -1.0
+        self.hand_frame: np.ndarray | None = None
+        self.empty_frame = render_scene(None, self.rng).image
+        self.presses: list[Press] = []
+        self.judged = True
+        self.log: list[dict] = []
+
+    def hear(self, text: str, t: float) -> None:
+        """Something was said on /iSpeak at ``t``."""
+        word = text.strip().lower()
+        if word == "go":
+            self.move = Move(int(self.rng.integers(N_MOVES)))
+            scene = render_scene(self.move, self.rng)
+            self.hand_frame = scene.image
+            self.empty_frame = render_scene(None, self.rng).image
+            self.show_until = t + self.timing.show_duration
+            self.judged = False
+            self.robot_move = None
+            return
+        answer = Outcome.from_sentence(text)
+        if answer is not None and not self.judged and self.move is not None and self.robot_move is not None:
+            self.judged = True
+            right = rules.outcome(self.robot_move, self.move)
+            fb = decide_feedback(self.policy, answer == right, t, self.rng)
+            self.log.append({"t": t, "robot": self.robot_move.word, "tutor": self.move.word, "answer": answer.word,
+                             "correct": answer == right, "given": fb.given, "wrong": fb.wrong, "delay": fb.delay,
+                             "reward": fb.reward})  # fmt: skip
+            if fb.given and fb.reward != 0.0:
+                strength = abs(fb.reward)
+                start = int(self.rng.integers(0, N_TAXEL_VALUES - PATCH_TAXELS))
+                self.presses.append(
+                    Press(
+                        "left" if fb.reward > 0 else "right",
+                        t + fb.delay,
+                        max(strength, 1.0) * self.timing.press_duration,
+                        min(strength, 1.0),
+                        np.arange(start, start + PATCH_TAXELS),
+                    )  # fmt: skip
+                )
+
+    def see_robot_hand(self, move: Move) -> None:
+        """The robot's hand shows ``move`` (read from /joint_states after "go")."""
+        self.robot_move = move
+
+    def showing(self, t: float) -> bool:
+        """The hand is held up to the camera at ``t``."""
+        return t <= self.show_until and self.hand_frame is not None
+
+    def frame(self, t: float) -> np.ndarray:
+        """What the robot's eye sees at ``t`` (rgb8, 240 x 320)."""
+        return self.hand_frame if self.showing(t) else self.empty_frame
+
+    def skin(self, t: float) -> list[tuple[str, np.ndarray]]:
+        """Forearm arrays being pressed at ``t`` (none when nobody touches the robot)."""
+        out = []
+        self.presses = [p for p in self.presses if t < p.start + p.duration]
+        for p in self.presses:
+            if p.start <= t:
+                values = np.zeros(N_TAXEL_VALUES, np.float32)
+                values[p.taxels] = 255.0 * p.pressure
+                out.append((p.side, values))
+        return out

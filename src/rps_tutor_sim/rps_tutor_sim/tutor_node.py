@@ -1,0 +1,117 @@
+"""``ros2 run rps_tutor_sim tutor``: the simulated person in front of the robot.
+
+Hears ``/iSpeak``; at "go" shows a random move to the camera (rendered frames on
+``/icub/cam/left/image_raw``, ``camera_rate`` Hz while the hand is up, ``idle_rate`` Hz of the
+empty scene otherwise); sees the robot's move from the hand joints in ``/joint_states``; judges
+the spoken answer by the rules; after the feedback delay presses the left (right answer) or the
+right (wrong answer) forearm (``/icub/skin/*_forearm_comp`` at 50 Hz while touched).  Its
+unreliability is set by parameters; the defaults are the paper's simulation.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from rclpy.node import Node
+from rps_interfaces.images import fill_image
+from rps_interfaces.node_health import InputHealth
+from rps_interfaces.node_main import spin_node
+from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_motion.choreography import RIGHT_ARM_JOINTS, move_from_hand
+from sensor_msgs.msg import Image, JointState
+from std_msgs.msg import Float32MultiArray, String
+
+from rps_interfaces import topics
+from rps_tutor_sim.tutor_core import SimulatedTutor, TutorTiming
+from rps_tutor_sim.tutor_policy import TutorPolicy
+
+SKIN_RATE = 50.0  # Hz, the iCub skin ports
+
+
+class TutorNode(Node):
+    """Thin ROS shell around :class:`SimulatedTutor`."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("tutor", **kwargs)
+        d = TutorPolicy()
+        policy = TutorPolicy(
+            delay_min=declare(self, "delay_min", d.delay_min, "s, shortest feedback delay", lo=0.0, hi=60.0),
+            delay_max=declare(self, "delay_max", d.delay_max, "s, longest feedback delay", lo=0.0, hi=60.0),
+            p_missing=declare(self, "p_missing", d.p_missing, "probability of giving no feedback", lo=0.0, hi=1.0),
+            p_wrong=declare(self, "p_wrong", d.p_wrong, "probability of feedback of the wrong sign", lo=0.0, hi=1.0),
+            intensity_spread=declare(
+                self, "intensity_spread", d.intensity_spread, "|r| in [1-s, 1+s]", lo=0.0, hi=0.99
+            ),
+            habituation_tau=declare(
+                self, "habituation_tau", d.habituation_tau, "s, reward decay (0: none)", lo=0.0, hi=1e7
+            ),
+        )
+        seed = declare(self, "seed", 0, "seed of the tutor's moves, scenes and feedback", lo=0, hi=2**31 - 1)
+        self.camera_rate = declare(
+            self, "camera_rate", 15.0, "Hz of camera frames while the hand is shown", lo=1.0, hi=60.0
+        )
+        idle_rate = declare(self, "idle_rate", 2.0, "Hz of camera frames of the empty scene", lo=0.5, hi=60.0)
+        try:
+            self.tutor = SimulatedTutor(policy, seed, TutorTiming())
+        except ValueError as exc:
+            raise ParameterValueError(f"node 'tutor': {exc}") from None
+        self.health = InputHealth(self, "rps_tutor_sim/tutor", "simulated_person")
+        self.counts = self.health.counts
+        qos = topics.qos_profile
+        self.pub_cam = self.create_publisher(Image, topics.CAMERA_LEFT, qos(topics.CAMERA_LEFT))
+        self.pub_skin = {
+            "left": self.create_publisher(Float32MultiArray, topics.SKIN_LEFT_FOREARM, qos(topics.SKIN_LEFT_FOREARM)),
+            "right": self.create_publisher(
+                Float32MultiArray, topics.SKIN_RIGHT_FOREARM, qos(topics.SKIN_RIGHT_FOREARM)
+            ),
+        }
+        self.create_subscription(String, topics.SPEECH, self.on_speech, qos(topics.SPEECH))
+        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joints, qos(topics.JOINT_STATES))
+        self.create_timer(1.0 / self.camera_rate, self.on_camera)
+        self.create_timer(1.0 / SKIN_RATE, self.on_skin)
+        self._idle_every = max(1, round(self.camera_rate / idle_rate))
+        self._ticks = 0
+        self._after_go = False
+
+    def now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_speech(self, msg: String) -> None:
+        self.tutor.hear(msg.data, self.now())
+        if msg.data.strip().lower() == "go":
+            self._after_go = True
+        elif self.tutor.judged and self._after_go:
+            self._after_go = False
+            self.counts["judged"] += 1
+
+    def on_joints(self, msg: JointState) -> None:
+        if not self._after_go:
+            return
+        if list(msg.name) != list(RIGHT_ARM_JOINTS) or len(msg.position) != len(RIGHT_ARM_JOINTS):
+            self.health.reject(
+                "bad_joint_state", f"dropped /joint_states: {len(msg.position)} positions of {list(msg.name)[:3]}..."
+            )
+            return
+        self.tutor.see_robot_hand(move_from_hand(msg.position))
+
+    def on_camera(self) -> None:
+        t = self.now()
+        self._ticks += 1
+        if self.tutor.showing(t) or self._ticks % self._idle_every == 0:
+            img = fill_image(Image(), self.tutor.frame(t))
+            img.header.stamp = self.get_clock().now().to_msg()
+            img.header.frame_id = "icub_left_eye"
+            self.pub_cam.publish(img)
+
+    def on_skin(self) -> None:
+        for side, values in self.tutor.skin(self.now()):
+            self.pub_skin[side].publish(Float32MultiArray(data=values.tolist()))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run rps_tutor_sim tutor``."""
+    return spin_node(TutorNode, args, "tutor")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
