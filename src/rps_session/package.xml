@@ -8,6 +8,8 @@
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rps_interfaces</exec_depend>
+  <exec_depend>rps_tutor_sim</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>

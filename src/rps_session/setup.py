@@ -19,6 +19,8 @@ setup(
     entry_points={
         "console_scripts": [
             "record = rps_session.record_node:main",
+            "monitor = rps_session.monitor_node:main",
+            "rps-session-summary = rps_session.summary:main",
         ],
     },
 )

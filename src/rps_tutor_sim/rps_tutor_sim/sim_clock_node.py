@@ -26,7 +26,10 @@ class SimClockNode(Node):
         if self.get_parameter("use_sim_time").value:
             raise ParameterValueError("node 'sim_clock': parameter 'use_sim_time' must be false (it makes the clock)")
         self.speedup = declare(self, "speedup", 10.0, "simulated seconds per wall second", lo=0.01, hi=1000.0)
-        self.step = declare(self, "step", 0.01, "s of simulated time per /clock message", lo=0.001, hi=1.0)
+        # 0.05 s: at 10x that is 200 /clock messages per wall second to every node, which two
+        # cores carry; 0.01 s (1000 per second) starved the graph.  Timers faster than 20 Hz of
+        # simulated time (skin, joint states) then fire once per tick and catch up in it.
+        self.step = declare(self, "step", 0.05, "s of simulated time per /clock message", lo=0.001, hi=1.0)
         self.t_sim = declare(self, "start", 0.0, "simulated time of the first /clock (s)", lo=0.0, hi=1e9)
         self.pub = self.create_publisher(Clock, topics.CLOCK, topics.qos_profile(topics.CLOCK))
         self._wall0 = time.monotonic()

@@ -26,6 +26,7 @@ from rps_tutor_sim.tutor_core import SimulatedTutor, TutorTiming
 from rps_tutor_sim.tutor_policy import TutorPolicy
 
 SKIN_RATE = 50.0  # Hz, the iCub skin ports
+MAX_SKIN_CATCH_UP = 50  # samples published at most per tick (1 s) after a jump of sim time
 
 
 class TutorNode(Node):
@@ -72,6 +73,7 @@ class TutorNode(Node):
         self._idle_every = max(1, round(self.camera_rate / idle_rate))
         self._ticks = 0
         self._after_go = False
+        self._last_skin: float | None = None
 
     def now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -104,8 +106,16 @@ class TutorNode(Node):
             self.pub_cam.publish(img)
 
     def on_skin(self) -> None:
-        for side, values in self.tutor.skin(self.now()):
-            self.pub_skin[side].publish(Float32MultiArray(data=values.tolist()))
+        """Publish the 50 Hz skin samples due since the last tick (several when sim time steps coarsely)."""
+        now = self.now()
+        if self._last_skin is None or now < self._last_skin:
+            self._last_skin = now - 1.0 / SKIN_RATE
+        n = min(int((now - self._last_skin) * SKIN_RATE + 1e-6), MAX_SKIN_CATCH_UP)
+        for k in range(n):
+            t = self._last_skin + (k + 1) / SKIN_RATE
+            for side, values in self.tutor.skin(t):
+                self.pub_skin[side].publish(Float32MultiArray(data=values.tolist()))
+        self._last_skin += n / SKIN_RATE if n < MAX_SKIN_CATCH_UP else now - self._last_skin
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# A simulated teaching session on the ROS 2 node graph, recorded to a rosbag2 bag.
+#
+#   ros2_ws/session.sh [--minutes 20] [--speedup 10] [--seed 0] [--out DIR]
+#                      [--p-missing P] [--p-wrong P] [--delay-max S] [--intensity-spread S]
+#                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
+#
+# Starts every node with `ros2 run` (the ros2 CLI where one is installed, otherwise the same
+# executables from the venv), on its own ROS_DOMAIN_ID (the environment's if set, else a free
+# one) with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (unless set), on simulated time at a
+# speed-up; shows live progress; records every contract topic to ros2_ws/bags/<timestamp>/bag;
+# stops every node cleanly; prints the summary, also written to ros2_ws/bags/<timestamp>/summary.json.
+# --nodes chooses which nodes to start, so a real robot or camera can replace some of them.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/.." && pwd)"
+minutes=20 speedup=10 seed=0 out="" nodes="game_driver,tutor,gesture,skin_reader,learner"
+float() {  # a number as a ROS double parameter ("10" would be an integer and be refused)
+    python3 -c 'import sys; print(float(sys.argv[1]))' "$1" 2>/dev/null || { echo "session.sh: $1 is not a number" >&2; exit 2; }
+}
+tutor_args=()
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --minutes) minutes="$2"; shift 2 ;;
+        --speedup) speedup="$2"; shift 2 ;;
+        --seed) seed="$2"; shift 2 ;;
+        --out) out="$2"; shift 2 ;;
+        --nodes) nodes="$2"; shift 2 ;;
+        --p-missing) tutor_args+=(-p "p_missing:=$(float "$2")"); shift 2 ;;
+        --p-wrong) tutor_args+=(-p "p_wrong:=$(float "$2")"); shift 2 ;;
+        --delay-max) tutor_args+=(-p "delay_max:=$(float "$2")"); shift 2 ;;
+        --intensity-spread) tutor_args+=(-p "intensity_spread:=$(float "$2")"); shift 2 ;;
+        -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+        *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
+    esac
+done
+bash "$root/scripts/setup.sh"
+export AMENT_PREFIX_PATH="$root/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+export PATH="$root/.venv/bin:$PATH"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export PYTHONUNBUFFERED=1
+if [ -z "${ROS_DOMAIN_ID:-}" ]; then  # a domain no other session on this machine holds
+    for id in $(seq 1 101); do
+        exec {lockfd}>"/tmp/rps-domain-$id.lock"
+        if flock -n "$lockfd"; then export ROS_DOMAIN_ID=$id; break; fi
+        exec {lockfd}>&-
+    done
+fi
+stamp="$(date -u +%Y%m%d-%H%M%S)"
+out="${out:-$here/bags/$stamp}"
+mkdir -p "$out/logs"
+duration=$(python3 -c 'import sys; print(float(sys.argv[1]) * 60.0)' "$minutes")
+speedup=$(float "$speedup")
+
+run() {  # run PKG EXE [ARGS...]: ros2 run when the CLI exists, else the venv's executable (exec'd)
+    local pkg="$1" exe="$2"; shift 2
+    if command -v ros2 >/dev/null 2>&1; then exec ros2 run "$pkg" "$exe" "$@"; else exec "$root/.venv/bin/$exe" "$@"; fi
+}
+pids=()
+start() {  # start NAME PKG EXE [ARGS...] in the background; its PID is the node's own
+    local name="$1"; shift
+    (run "$@") >"$out/logs/$name.log" 2>&1 &
+    pids+=($!)
+}
+stop_all() {
+    [ "${#pids[@]}" -gt 0 ] || return 0
+    # SIGTERM: background jobs of a script ignore SIGINT; rclpy shuts down cleanly on SIGTERM
+    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for _ in $(seq 1 100); do
+        alive=0; for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+        [ "$alive" = 0 ] && break; sleep 0.1
+    done
+    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+    pids=()
+}
+trap stop_all EXIT
+trap 'exit 130' INT TERM
+
+sim=(--ros-args -p use_sim_time:=true)
+IFS=, read -r -a chosen <<<"$nodes"
+wait_for=(record)
+for n in "${chosen[@]}"; do
+    case "$n" in
+        game_driver) start game_driver rps_motion game_driver "${sim[@]}" -p seed:="$seed" ;;
+        tutor) start tutor rps_tutor_sim tutor "${sim[@]}" -p seed:="$seed" "${tutor_args[@]}" ;;
+        gesture) start gesture rps_perception gesture "${sim[@]}" ;;
+        skin_reader) start skin_reader rps_perception skin_reader "${sim[@]}" ;;
+        learner) start learner rps_learner learner "${sim[@]}" -p seed:="$seed" ;;
+        *) echo "session.sh: unknown node $n" >&2; exit 2 ;;
+    esac
+    wait_for+=("$n")
+done
+start record rps_session record "${sim[@]}" -p output:="$out/bag"
+echo "session: ${minutes} min at ${speedup}x, seed ${seed}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
+names=$(IFS=,; echo "${wait_for[*]}")
+(run rps_session monitor "${sim[@]}" -p duration:="$duration" -p "wait_for:=[$names]" -p ready_file:="$out/ready") &
+monitor=$!
+for _ in $(seq 1 600); do [ -e "$out/ready" ] && break; kill -0 "$monitor" 2>/dev/null || break; sleep 0.1; done
+[ -e "$out/ready" ] || { echo "session.sh: the nodes did not come up (see $out/logs)" >&2; exit 1; }
+start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup"
+while kill -0 "$monitor" 2>/dev/null; do  # until the session is over; stop if a node dies
+    for i in "${!pids[@]}"; do
+        if ! kill -0 "${pids[$i]}" 2>/dev/null; then
+            wait "${pids[$i]}" 2>/dev/null || true
+            echo "session.sh: a node stopped early; last lines of the logs:" >&2
+            tail -n 3 "$out"/logs/*.log >&2
+            kill -TERM "$monitor" 2>/dev/null || true
+            exit 1
+        fi
+    done
+    sleep 0.5
+done
+wait "$monitor" || true
+stop_all
+rm -f "$out/ready"
+"$root/.venv/bin/rps-session-summary" "$out/bag" --minutes "$minutes" --out "$out/summary.json"
+echo "bag: $out/bag   summary: $out/summary.json"

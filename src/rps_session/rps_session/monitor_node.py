@@ -1,0 +1,132 @@
+"""``ros2 run rps_session monitor``: live progress of a session, and its end.
+
+Waits until the nodes named in ``wait_for`` are up (then touches ``ready_file``, the session
+script's cue to start the clock), prints one line per trial (moves, answer, feedback, errors so
+far), and exits once simulated time reaches ``duration`` seconds.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_interfaces.vocabulary import Move, Outcome
+from std_msgs.msg import Float32, String
+
+from rps_interfaces import topics
+from rps_tutor_sim import rules
+
+READY_SETTLE_S = 1.0  # wall s between seeing every node and subscription and starting the clock
+
+
+class MonitorNode(Node):
+    """Follows the game topics and prints a line per trial."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("monitor", **kwargs)
+        self.duration = declare(self, "duration", 1200.0, "s of simulated time until the end", lo=1.0, hi=1e7)
+        self.wait_for = declare(self, "wait_for", [""], "node names that must be up before the clock starts")
+        self.ready_file = declare(self, "ready_file", "", "file touched once every node is up")
+        qos = topics.qos_profile
+        self.create_subscription(String, topics.ROBOT_MOVE, self.on_robot, qos(topics.ROBOT_MOVE))
+        self.create_subscription(String, topics.TUTOR_MOVE, self.on_tutor, qos(topics.TUTOR_MOVE))
+        self.create_subscription(String, topics.ANSWER, self.on_answer, qos(topics.ANSWER))
+        self.create_subscription(Float32, topics.REWARD, self.on_reward, qos(topics.REWARD))
+        self.trial = -1
+        self.robot = self.tutor = self.answer = None
+        self.feedback = 0.0
+        self.errors = 0
+        self.done = False
+        self.ready = False
+        self._settled_at: float | None = None
+        self.create_timer(0.2, self.check_ready, clock=rclpy.clock.Clock())  # wall clock: works before /clock runs
+        self.create_timer(0.1, self.check_end)
+
+    def now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def check_ready(self) -> None:
+        if self.ready:
+            return
+        up = {name for name, _ in self.get_node_names_and_namespaces()}
+        missing = [n for n in self.wait_for if n and n not in up]
+        if "record" in self.wait_for:  # the recorder's subscriptions must be known too, or the
+            # first messages of the session could go out before it listens (volatile QoS)
+            missing += [t for t in topics.CONTRACT if self.count_subscribers(t) == 0]
+        if missing:
+            self._settled_at = None
+            return
+        if self._settled_at is None:  # let endpoint matching finish: one more second
+            self._settled_at = time.monotonic()
+            return
+        if time.monotonic() - self._settled_at >= READY_SETTLE_S:
+            self.ready = True
+            if self.ready_file:
+                Path(self.ready_file).touch()
+            names = ", ".join(n for n in self.wait_for if n)
+            print(f"all nodes up ({names}); session of {self.duration / 60:.1f} min starts", flush=True)
+
+    def flush_trial(self) -> None:
+        if self.trial < 0:
+            return
+        verdict = "-"
+        if self.robot and self.tutor and self.answer:
+            try:
+                should = rules.outcome(Move.from_word(self.robot), Move.from_word(self.tutor))
+                right = should == Outcome.from_word(self.answer)
+                verdict = "right" if right else "WRONG"
+                self.errors += 0 if right else 1
+            except ValueError:
+                verdict = "?"
+        moves = f"robot {self.robot or '-':8s} tutor {self.tutor or '-':8s} answer {self.answer or '-':11s}"
+        print(f"[t={self.now():7.1f} s] trial {self.trial:3d}: {moves} {verdict:5s} feedback {self.feedback:+.2f} "
+              f"| errors so far {self.errors}", flush=True)  # fmt: skip
+
+    def on_robot(self, msg: String) -> None:
+        self.flush_trial()
+        self.trial += 1
+        self.robot, self.tutor, self.answer, self.feedback = msg.data, None, None, 0.0
+
+    def on_tutor(self, msg: String) -> None:
+        self.tutor = self.tutor or msg.data
+
+    def on_answer(self, msg: String) -> None:
+        self.answer = self.answer or msg.data
+
+    def on_reward(self, msg: Float32) -> None:
+        self.feedback += float(msg.data)
+
+    def check_end(self) -> None:
+        if self.ready and not self.done and self.now() >= self.duration:
+            self.flush_trial()
+            self.done = True
+            print(f"session over at t = {self.now():.1f} s: {self.trial + 1} trials, {self.errors} errors", flush=True)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run rps_session monitor``: returns when the session is over."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = MonitorNode()
+        while rclpy.ok() and not node.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterValueError as exc:
+        print(f"monitor: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
