@@ -77,15 +77,16 @@ trap stop_all EXIT
 trap 'exit 130' INT TERM
 
 sim=(--ros-args -p use_sim_time:=true)
+params() { echo "--params-file $here/params/$1.yaml"; }  # one YAML per node, command-line values after it win
 IFS=, read -r -a chosen <<<"$nodes"
 wait_for=(record)
 for n in "${chosen[@]}"; do
     case "$n" in
-        game_driver) start game_driver rps_motion game_driver "${sim[@]}" -p seed:="$seed" ;;
-        tutor) start tutor rps_tutor_sim tutor "${sim[@]}" -p seed:="$seed" "${tutor_args[@]}" ;;
-        gesture) start gesture rps_perception gesture "${sim[@]}" ;;
-        skin_reader) start skin_reader rps_perception skin_reader "${sim[@]}" ;;
-        learner) start learner rps_learner learner "${sim[@]}" -p seed:="$seed" ;;
+        game_driver) start game_driver rps_motion game_driver "${sim[@]}" $(params game_driver) -p seed:="$seed" ;;
+        tutor) start tutor rps_tutor_sim tutor "${sim[@]}" $(params tutor) -p seed:="$seed" "${tutor_args[@]}" ;;
+        gesture) start gesture rps_perception gesture "${sim[@]}" $(params gesture) ;;
+        skin_reader) start skin_reader rps_perception skin_reader "${sim[@]}" $(params skin_reader) ;;
+        learner) start learner rps_learner learner "${sim[@]}" $(params learner) -p seed:="$seed" ;;
         *) echo "session.sh: unknown node $n" >&2; exit 2 ;;
     esac
     wait_for+=("$n")

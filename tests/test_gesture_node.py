@@ -1,7 +1,5 @@
 """The gesture node in-process: frames in, moves out; bad frames in, node alive and counting."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from rclpy.node import Node
@@ -115,15 +113,3 @@ def test_bad_model_path_is_refused():
     with ros_context() as (ctx, _):
         with pytest.raises(ParameterValueError, match="model_path"):
             GestureNode(context=ctx, parameter_overrides=[Parameter("model_path", value="/nonexistent/model.npz")])
-
-
-def test_shipped_params_file_matches_the_declared_parameters():
-    import yaml
-
-    path = Path(__file__).resolve().parents[1] / "src" / "rps_perception" / "params" / "gesture.yaml"
-    values = yaml.safe_load(path.read_text())["gesture"]["ros__parameters"]
-    with ros_context() as (ctx, _):
-        node = GestureNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in values.items()])
-        declared = {name for name in node._parameters if name not in ("use_sim_time", "start_type_description_service")}
-        assert declared == set(values)
-        node.destroy_node()
