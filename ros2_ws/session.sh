@@ -52,9 +52,12 @@ mkdir -p "$out/logs"
 duration=$(python3 -c 'import sys; print(float(sys.argv[1]) * 60.0)' "$minutes")
 speedup=$(float "$speedup")
 
-run() {  # run PKG EXE [ARGS...]: ros2 run when the CLI exists, else the venv's executable (exec'd)
+run() {  # run PKG EXE [ARGS...] (exec'd): `ros2 run` where the CLI exists, else the same
+    # executable from the colcon install (install/<pkg>/lib/<pkg>/), else the venv's
     local pkg="$1" exe="$2"; shift 2
-    if command -v ros2 >/dev/null 2>&1; then exec ros2 run "$pkg" "$exe" "$@"; else exec "$root/.venv/bin/$exe" "$@"; fi
+    if command -v ros2 >/dev/null 2>&1; then exec ros2 run "$pkg" "$exe" "$@"; fi
+    if [ -x "$here/install/$pkg/lib/$pkg/$exe" ]; then exec "$here/install/$pkg/lib/$pkg/$exe" "$@"; fi
+    exec "$root/.venv/bin/$exe" "$@"
 }
 pids=()
 start() {  # start NAME PKG EXE [ARGS...] in the background; its PID is the node's own

@@ -14,9 +14,15 @@ echo "[setup] creating .venv and installing pinned requirements" >&2
 [ -x .venv/bin/python ] || "$py" -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet -r requirements.txt -c constraints.txt
-for pkg in src/*/; do
-    .venv/bin/python -m pip install --quiet --no-deps -e "$pkg"
+for pkg in src/*/; do  # setuptools' editable-install notices go to the log, errors stop here
+    .venv/bin/python -m pip install --quiet --no-deps -e "$pkg" >>.venv/setup.log 2>&1 \
+        || { echo "[setup] pip install -e $pkg failed, see .venv/setup.log" >&2; exit 1; }
 done
+# the colcon workspace over src/ (ros2_ws/src -> ../src): executables in install/<pkg>/lib/<pkg>/
+echo "[setup] colcon build --symlink-install in ros2_ws" >&2
+(cd ros2_ws && AMENT_PREFIX_PATH="$root/.venv" PATH="$root/.venv/bin:$PATH" \
+    ../.venv/bin/colcon --log-base log build --symlink-install >build.log 2>&1) \
+    || { echo "[setup] colcon build failed, see ros2_ws/build.log" >&2; exit 1; }
 rm -f .venv/.rps-setup-*
 touch "$stamp"
 echo "[setup] done" >&2
