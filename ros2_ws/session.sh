@@ -89,7 +89,7 @@ for n in "${chosen[@]}"; do
         tutor) start tutor rps_tutor_sim tutor "${sim[@]}" $(params tutor) -p seed:="$seed" "${tutor_args[@]}" ;;
         gesture) start gesture rps_perception gesture "${sim[@]}" $(params gesture) ;;
         skin_reader) start skin_reader rps_perception skin_reader "${sim[@]}" $(params skin_reader) ;;
-        learner) start learner rps_learner learner "${sim[@]}" $(params learner) -p seed:="$seed" ;;
+        learner) start learner rps_learner learner "${sim[@]}" $(params learner) -p seed:="$seed" -p checkpoint_path:="$out/learner_state.npz" ;;
         *) echo "session.sh: unknown node $n" >&2; exit 2 ;;
     esac
     wait_for+=("$n")

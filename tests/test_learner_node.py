@@ -109,3 +109,48 @@ def test_the_executable_stops_at_once_on_a_bad_parameter():
     )  # fmt: skip
     assert out.returncode == 2
     assert "gamma" in out.stderr and "0.001" in out.stderr
+
+
+def test_checkpoint_after_feedback_on_shutdown_and_resume(tmp_path):
+    from rps_learner.network import RCHPNetwork
+
+    path = tmp_path / "state.npz"
+    with ros_context() as (ctx, ex):
+        node = make(ctx, seed=8, checkpoint_path=str(path))
+        helper = Node("helper", context=ctx)
+        pub_robot = helper.create_publisher(String, topics.ROBOT_MOVE, topics.qos_profile(topics.ROBOT_MOVE))
+        pub_tutor = helper.create_publisher(String, topics.TUTOR_MOVE, topics.qos_profile(topics.TUTOR_MOVE))
+        pub_reward = helper.create_publisher(Float32, topics.REWARD, topics.qos_profile(topics.REWARD))
+        ex.add_node(node)
+        ex.add_node(helper)
+        assert spin_until(
+            ex, lambda: pub_reward.get_subscription_count() > 0 and pub_tutor.get_subscription_count() > 0
+        )
+        pub_robot.publish(String(data="paper"))
+        pub_tutor.publish(String(data="rock"))
+        assert spin_until(ex, lambda: node.loop.counts["answers"] == 1, timeout=5)
+        for _ in range(5):
+            pub_reward.publish(Float32(data=0.2))
+        # the episode ends 1 s after the last touch: a checkpoint with exactly the node's state
+        assert spin_until(ex, lambda: node.counts["checkpoints"] == 1, timeout=10)
+        saved = RCHPNetwork.load(path)
+        assert np.array_equal(saved.w, node.loop.net.w) and saved.step_count == node.loop.net.step_count
+        spin_until(ex, lambda: False, timeout=0.5)
+        final_w, final_steps = node.loop.net.w.copy(), node.loop.net.step_count
+        node.destroy_node()  # shutdown writes the last state
+        assert RCHPNetwork.load(path).step_count == final_steps
+        resumed = make(ctx, checkpoint_path=str(path), resume=True)
+        assert np.array_equal(resumed.loop.net.w, final_w) and resumed.loop.net.step_count == final_steps
+        resumed.destroy_node()
+        helper.destroy_node()
+
+
+def test_damaged_or_missing_checkpoint_is_refused(tmp_path):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"\x00garbage")
+    with ros_context() as (ctx, _):
+        for path in (bad, tmp_path / "missing.npz"):
+            with pytest.raises(ParameterValueError, match="checkpoint_path.*refusing to resume"):
+                make(ctx, checkpoint_path=str(path), resume=True)
+        with pytest.raises(ParameterValueError, match="needs 'checkpoint_path'"):
+            make(ctx, resume=True)

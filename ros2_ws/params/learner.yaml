@@ -4,6 +4,8 @@ learner:
   ros__parameters:
     seed: 0
     pathways_every: 1.0
+    checkpoint_path: ""   # the session script sets it (the run's folder)
+    resume: false
     input_duration: 1.6
     readout_window: 0.4
     feedback_duration: 1.6

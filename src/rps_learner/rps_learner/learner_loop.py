@@ -62,6 +62,11 @@ class LearnerLoop:
         self._pending_reward = 0.0
 
     @property
+    def pending_reward(self) -> float:
+        """Reward waiting for the next step."""
+        return self._pending_reward
+
+    @property
     def time(self) -> float:
         """Simulated time of the network (s)."""
         return self.net.time

@@ -24,9 +24,10 @@ from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 
 from rps_interfaces import topics
 from rps_learner.learner_loop import LearnerLoop
-from rps_learner.network import RCHPNetwork
+from rps_learner.network import RCHPNetwork, StateFileError
 from rps_learner.params import PARAM_RANGES, LearnerParams
 
+EPISODE_GAP_S = 1.0  # s without reward that end a feedback episode (a touch sends 50 Hz messages)
 MAX_CATCH_UP_STEPS = 50  # steps taken at most per timer tick when ROS time jumps ahead (10 s)
 PROTOCOL_FIELDS = ("input_duration", "readout_window", "feedback_duration")
 
@@ -66,12 +67,16 @@ class LearnerNode(Node):
         self.pathways_every = declare(
             self, "pathways_every", 1.0, "s between /rps/learner/pathways messages", lo=0.2, hi=600.0
         )
+        self.checkpoint_path = declare(
+            self, "checkpoint_path", "", "file the whole learner state is saved to ('' = none)"
+        )
+        resume = declare(self, "resume", False, "start from checkpoint_path instead of a new network")
         protocol = dataclasses.replace(proto_defaults, **proto)
         try:
             protocol.validate()
         except ValueError as exc:
             raise ParameterValueError(f"node 'learner': {exc}") from None
-        self.loop = LearnerLoop(RCHPNetwork(params, seed=seed), protocol)
+        self.loop = LearnerLoop(self._network(params, seed, resume), protocol)
         self.health = InputHealth(self, "rps_learner/learner", "rchp_network")
         self.counts = self.health.counts
         qos = topics.qos_profile
@@ -91,9 +96,43 @@ class LearnerNode(Node):
         self.create_subscription(String, topics.TUTOR_MOVE, self.on_tutor_move, qos(topics.TUTOR_MOVE))
         self.create_subscription(Float32, topics.REWARD, self.on_reward, qos(topics.REWARD))
         self._last_tick = None
+        self._reward_quiet_steps: int | None = None
+        self._checkpoint_due = False
         self._steps_since_pathways = 0
         self.create_timer(params.dt, self.on_tick)
         self.create_timer(2.0, self.publish_diagnostics)
+
+    def _network(self, params: LearnerParams, seed: int, resume: bool) -> RCHPNetwork:
+        """A new network, or the checkpointed one (refusing a damaged or foreign file)."""
+        if not resume:
+            return RCHPNetwork(params, seed=seed)
+        if not self.checkpoint_path:
+            raise ParameterValueError("parameter 'resume' of node 'learner': needs 'checkpoint_path'")
+        try:
+            net = RCHPNetwork.load(self.checkpoint_path)
+        except StateFileError as exc:
+            raise ParameterValueError(
+                f"parameter 'checkpoint_path' of node 'learner': refusing to resume: {exc}"
+            ) from None
+        if net.params != params:
+            differ = [k for k, v in params.to_dict().items() if net.params.to_dict()[k] != v]
+            self.get_logger().warning(f"resumed state keeps its own model values; the parameters differ in {differ}")
+        self.get_logger().info(f"resumed from {self.checkpoint_path} at t = {net.time:.1f} s")
+        return net
+
+    def checkpoint(self) -> None:
+        """Save the whole learner state atomically (temp file, fsync, rename)."""
+        if self.checkpoint_path:
+            self.loop.net.save(self.checkpoint_path)
+            self.counts["checkpoints"] += 1
+
+    def destroy_node(self) -> None:
+        """Checkpoint on shutdown, then go."""
+        try:
+            self.checkpoint()
+        except OSError as exc:
+            self.get_logger().error(f"could not write the final checkpoint {self.checkpoint_path}: {exc}")
+        super().destroy_node()
 
     # ------------------------------------------------------------------ input
     def _move(self, msg: String, topic: str) -> Move | None:
@@ -135,9 +174,21 @@ class LearnerNode(Node):
         self._last_tick += n * self.loop.dt
         for _ in range(min(n, MAX_CATCH_UP_STEPS)):
             self.step_once()
+        if self._checkpoint_due:  # after the tick's last step, so the file is the node's state
+            self._checkpoint_due = False
+            self.checkpoint()
 
     def step_once(self) -> None:
+        had_reward = self.loop.pending_reward != 0.0
         answer = self.loop.step()
+        # a feedback episode ends when no reward has come for EPISODE_GAP_S: checkpoint then
+        if had_reward:
+            self._reward_quiet_steps = 0
+        elif self._reward_quiet_steps is not None:
+            self._reward_quiet_steps += 1
+            if self._reward_quiet_steps * self.loop.dt >= EPISODE_GAP_S:
+                self._reward_quiet_steps = None
+                self._checkpoint_due = True
         if answer is not None:
             word = Outcome(answer.action).word
             self.pub_answer.publish(String(data=word))
@@ -165,6 +216,7 @@ class LearnerNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``ros2 run rps_learner learner``."""
     return spin_node(LearnerNode, args, "learner")
+
 
 if __name__ == "__main__":
     sys.exit(main())
