@@ -24,6 +24,9 @@ NONE = "none"
 DEFAULT_MODEL = "gesture_elm.npz"
 MIN_AREA = 250  # camera px: skin regions smaller than this are specks (the smallest hand the
 #   renderer draws, a 24 px palm, covers about 1400 px)
+MIN_PALM_RADIUS = 8.0  # camera px: regions whose widest inscribed circle is smaller are not
+#   described at all; the smallest rendered palm has 9.3 (a 24 px palm), and this drops 18 %
+#   of the other candidates (speckle, thin arms, bits of clutter)
 WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
 
 
@@ -81,6 +84,7 @@ class GestureClassifier:
         small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
         min_area = max(1, int(self.min_area * WORK_SCALE * WORK_SCALE))
         cands = find_candidates(small_mask, self.max_candidates, min_area, small)
+        cands = [c for c in cands if c.radius / c.scale / WORK_SCALE >= MIN_PALM_RADIUS]
         grey = cv2.cvtColor(small, cv2.COLOR_RGB2GRAY) if cands else None
         feats = np.array([candidate_features(c, grey) for c in cands], np.float32).reshape(len(cands), N_FEATURES)
         return cands, feats

@@ -30,6 +30,8 @@ _RING_DY = np.sin(_ring_theta)[None, :] * RING_RADII[:, None]
 _ray_theta = np.linspace(0.0, 2 * math.pi, RAY_ANGLES, endpoint=False)
 _RAY_DX = np.cos(_ray_theta)[:, None] * RAY_STEPS[None, :]
 _RAY_DY = np.sin(_ray_theta)[:, None] * RAY_STEPS[None, :]
+_ALL_DX = np.concatenate([_RING_DX.ravel(), _RAY_DX.ravel()])
+_ALL_DY = np.concatenate([_RING_DY.ravel(), _RAY_DY.ravel()])
 _QUANTILE_INDEX = np.minimum((np.array([0.10, 0.25, 0.50, 0.75, 0.90, 1.0]) * RAY_ANGLES).astype(int), RAY_ANGLES - 1)
 
 
@@ -72,14 +74,15 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     mask, (cx, cy), r = cand.mask, cand.centre, cand.radius
     f: list[float] = []
     # rings: runs of skin (fingers, forearm) and coverage at each radius
-    rings = _sample(mask, cx + _RING_DX * r, cy + _RING_DY * r)
+    both = _sample(mask, cx + _ALL_DX * r, cy + _ALL_DY * r)  # rings and rays in one lookup
+    rings = both[: _RING_DX.size].reshape(_RING_DX.shape)
+    rays = both[_RING_DX.size :].reshape(_RAY_DX.shape)
     starts = (rings[:, :] == 1) & (np.concatenate([rings[:, -1:], rings[:, :-1]], axis=1) == 0)
     runs = starts.sum(axis=1).astype(np.float64)
     full = rings.all(axis=1)
     runs[full] = 0.0  # a closed ring (a face, a wall) has no separate runs
     f += runs.tolist() + rings.mean(axis=1).tolist()
     # angular extent profile: how far skin reaches, contiguously from the palm, along each ray
-    rays = _sample(mask, cx + _RAY_DX * r, cy + _RAY_DY * r)
     broken = np.cumprod(rays, axis=1)
     extent = RAY_STEPS[np.maximum(broken.sum(axis=1) - 1, 0)] * (broken[:, 0] > 0)
     spec = np.abs(np.fft.rfft(extent))
