@@ -9,7 +9,8 @@
 # executables from the venv), on its own ROS_DOMAIN_ID (the environment's if set, else a free
 # one) with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (unless set), on simulated time at a
 # speed-up; shows live progress; records every contract topic to ros2_ws/bags/<timestamp>/bag;
-# stops every node cleanly; prints the summary, also written to ros2_ws/bags/<timestamp>/summary.json.
+# stops every node cleanly; prints the summary, also written to ros2_ws/bags/<timestamp>/summary.json,
+# and draws the paper's figures for the session into ros2_ws/bags/<timestamp>/report/ (rps-report).
 # --nodes chooses which nodes to start, so a real robot or camera can replace some of them.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -118,4 +119,5 @@ wait "$monitor" || true
 stop_all
 rm -f "$out/ready"
 "$root/.venv/bin/rps-session-summary" "$out/bag" --minutes "$minutes" --out "$out/summary.json"
-echo "bag: $out/bag   summary: $out/summary.json"
+"$root/.venv/bin/rps-report" "$out/bag" --out "$out/report" --quiet >/dev/null
+echo "bag: $out/bag   summary: $out/summary.json   figures: $out/report/report.html"

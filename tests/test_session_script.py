@@ -26,6 +26,8 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     recorded = {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]}
     for topic in (topics.CAMERA_LEFT, topics.SPEECH, topics.JOINT_STATES, topics.ROBOT_MOVE, topics.LEARNER_PATHWAYS):
         assert recorded.get(topic, 0) > 0, f"{topic} not recorded: {recorded}"
+    assert (out / "report" / "report.html").is_file() and (out / "report" / "fig4a_pathways.png").is_file()
+    assert (out / "learner_state.npz").is_file()  # the learner checkpointed on shutdown
     summary = json.loads((out / "summary.json").read_text())
     assert summary["trials"] >= 4 and summary["answered"] >= 1
     # no node is left behind

@@ -21,6 +21,7 @@ setup(
             "record = rps_session.record_node:main",
             "monitor = rps_session.monitor_node:main",
             "rps-session-summary = rps_session.summary:main",
+            "rps-report = rps_session.report:main",
         ],
     },
 )

@@ -17,12 +17,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from rosbags.rosbag2 import Reader
-from rosbags.typesys import Stores, get_typestore
 from rps_interfaces.files import atomic_write_bytes
 from rps_interfaces.vocabulary import Move, Outcome
 
 from rps_interfaces import topics
+from rps_session.bag_reader import read_bag
 from rps_tutor_sim import rules
 
 PAIR_WINDOW = 3.0  # s, as the learner pairs moves
@@ -30,16 +29,10 @@ WANTED = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, to
 
 
 def read_events(bag: str | Path) -> dict[str, list[tuple[float, object]]]:
-    """(time s, decoded value) of the game topics of a bag, in time order."""
-    store = get_typestore(Stores.ROS2_JAZZY)
-    events: dict[str, list] = {t: [] for t in WANTED}
-    with Reader(bag) as reader:
-        conns = [c for c in reader.connections if c.topic in WANTED]
-        for conn, stamp, raw in reader.messages(connections=conns):
-            msg = store.deserialize_cdr(raw, conn.msgtype)
-            value = np.asarray(msg.data, dtype=float) if conn.topic == topics.LEARNER_PATHWAYS else msg.data
-            events[conn.topic].append((stamp * 1e-9, value))
-    return events
+    """(time s, value) of the game topics of a bag, in time order (a cut-short bag as far as it goes)."""
+    contents = read_bag(bag, WANTED)
+    return {t: [(ts, np.asarray(m.data, dtype=float) if t == topics.LEARNER_PATHWAYS else m.data)
+                for ts, m in contents.messages[t]] for t in WANTED}  # fmt: skip
 
 
 def trials(events: dict[str, list]) -> list[dict]:

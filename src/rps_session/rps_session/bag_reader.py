@@ -1,0 +1,98 @@
+"""Reading a session bag as far as it is valid.
+
+A bag closed cleanly is read with rosbags.  A bag cut short (recorder killed with SIGKILL,
+disk full) has no metadata.yaml and an MCAP file without its summary: its records are then
+streamed with the ``mcap`` library up to the first damaged one, and the caller is told.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rosbags.typesys import Stores, get_typestore
+
+
+class BagReadError(ValueError):
+    """Not a bag, or nothing in it can be read; the message says why."""
+
+
+@dataclass
+class BagContents:
+    """Decoded messages of the wanted topics, and what was wrong with the bag."""
+
+    messages: dict[str, list[tuple[float, object]]]  # topic -> [(t s, message)]
+    problems: list[str] = field(default_factory=list)
+    complete: bool = True
+
+
+def _mcap_file(bag: Path) -> Path:
+    if bag.is_file() and bag.suffix == ".mcap":
+        return bag
+    files = sorted(bag.glob("*.mcap")) if bag.is_dir() else []
+    if not files:
+        raise BagReadError(f"{bag}: not a rosbag2 directory (no metadata.yaml, no .mcap file)")
+    return files[0]
+
+
+def read_bag(bag: str | Path, topics: Iterable[str], progress: Callable[[int], None] | None = None) -> BagContents:
+    """The messages of ``topics`` in ``bag`` (a rosbag2 directory or an .mcap file)."""
+    bag = Path(bag)
+    wanted = set(topics)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    out: dict[str, list] = {t: [] for t in wanted}
+    if not bag.exists():
+        raise BagReadError(f"{bag}: no such file or directory")
+    if bag.is_dir() and (bag / "metadata.yaml").is_file():
+        from rosbags.rosbag2 import Reader
+
+        try:
+            with Reader(bag) as reader:
+                conns = [c for c in reader.connections if c.topic in wanted]
+                for i, (conn, stamp, raw) in enumerate(reader.messages(connections=conns)):
+                    out[conn.topic].append((stamp * 1e-9, store.deserialize_cdr(raw, conn.msgtype)))
+                    if progress and i % 1000 == 0:
+                        progress(1000)
+            return BagContents(out)
+        except Exception as exc:  # noqa: BLE001 - fall back to streaming the MCAP records
+            problems = [f"rosbags could not read the bag ({type(exc).__name__}: {exc}); read the MCAP records instead"]
+            out = {t: [] for t in wanted}
+    else:
+        problems = ["no metadata.yaml: the recording did not end cleanly; read the MCAP records as far as they go"]
+    return _stream_mcap(_mcap_file(bag), wanted, store, out, problems, progress)
+
+
+def _stream_mcap(path: Path, wanted: set[str], store, out: dict, problems: list[str], progress) -> BagContents:
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    channels: dict[int, tuple[str, str]] = {}
+    schemas: dict[int, str] = {}
+    n = 0
+    complete = True
+    try:
+        with open(path, "rb") as fh:
+            for record in StreamReader(fh, skip_magic=False).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record.name
+                elif isinstance(record, Channel):
+                    channels[record.id] = (record.topic, schemas.get(record.schema_id, ""))
+                elif isinstance(record, Message):
+                    topic, msgtype = channels.get(record.channel_id, ("", ""))
+                    if topic in wanted:
+                        out[topic].append((record.log_time * 1e-9, store.deserialize_cdr(record.data, msgtype)))
+                    n += 1
+                    if progress and n % 1000 == 0:
+                        progress(1000)
+    except (McapError, EOFError, ValueError, KeyError, AssertionError) as exc:
+        complete = False
+        problems.append(
+            f"the MCAP file ends in a damaged record after {n} messages ({type(exc).__name__}); the rest is lost"
+        )
+    except OSError as exc:
+        raise BagReadError(f"{path}: cannot read ({exc})") from None
+    if n == 0 and not channels:
+        raise BagReadError(f"{path}: not an MCAP bag, or nothing in it can be read")
+    return BagContents(out, problems, complete)
