@@ -80,21 +80,22 @@ stop_all() {
 trap stop_all EXIT
 trap 'exit 130' INT TERM
 
-sim=(--ros-args -p use_sim_time:=true)
-params() { echo "--params-file $here/params/$1.yaml"; }  # one YAML per node, command-line values after it win
+# --params-file must come before every -p: rcl lets a file given after a -p win over it
+params() { echo "--ros-args --params-file $here/params/$1.yaml -p use_sim_time:=true"; }
 IFS=, read -r -a chosen <<<"$nodes"
 wait_for=(record)
 for n in "${chosen[@]}"; do
     case "$n" in
-        game_driver) start game_driver rps_motion game_driver "${sim[@]}" $(params game_driver) -p seed:="$seed" ;;
-        tutor) start tutor rps_tutor_sim tutor "${sim[@]}" $(params tutor) -p seed:="$seed" "${tutor_args[@]}" ;;
-        gesture) start gesture rps_perception gesture "${sim[@]}" $(params gesture) ;;
-        skin_reader) start skin_reader rps_perception skin_reader "${sim[@]}" $(params skin_reader) ;;
-        learner) start learner rps_learner learner "${sim[@]}" $(params learner) -p seed:="$seed" -p checkpoint_path:="$out/learner_state.npz" ;;
+        game_driver) start game_driver rps_motion game_driver $(params game_driver) -p seed:="$seed" ;;
+        tutor) start tutor rps_tutor_sim tutor $(params tutor) -p seed:="$seed" "${tutor_args[@]}" ;;
+        gesture) start gesture rps_perception gesture $(params gesture) ;;
+        skin_reader) start skin_reader rps_perception skin_reader $(params skin_reader) ;;
+        learner) start learner rps_learner learner $(params learner) -p seed:="$seed" -p checkpoint_path:="$out/learner_state.npz" ;;
         *) echo "session.sh: unknown node $n" >&2; exit 2 ;;
     esac
     wait_for+=("$n")
 done
+sim=(--ros-args -p use_sim_time:=true)
 start record rps_session record "${sim[@]}" -p output:="$out/bag"
 echo "session: ${minutes} min at ${speedup}x, seed ${seed}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
 names=$(IFS=,; echo "${wait_for[*]}")

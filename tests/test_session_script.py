@@ -28,6 +28,8 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
         assert recorded.get(topic, 0) > 0, f"{topic} not recorded: {recorded}"
     assert (out / "report" / "report.html").is_file() and (out / "report" / "fig4a_pathways.png").is_file()
     assert (out / "learner_state.npz").is_file()  # the learner checkpointed on shutdown
+    # command-line values win over the params files (--seed reaches the nodes)
+    assert "seed 4, checkpoints to" in (out / "logs" / "learner.log").read_text()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["trials"] >= 4 and summary["answered"] >= 1
     # no node is left behind

@@ -77,6 +77,8 @@ class LearnerNode(Node):
         except ValueError as exc:
             raise ParameterValueError(f"node 'learner': {exc}") from None
         self.loop = LearnerLoop(self._network(params, seed, resume), protocol)
+        where = f"checkpoints to {self.checkpoint_path}" if self.checkpoint_path else "no checkpoints"
+        self.get_logger().info(f"seed {seed}, {where}")
         self.health = InputHealth(self, "rps_learner/learner", "rchp_network")
         self.counts = self.health.counts
         qos = topics.qos_profile
@@ -130,6 +132,8 @@ class LearnerNode(Node):
         """Checkpoint on shutdown, then go."""
         try:
             self.checkpoint()
+            if self.checkpoint_path:
+                self.get_logger().info(f"final checkpoint: {self.checkpoint_path} (t = {self.loop.time:.1f} s)")
         except OSError as exc:
             self.get_logger().error(f"could not write the final checkpoint {self.checkpoint_path}: {exc}")
         super().destroy_node()
