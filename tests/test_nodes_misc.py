@@ -1,0 +1,84 @@
+"""The remaining nodes in-process: parameters refused by name, the clock, the driver and the tutor."""
+
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from rosutil import LockStepClock, ros_context, spin_until
+from rps_interfaces.ros_params import ParameterValueError
+from rps_motion.game_driver_node import GameDriverNode
+from rps_session.monitor_node import MonitorNode
+from rps_session.record_node import RecordNode
+from rps_tutor_sim.sim_clock_node import SimClockNode
+from rps_tutor_sim.tutor_node import TutorNode
+from sensor_msgs.msg import Image, JointState
+from std_msgs.msg import Float32MultiArray, String
+
+from rps_interfaces import topics
+
+
+@pytest.mark.parametrize(
+    "cls,name,value",
+    [(GameDriverNode, "interval_min", 1.0), (GameDriverNode, "joint_state_rate", 0.0), (TutorNode, "p_missing", 2.0),
+     (TutorNode, "camera_rate", 100.0), (SimClockNode, "speedup", 0.0), (MonitorNode, "duration", 0.0),
+     (RecordNode, "topics", ["/not/a/contract/topic"])],
+)  # fmt: skip
+def test_out_of_range_parameters_are_refused_by_name(cls, name, value):
+    with ros_context() as (ctx, _):
+        with pytest.raises(ParameterValueError, match=name if name != "topics" else "not contract topics"):
+            cls(context=ctx, parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_sim_clock_runs_faster_than_the_wall():
+    with ros_context() as (ctx, ex):
+        node = SimClockNode(context=ctx, parameter_overrides=[Parameter("speedup", value=20.0)])
+        probe = Node("probe", context=ctx)
+        seen = []
+        probe.create_subscription(Clock, topics.CLOCK, lambda m: seen.append(m.clock.sec + m.clock.nanosec * 1e-9),
+                                  topics.qos_profile(topics.CLOCK))  # fmt: skip
+        ex.add_node(node)
+        ex.add_node(probe)
+        assert spin_until(ex, lambda: len(seen) > 40, timeout=10)
+        assert all(b >= a for a, b in zip(seen, seen[1:], strict=False)) and seen[-1] - seen[0] > 1.0
+        node.destroy_node()
+        probe.destroy_node()
+
+
+def test_driver_counts_raises_and_plays_and_the_tutor_shows_and_presses():
+    sim = [Parameter("use_sim_time", value=True)]
+    with ros_context() as (ctx, ex):
+        game = GameDriverNode(context=ctx, parameter_overrides=[*sim, Parameter("seed", value=3)])
+        tutor = TutorNode(context=ctx, parameter_overrides=[*sim, Parameter("delay_max", value=0.5)])
+        probe = Node("probe", context=ctx)
+        got = {"speech": [], "move": [], "joints": [], "frames": [], "skin": []}
+        probe.create_subscription(
+            String, topics.SPEECH, lambda m: got["speech"].append(m.data), topics.qos_profile(topics.SPEECH)
+        )
+        probe.create_subscription(
+            String, topics.ROBOT_MOVE, lambda m: got["move"].append(m.data), topics.qos_profile(topics.ROBOT_MOVE)
+        )
+        probe.create_subscription(
+            JointState, topics.JOINT_STATES, got["joints"].append, topics.qos_profile(topics.JOINT_STATES)
+        )
+        probe.create_subscription(
+            Image, topics.CAMERA_LEFT, got["frames"].append, topics.qos_profile(topics.CAMERA_LEFT)
+        )
+        probe.create_subscription(Float32MultiArray, topics.SKIN_LEFT_FOREARM, got["skin"].append,
+                                  topics.qos_profile(topics.SKIN_LEFT_FOREARM))  # fmt: skip
+        probe.create_subscription(Float32MultiArray, topics.SKIN_RIGHT_FOREARM, got["skin"].append,
+                                  topics.qos_profile(topics.SKIN_RIGHT_FOREARM))  # fmt: skip
+        answer = probe.create_publisher(String, topics.ANSWER, topics.qos_profile(topics.ANSWER))
+        for n in (game, tutor, probe):
+            ex.add_node(n)
+        clock = LockStepClock(ctx, ex)
+        clock.advance(0.5, spins=20)
+        clock.advance(14.0)  # at least one trial starts within 6-12 s
+        assert got["speech"][:4] == ["one", "two", "three", "go"] and got["move"]
+        assert len(got["joints"]) > 100 and len(got["joints"][-1].position) == 16
+        assert len(got["frames"]) > 10 and got["frames"][0].width == 320
+        answer.publish(String(data="i_win"))  # the driver says it, the tutor judges it and touches
+        clock.advance(3.0)
+        assert "I win" in got["speech"]
+        assert len(tutor.tutor.log) == 1 and got["skin"], tutor.tutor.log
+        for n in (game, tutor, probe, clock.node):
+            n.destroy_node()
