@@ -22,6 +22,7 @@ setup(
             "monitor = rps_session.monitor_node:main",
             "rps-session-summary = rps_session.summary:main",
             "rps-report = rps_session.report:main",
+            "replay = rps_session.replay:main",
         ],
     },
 )

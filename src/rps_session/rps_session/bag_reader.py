@@ -7,6 +7,7 @@ streamed with the ``mcap`` library up to the first damaged one, and the caller i
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -64,35 +65,73 @@ def read_bag(bag: str | Path, topics: Iterable[str], progress: Callable[[int], N
 
 
 def _stream_mcap(path: Path, wanted: set[str], store, out: dict, problems: list[str], progress) -> BagContents:
+    raw = _stream_raw(path, problems)
+    for i, m in enumerate(raw):
+        if m.topic in wanted:
+            out[m.topic].append((m.t, store.deserialize_cdr(m.data, m.msgtype)))
+        if progress and i % 1000 == 999:
+            progress(1000)
+    return BagContents(out, problems, complete=not any("damaged record" in p for p in problems))
+
+
+@dataclass
+class RawMessage:
+    """One stored message, serialized as recorded."""
+
+    t: float  # s (recording time)
+    topic: str
+    msgtype: str
+    data: bytes
+
+
+def read_raw(bag: str | Path) -> tuple[list[RawMessage], list[str]]:
+    """Every message of ``bag`` serialized, in time order, and the problems found (see read_bag)."""
+    bag = Path(bag)
+    if not bag.exists():
+        raise BagReadError(f"{bag}: no such file or directory")
+    out: list[RawMessage] = []
+    if bag.is_dir() and (bag / "metadata.yaml").is_file():
+        from rosbags.rosbag2 import Reader
+
+        try:
+            with Reader(bag) as reader:
+                for conn, stamp, raw in reader.messages():
+                    out.append(RawMessage(stamp * 1e-9, conn.topic, conn.msgtype, bytes(raw)))
+            return out, []
+        except Exception as exc:  # noqa: BLE001 - fall back to streaming the records
+            problems = [f"rosbags could not read the bag ({type(exc).__name__}: {exc}); read the MCAP records instead"]
+            out = []
+    else:
+        problems = ["no metadata.yaml: the recording did not end cleanly; read the MCAP records as far as they go"]
+    out = _stream_raw(_mcap_file(bag), problems)
+    out.sort(key=lambda m: m.t)
+    return out, problems
+
+
+def _stream_raw(path: Path, problems: list[str]) -> list[RawMessage]:
+    """The messages of an MCAP file, record by record, up to the first damaged one."""
     from mcap.exceptions import McapError
     from mcap.records import Channel, Message, Schema
     from mcap.stream_reader import StreamReader
 
+    out: list[RawMessage] = []
     channels: dict[int, tuple[str, str]] = {}
     schemas: dict[int, str] = {}
-    n = 0
-    complete = True
     try:
         with open(path, "rb") as fh:
-            for record in StreamReader(fh, skip_magic=False).records:
+            for record in StreamReader(fh).records:
                 if isinstance(record, Schema):
                     schemas[record.id] = record.name
                 elif isinstance(record, Channel):
                     channels[record.id] = (record.topic, schemas.get(record.schema_id, ""))
-                elif isinstance(record, Message):
-                    topic, msgtype = channels.get(record.channel_id, ("", ""))
-                    if topic in wanted:
-                        out[topic].append((record.log_time * 1e-9, store.deserialize_cdr(record.data, msgtype)))
-                    n += 1
-                    if progress and n % 1000 == 0:
-                        progress(1000)
-    except (McapError, EOFError, ValueError, KeyError, AssertionError) as exc:
-        complete = False
-        problems.append(
-            f"the MCAP file ends in a damaged record after {n} messages ({type(exc).__name__}); the rest is lost"
-        )
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    topic, msgtype = channels[record.channel_id]
+                    out.append(RawMessage(record.log_time * 1e-9, topic, msgtype, bytes(record.data)))
+    except (McapError, EOFError, ValueError, KeyError, AssertionError, struct.error) as exc:
+        problems.append(f"the MCAP file ends in a damaged record after {len(out)} messages ({type(exc).__name__}); "
+                        "the rest is lost")  # fmt: skip
     except OSError as exc:
         raise BagReadError(f"{path}: cannot read ({exc})") from None
-    if n == 0 and not channels:
+    if not out and not channels:
         raise BagReadError(f"{path}: not an MCAP bag, or nothing in it can be read")
-    return BagContents(out, problems, complete)
+    return out
