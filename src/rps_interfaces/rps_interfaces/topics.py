@@ -44,6 +44,8 @@ class QosSpec:
 
 
 SENSOR_DATA = QosSpec(reliable=False, depth=5)  # rclpy's qos_profile_sensor_data
+SKIN = QosSpec(reliable=True, depth=50)  # a touch is the reward: none of its 50 Hz samples may be
+#   lost (best effort lost some at 10x, and a replay then gave other rewards than the session)
 EVENTS = QosSpec(reliable=True, depth=20)  # game events: none may be lost
 STATE = QosSpec(reliable=True, depth=10)
 CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock
@@ -51,8 +53,8 @@ CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock
 # topic -> (message type, QoS)
 CONTRACT: dict[str, tuple[str, QosSpec]] = {
     CAMERA_LEFT: ("sensor_msgs/msg/Image", SENSOR_DATA),
-    SKIN_LEFT_FOREARM: ("std_msgs/msg/Float32MultiArray", SENSOR_DATA),
-    SKIN_RIGHT_FOREARM: ("std_msgs/msg/Float32MultiArray", SENSOR_DATA),
+    SKIN_LEFT_FOREARM: ("std_msgs/msg/Float32MultiArray", SKIN),
+    SKIN_RIGHT_FOREARM: ("std_msgs/msg/Float32MultiArray", SKIN),
     SPEECH: ("std_msgs/msg/String", EVENTS),
     FACE: ("std_msgs/msg/String", EVENTS),
     RIGHT_ARM_COMMAND: ("trajectory_msgs/msg/JointTrajectory", EVENTS),

@@ -1,0 +1,73 @@
+"""Re-running perception on a recording: fresh gesture and skin_reader nodes fed the recorded
+camera and skin topics reproduce the recorded /rps/tutor_move exactly and /rps/reward closely."""
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+from rclpy.node import Node
+from rosbags.typesys import Stores, get_typestore
+from rosutil import ros_context, spin_until
+from rps_perception.gesture_node import GestureNode
+from rps_perception.skin_reader_node import SkinReaderNode
+from rps_session.bag_reader import read_raw
+from rps_session.replay import plan, play
+from std_msgs.msg import Float32, String
+
+from rps_interfaces import topics
+
+ROOT = Path(__file__).resolve().parents[1]
+STORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+@pytest.fixture(scope="module")
+def session_bag(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rerun") / "session"
+    env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
+    script = str(ROOT / "ros2_ws" / "session.sh")
+    proc = subprocess.run(["bash", script, "--minutes", "1", "--seed", "6", "--out", str(out)],
+                          capture_output=True, text=True, timeout=240, env=env)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return out / "bag"
+
+
+def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session_bag):
+    msgs, problems = read_raw(session_bag)
+    assert not problems
+    recorded_moves = [STORE.deserialize_cdr(m.data, m.msgtype).data for m in msgs if m.topic == topics.TUTOR_MOVE]
+    recorded_rewards = [STORE.deserialize_cdr(m.data, m.msgtype).data for m in msgs if m.topic == topics.REWARD]
+    assert recorded_moves and recorded_rewards
+    inputs = plan(msgs, include=[topics.CAMERA_LEFT, topics.SKIN_LEFT_FOREARM, topics.SKIN_RIGHT_FOREARM])
+    with ros_context() as (ctx, ex):
+        gesture, skin = GestureNode(context=ctx), SkinReaderNode(context=ctx)
+        probe = Node("probe", context=ctx)
+        moves, rewards = [], []
+        probe.create_subscription(
+            String, topics.TUTOR_MOVE, lambda m: moves.append(m.data), topics.qos_profile(topics.TUTOR_MOVE)
+        )
+        probe.create_subscription(
+            Float32, topics.REWARD, lambda m: rewards.append(m.data), topics.qos_profile(topics.REWARD)
+        )
+        pubs = {
+            t: probe.create_publisher(topics.message_class(t), t, topics.qos_profile(t))
+            for t in {m.topic for m in inputs}
+        }
+        for n in (gesture, skin, probe):
+            ex.add_node(n)
+        assert spin_until(ex, lambda: all(p.get_subscription_count() > 0 for p in pubs.values()))
+
+        def publish(m):
+            pubs[m.topic].publish(m.data)
+            ex.spin_once(timeout_sec=0.0)  # hand each frame over before the next (no drops)
+
+        play(inputs, publish, lambda s: ex.spin_once(timeout_sec=s), rate=5.0)
+        spin_until(ex, lambda: len(rewards) >= len(recorded_rewards) and len(moves) >= len(recorded_moves), timeout=5)
+        assert moves == recorded_moves
+        # rewards: the same touches, but not yet message for message -- in a live session about
+        # 6 % of the rewards have no skin message in the bag (see docs/robot_loop.md)
+        assert len(rewards) == pytest.approx(len(recorded_rewards), rel=0.15)
+        assert sum(r > 0 for r in rewards) == pytest.approx(sum(r > 0 for r in recorded_rewards), rel=0.15)
+        assert sum(rewards) == pytest.approx(sum(recorded_rewards), abs=0.05 * len(recorded_rewards) * 0.02 + 0.2)
+        for n in (gesture, skin, probe):
+            n.destroy_node()
