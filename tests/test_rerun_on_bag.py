@@ -57,9 +57,17 @@ def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session
             ex.add_node(n)
         assert spin_until(ex, lambda: all(p.get_subscription_count() > 0 for p in pubs.values()))
 
-        def publish(m):
+        sent = {topics.CAMERA_LEFT: 0, topics.SKIN_LEFT_FOREARM: 0, topics.SKIN_RIGHT_FOREARM: 0}
+        received = {
+            topics.CAMERA_LEFT: lambda: gesture.counts["frames"],
+            topics.SKIN_LEFT_FOREARM: lambda: skin.counts["left_messages"],
+            topics.SKIN_RIGHT_FOREARM: lambda: skin.counts["right_messages"],
+        }
+
+        def publish(m):  # hand each message over before the next: a best-effort queue drops none
             pubs[m.topic].publish(m.data)
-            ex.spin_once(timeout_sec=0.0)  # hand each frame over before the next (no drops)
+            sent[m.topic] += 1
+            assert spin_until(ex, lambda: received[m.topic]() >= sent[m.topic], timeout=5)
 
         play(inputs, publish, lambda s: ex.spin_once(timeout_sec=s), rate=5.0)
         spin_until(ex, lambda: len(rewards) >= len(recorded_rewards) and len(moves) >= len(recorded_moves), timeout=5)
