@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from rps_interfaces.vocabulary import Move, Outcome
+from rps_interfaces.vocabulary import Move
 
 RIGHT_ARM_JOINTS = (
     "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "r_wrist_prosup", "r_wrist_pitch",
@@ -51,11 +51,6 @@ def pose_rad(arm_deg: np.ndarray, hand_deg: np.ndarray) -> np.ndarray:
         j = int(bad[0])
         raise ValueError(f"joint {RIGHT_ARM_JOINTS[j]} at {deg[j]} deg is outside {lo[j]}..{hi[j]}")
     return np.radians(deg)
-
-
-def sentence(outcome: Outcome) -> str:
-    """What the robot says for an answer."""
-    return outcome.sentence
 
 
 def move_from_hand(positions_rad: np.ndarray) -> Move:

@@ -10,7 +10,6 @@ examples of "none", as does every region of a "none" image.  Three rounds settle
 from __future__ import annotations
 
 import os
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -19,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from rps_perception.classifier import NONE, GestureClassifier
-from rps_perception.dataset import CLASSES, fit_to_camera, list_images, read_rgb
+from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
 from rps_perception.elm import ExtremeLearningMachine
 from rps_perception.features import N_FEATURES
 
@@ -157,19 +156,3 @@ def split(items: Sequence[tuple[Path, str]], holdout: float, seed: int) -> tuple
         train += [group[i] for i in order[n_test:]]
     return train, test
 
-
-def time_per_frame(clf: GestureClassifier, items: Sequence[tuple[Path, str]], limit: int = 200) -> float:
-    """Mean ms of ``classify`` (filter + features + ELM) per 320x240 frame."""
-    frames = [fit_to_camera(read_rgb(p)) for p, _ in list(items)[:limit]]
-    if not frames:
-        return float("nan")
-    clf.classify(frames[0])
-    t0 = time.perf_counter()
-    for f in frames:
-        clf.classify(f)
-    return (time.perf_counter() - t0) * 1000.0 / len(frames)
-
-
-def load_and_extract(data: str | Path, workers: int = 0, progress: Callable[[int], None] | None = None) -> list[Sample]:
-    """All samples of an image folder."""
-    return extract(list_images(data), workers, progress)
