@@ -45,6 +45,26 @@ class GestureResult:
     scores: dict[str, float] = field(default_factory=dict)
 
 
+def frame_candidates(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
+                     min_area: int = MIN_AREA) -> tuple[list[Candidate], np.ndarray]:  # fmt: skip
+    """Candidate regions of a frame and their features (n, N_FEATURES); no model needed.
+
+    The skin mask is made at full resolution; regions are found and described at half
+    resolution (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature,
+    at a quarter of the cost.  Candidate coordinates are in half-resolution pixels.
+    """
+    mask = filtered_mask(rgb, skin)
+    h, w = mask.shape
+    size = (max(1, round(w * WORK_SCALE)), max(1, round(h * WORK_SCALE)))
+    small_mask = (cv2.resize(mask, size, interpolation=cv2.INTER_AREA) > 127).astype(np.uint8)
+    small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+    cands = find_candidates(small_mask, max_candidates, max(1, int(min_area * WORK_SCALE * WORK_SCALE)), small)
+    cands = [c for c in cands if c.radius / c.scale / WORK_SCALE >= MIN_PALM_RADIUS]
+    grey = cv2.cvtColor(small, cv2.COLOR_RGB2GRAY) if cands else None
+    feats = np.array([candidate_features(c, grey) for c in cands], np.float32).reshape(len(cands), N_FEATURES)
+    return cands, feats
+
+
 class GestureClassifier:
     """Frame in, gesture out.  ``model`` defaults to the shipped one."""
 
@@ -70,24 +90,8 @@ class GestureClassifier:
         self._none_idx = classes.index(NONE) if NONE in classes else None
 
     def candidates(self, rgb: np.ndarray) -> tuple[list[Candidate], np.ndarray]:
-        """Candidates of a frame and their features (n, N_FEATURES).
-
-        The skin mask is made at full resolution; regions are found and described at half
-        resolution (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature,
-        at a quarter of the cost.  Candidate coordinates are in half-resolution pixels.
-        """
-        mask = filtered_mask(rgb, self.skin)
-        h, w = mask.shape
-        size = (max(1, round(w * WORK_SCALE)), max(1, round(h * WORK_SCALE)))
-        small_mask = cv2.resize(mask, size, interpolation=cv2.INTER_AREA)
-        small_mask = (small_mask > 127).astype(np.uint8)
-        small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
-        min_area = max(1, int(self.min_area * WORK_SCALE * WORK_SCALE))
-        cands = find_candidates(small_mask, self.max_candidates, min_area, small)
-        cands = [c for c in cands if c.radius / c.scale / WORK_SCALE >= MIN_PALM_RADIUS]
-        grey = cv2.cvtColor(small, cv2.COLOR_RGB2GRAY) if cands else None
-        feats = np.array([candidate_features(c, grey) for c in cands], np.float32).reshape(len(cands), N_FEATURES)
-        return cands, feats
+        """Candidates of a frame and their features (see :func:`frame_candidates`)."""
+        return frame_candidates(rgb, self.skin, self.max_candidates, self.min_area)
 
     def margins(self, scores: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Best hand class index and its margin over "none" for rows of ELM scores."""

@@ -15,12 +15,12 @@ from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 
+import cv2
 import numpy as np
 
-from rps_perception.classifier import NONE, GestureClassifier
+from rps_perception.classifier import NONE, GestureClassifier, frame_candidates
 from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
 from rps_perception.elm import ExtremeLearningMachine
-from rps_perception.features import N_FEATURES
 
 ROUNDS = 3
 
@@ -37,8 +37,7 @@ class Sample:
 
 def _extract_one(item: tuple[str, str]) -> Sample:
     path, label = item
-    clf = _worker_classifier()
-    cands, feats = clf.candidates(fit_to_camera(read_rgb(path)))
+    cands, feats = frame_candidates(fit_to_camera(read_rgb(path)))
     return Sample(path, label, feats, boxes_of(cands))
 
 
@@ -54,23 +53,12 @@ def _overlaps(boxes: np.ndarray, k: int) -> np.ndarray:
     return (bx < x + w) & (x < bx + bw) & (by < y + h) & (y < by + bh)
 
 
-_WORKER: GestureClassifier | None = None
-
-
-def _worker_classifier() -> GestureClassifier:
-    """A classifier shell (no model needed) for feature extraction."""
-    global _WORKER
-    if _WORKER is None:
-        dummy = ExtremeLearningMachine(n_hidden=1).fit(np.zeros((2, N_FEATURES)), np.array(["none", "rock"]))
-        _WORKER = GestureClassifier(dummy)
-    return _WORKER
-
-
 def extract(
     items: Sequence[tuple[Path, str]], workers: int = 0, progress: Callable[[int], None] | None = None
 ) -> list[Sample]:
     """Candidate features of every image; ``workers`` processes (0 = all cores)."""
     jobs = [(str(p), c) for p, c in items]
+    cv2.setNumThreads(1)  # as GestureClassifier does: the same features every run (forked workers inherit it)
     workers = workers or os.cpu_count() or 1
     if workers == 1 or len(jobs) < 64:
         out = []
