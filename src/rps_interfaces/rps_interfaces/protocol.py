@@ -10,6 +10,10 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+PAIR_WINDOW = 3.0  # s: a tutor move belongs to the trial of a robot move at most this far away
+#   (the gesture node answers about 0.4 s after "go"); the learner pairs moves with it, and
+#   the session summary reads trials out of a bag with it
+
 
 @dataclass(frozen=True)
 class TrialProtocol:

@@ -11,6 +11,10 @@ import importlib
 from dataclasses import dataclass
 from typing import Any
 
+# a forearm skin port: 384 values (32 triangles x 12; 240 real taxels), 0..255, 50 Hz while touched
+SKIN_TAXEL_VALUES = 384
+SKIN_RATE_HZ = 50.0
+
 # camera, skin, speech, face, arm (the iCub's YARP ports)
 CAMERA_LEFT = "/icub/cam/left/image_raw"
 SKIN_LEFT_FOREARM = "/icub/skin/left_forearm_comp"

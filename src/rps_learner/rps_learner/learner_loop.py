@@ -18,14 +18,11 @@ from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
-from rps_interfaces.protocol import TrialProtocol
+from rps_interfaces.protocol import PAIR_WINDOW, TrialProtocol
 from rps_interfaces.vocabulary import N_MOVES, stimulus_index
 
 from rps_learner.network import RCHPNetwork
 
-PAIR_WINDOW = 3.0  # s: a tutor move is paired with the robot move of the trial only if they are
-#   at most this far apart (the gesture node answers about 0.4 s after "go"; a move seen much
-#   later belongs to no trial and is dropped)
 MAX_ABS_REWARD = 10.0  # |r| summed over one step beyond this is clipped (a stuck sensor, a burst)
 
 

@@ -12,8 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from rps_interfaces.topics import SKIN_RATE_HZ, SKIN_TAXEL_VALUES
 
-N_TAXEL_VALUES = 384  # per forearm port: 32 triangles x 12 values
+N_TAXEL_VALUES = SKIN_TAXEL_VALUES  # per forearm port (the contract, rps_interfaces.topics)
 TAXEL_MAX = 255.0
 
 
@@ -28,7 +29,7 @@ class SkinReaderParams:
     gain: float = 1.0  # reward of a full-pressure press held for 1 s (the simulation's r = 1)
     contact_threshold: float = 10.0  # taxel value (0..255) below which a taxel counts as untouched
     #   (the compensated skin reads a few units of noise at rest)
-    sample_period: float = 0.02  # s per message: the skin ports' 50 Hz; the nominal period, not
+    sample_period: float = 1.0 / SKIN_RATE_HZ  # s per message: the skin ports' 50 Hz; the nominal period, not
     #   the arrival gaps, so that network jitter or a replay at another rate gives the same reward
 
     def validate(self) -> None:

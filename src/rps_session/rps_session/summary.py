@@ -18,13 +18,13 @@ from pathlib import Path
 
 import numpy as np
 from rps_interfaces.files import atomic_write_bytes
+from rps_interfaces.protocol import PAIR_WINDOW
 from rps_interfaces.vocabulary import Move, Outcome
 
 from rps_interfaces import topics
 from rps_session.bag_reader import read_bag
 from rps_tutor_sim import rules
 
-PAIR_WINDOW = 3.0  # s, as the learner pairs moves
 WANTED = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.LEARNER_PATHWAYS)
 
 

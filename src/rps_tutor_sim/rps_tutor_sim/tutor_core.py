@@ -14,13 +14,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from rps_interfaces.topics import SKIN_TAXEL_VALUES as N_TAXEL_VALUES
 from rps_interfaces.vocabulary import N_MOVES, Move, Outcome
 
 from rps_tutor_sim import rules
 from rps_tutor_sim.hand_renderer import render_scene
 from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
 
-N_TAXEL_VALUES = 384
 PATCH_TAXELS = 24  # taxels under a fingertip press (two triangles of 12)
 
 

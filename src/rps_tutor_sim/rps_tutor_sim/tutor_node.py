@@ -25,7 +25,7 @@ from rps_interfaces import topics
 from rps_tutor_sim.tutor_core import SimulatedTutor, TutorTiming
 from rps_tutor_sim.tutor_policy import TutorPolicy
 
-SKIN_RATE = 50.0  # Hz, the iCub skin ports
+SKIN_RATE = topics.SKIN_RATE_HZ
 MAX_SKIN_CATCH_UP = 50  # samples published at most per tick (1 s) after a jump of sim time
 
 
