@@ -12,8 +12,10 @@ from typing import Any
 from rps_interfaces.ros_params import ParameterValueError
 
 
-def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name: str = "node") -> int:
-    """Create the node with ``make_node()`` and spin it until Ctrl-C or shutdown; exit code."""
+def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name: str = "node",
+              until: Callable[[Any], bool] | None = None) -> int:  # fmt: skip
+    """Create the node with ``make_node()`` and spin it until Ctrl-C or shutdown, or until
+    ``until(node)`` holds; returns the exit code."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
@@ -21,7 +23,11 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
     node = None
     try:
         node = make_node()
-        rclpy.spin(node)
+        if until is None:
+            rclpy.spin(node)
+        else:
+            while rclpy.ok() and not until(node):
+                rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ParameterValueError as exc:

@@ -12,9 +12,9 @@ import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_interfaces.node_main import spin_node
+from rps_interfaces.ros_params import declare
 from rps_interfaces.vocabulary import Move, Outcome
 from std_msgs.msg import Float32, String
 
@@ -110,23 +110,7 @@ class MonitorNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``ros2 run rps_session monitor``: returns when the session is over."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = MonitorNode()
-        while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterValueError as exc:
-        print(f"monitor: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
-
+    return spin_node(MonitorNode, args, "monitor", until=lambda node: node.done)
 
 if __name__ == "__main__":
     sys.exit(main())
