@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
 
@@ -26,6 +27,14 @@ class BagContents:
     messages: dict[str, list[tuple[float, object]]]  # topic -> [(t s, message)]
     problems: list[str] = field(default_factory=list)
     complete: bool = True
+
+    def values(self, topic: str) -> list[tuple[float, object]]:
+        """(t, ``data``) of each message on ``topic``; multi-array data as float arrays."""
+
+        def value(d: object) -> object:
+            return np.asarray(d, dtype=float) if hasattr(d, "__len__") and not isinstance(d, str) else d
+
+        return [(t, value(m.data)) for t, m in self.messages[topic]]
 
 
 def _mcap_file(bag: Path) -> Path:

@@ -32,14 +32,6 @@ ACTIVITY_WINDOW = (-2.0, 4.0)  # s around each answer in fig5 (the paper's Fig. 
 BLUE, GREEN = "#1f4e9c", "#2e8b3a"  # the paper's colours: correct blue, incorrect green
 
 
-def values(msgs: list) -> list:
-    """``data`` of each (t, message) as python values (arrays for multi-arrays)."""
-    def value(d):
-        return np.asarray(d, dtype=float) if hasattr(d, "__len__") and not isinstance(d, str) else d
-
-    return [(t, value(m.data)) for t, m in msgs]
-
-
 def add_delays(rows: list[dict], rewards: list[tuple[float, float]], answers: list[tuple[float, str]]) -> None:
     """The delay of each trial's feedback: first reward after its answer, before the next trial."""
     for i, row in enumerate(rows):
@@ -144,7 +136,7 @@ def make_report(bag: Path, out: Path, quiet: bool = False) -> dict:
     """Read ``bag`` and write every report file into ``out``; returns the summary."""
     with tqdm(desc="reading bag", unit="msg", unit_scale=True, disable=quiet, leave=False) as bar:
         contents = read_bag(bag, TOPICS, bar.update)
-    ev = {t: values(contents.messages[t]) for t in TOPICS}
+    ev = {t: contents.values(t) for t in TOPICS}
     rows = trial_rows(ev)
     add_delays(rows, ev[topics.REWARD], ev[topics.ANSWER])
     out.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,6 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 from rps_interfaces.files import atomic_write_bytes
 from rps_interfaces.protocol import PAIR_WINDOW
 from rps_interfaces.vocabulary import Move, Outcome
@@ -31,8 +30,7 @@ WANTED = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, to
 def read_events(bag: str | Path) -> dict[str, list[tuple[float, object]]]:
     """(time s, value) of the game topics of a bag, in time order (a cut-short bag as far as it goes)."""
     contents = read_bag(bag, WANTED)
-    return {t: [(ts, np.asarray(m.data, dtype=float) if t == topics.LEARNER_PATHWAYS else m.data)
-                for ts, m in contents.messages[t]] for t in WANTED}  # fmt: skip
+    return {t: contents.values(t) for t in WANTED}
 
 
 def trials(events: dict[str, list]) -> list[dict]:
