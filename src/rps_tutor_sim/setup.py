@@ -24,6 +24,8 @@ setup(
             "tutor = rps_tutor_sim.tutor_node:main",
             "sim_clock = rps_tutor_sim.sim_clock_node:main",
             "rps-render-hands = rps_tutor_sim.render_hands:main",
+            "sweep = rps_tutor_sim.sweep:main",
+            "rps-sweep = rps_tutor_sim.sweep:main",
         ],
     },
 )

@@ -1,0 +1,52 @@
+"""rps-sweep: one experiment per value on the same seeds, the summary it keeps, bad input."""
+
+import json
+
+import numpy as np
+import pytest
+from rps_interfaces.protocol import TrialProtocol
+from rps_learner.params import LearnerParams
+from rps_tutor_sim.tutor_policy import TutorPolicy
+
+from rps_tutor_sim import sweep
+
+
+def test_sweep_writes_points_on_the_same_seeds(tmp_path):
+    out = tmp_path / "sw"
+    rc = sweep.main(["--factor", "tutor.p_wrong", "--values", "0", "1", "--set", "tutor.delay_max=1",
+                     "--runs", "2", "--minutes", "3", "--workers", "1", "--seed", "5", "--quiet", "--out", str(out)])
+    assert rc == 0
+    data = json.loads((out / "sweep.json").read_text())
+    assert (out / "sweep.png").stat().st_size > 10_000
+    assert data["params"]["tutor"]["delay_max"] == 1.0 and data["seed"] == 5
+    honest, liar = data["points"]
+    assert [honest["value"], liar["value"]] == [0.0, 1.0]
+    for point in (honest, liar):
+        curve = np.array(point["cumulative_errors_mean"])
+        assert len(curve) == 3 and np.all(np.diff(curve) >= 0)
+        assert curve[-1] == pytest.approx(point["errors_mean"])  # every error falls in some bin
+        assert len(point["errors"]) == 2
+    # a tutor who always lies rewards the wrong answers: correct pathways cannot win
+    assert liar["auc"] < honest["auc"]
+    fig = tmp_path / "both.png"
+    assert sweep.main(["--plot", str(out / "sweep.json"), str(out / "sweep.json"), "--out", str(fig)]) == 0
+    assert fig.stat().st_size > 10_000
+
+
+def test_bad_factor_or_value_is_refused_before_running(tmp_path):
+    with pytest.raises(SystemExit, match="section.name"):
+        sweep.main(["--factor", "p_missing", "--values", "0", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit, match="no value 'colour'"):
+        sweep.main(["--factor", "tutor.colour", "--values", "0", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit, match="p_missing"):
+        sweep.main(["--factor", "tutor.p_missing", "--values", "0", "1.5", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit, match="not a number"):
+        sweep.main(["--factor", "tutor.p_missing", "--values", "0", "--set", "learner.mu=low", "--out", str(tmp_path)])
+    assert not (tmp_path / "sweep.json").exists()
+
+
+def test_with_values_keeps_types_and_leaves_the_input_alone():
+    config = {"learner": LearnerParams(), "protocol": TrialProtocol(), "tutor": TutorPolicy()}
+    changed = sweep.with_values(config, [("learner", "group_size", 40.0), ("tutor", "p_missing", 0.2)])
+    assert changed["learner"].group_size == 40 and isinstance(changed["learner"].group_size, int)
+    assert changed["tutor"].p_missing == 0.2 and config["tutor"].p_missing == 0.0
