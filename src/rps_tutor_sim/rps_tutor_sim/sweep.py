@@ -122,7 +122,7 @@ def plot_sweeps(sweeps: list[dict], out: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(sweeps) + 2, figsize=(4.2 * (len(sweeps) + 2), 3.6))
-    for ax, sweep in zip(axes, sweeps):
+    for ax, sweep in zip(axes[: len(sweeps)], sweeps, strict=True):
         cmap = plt.get_cmap("viridis")
         for k, point in enumerate(sweep["points"]):
             curve = np.asarray(point["cumulative_errors_mean"])
