@@ -76,7 +76,11 @@ class LearnerNode(Node):
             protocol.validate()
         except ValueError as exc:
             raise ParameterValueError(f"node 'learner': {exc}") from None
-        self.loop = LearnerLoop(self._network(params, seed, resume), protocol)
+        net = self._network(params, seed, resume)
+        self.loop = LearnerLoop(net, protocol)
+        self.feedback_episodes = int(net.saved_extra.get("feedback_episodes", 0))  # ended, all time
+        self.loop.trial = int(net.saved_extra.get("trial", -1))
+        self.last_checkpoint: tuple[int, str] | None = None  # (step, state digest) of the last one written
         where = f"checkpoints to {self.checkpoint_path}" if self.checkpoint_path else "no checkpoints"
         self.get_logger().info(f"seed {seed}, {where}")
         self.health = InputHealth(self, "rps_learner/learner", "rchp_network")
@@ -119,14 +123,25 @@ class LearnerNode(Node):
         if net.params != params:
             differ = [k for k, v in params.to_dict().items() if net.params.to_dict()[k] != v]
             self.get_logger().warning(f"resumed state keeps its own model values; the parameters differ in {differ}")
-        self.get_logger().info(f"resumed from {self.checkpoint_path} at t = {net.time:.1f} s")
+        self.get_logger().info(
+            f"resumed from {self.checkpoint_path} at t = {net.time:.1f} s, step {net.step_count}, "
+            f"state {net.state_digest()}"
+        )
         return net
 
     def checkpoint(self) -> None:
-        """Save the whole learner state atomically (temp file, fsync, rename)."""
-        if self.checkpoint_path:
-            self.loop.net.save(self.checkpoint_path)
-            self.counts["checkpoints"] += 1
+        """Save the whole learner state atomically (temp file, fsync, rename), then acknowledge it
+        in the log and on /diagnostics with its step and state digest."""
+        if not self.checkpoint_path:
+            return
+        net = self.loop.net
+        net.save(self.checkpoint_path, extra={"feedback_episodes": self.feedback_episodes, "trial": self.loop.trial})
+        self.counts["checkpoints"] += 1
+        self.last_checkpoint = (net.step_count, net.state_digest())
+        self.get_logger().info(
+            f"checkpoint after {self.feedback_episodes} feedback episodes: step {net.step_count}, "
+            f"state {self.last_checkpoint[1]}"
+        )
 
     def destroy_node(self) -> None:
         """Checkpoint on shutdown, then go."""
@@ -192,6 +207,7 @@ class LearnerNode(Node):
             self._reward_quiet_steps += 1
             if self._reward_quiet_steps * self.loop.dt >= EPISODE_GAP_S:
                 self._reward_quiet_steps = None
+                self.feedback_episodes += 1
                 self._checkpoint_due = True
         if answer is not None:
             word = Outcome(answer.action).word
@@ -213,7 +229,10 @@ class LearnerNode(Node):
 
     def publish_diagnostics(self) -> None:
         """Counters of rejected input and of the loop's events on /diagnostics."""
-        extra = {**{f"loop_{k}": v for k, v in self.loop.counts.items()}, "time_s": round(self.loop.time, 1)}
+        extra = {**{f"loop_{k}": v for k, v in self.loop.counts.items()}, "time_s": round(self.loop.time, 1),
+                 "feedback_episodes": self.feedback_episodes}  # fmt: skip
+        if self.last_checkpoint is not None:
+            extra["checkpoint_step"], extra["checkpoint_state"] = self.last_checkpoint
         self.pub_diag.publish(self.health.diagnostics(extra))
 
 

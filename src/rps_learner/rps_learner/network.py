@@ -8,6 +8,7 @@ continues bit for bit as the uninterrupted run would.
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import math
@@ -15,6 +16,7 @@ import os
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from rps_interfaces.files import atomic_write_bytes
@@ -55,6 +57,7 @@ class RCHPNetwork:
         self.params.validate()
         self.seed = int(seed)
         self.rng = np.random.Generator(np.random.PCG64(self.seed))
+        self.saved_extra: dict[str, Any] = {}  # the ``extra`` of the file this state was loaded from
         self._build()
 
     # ---------------------------------------------------------------- construction
@@ -262,10 +265,22 @@ class RCHPNetwork:
     # ---------------------------------------------------------------- persistence
     _ARRAYS = ("w", "c", "v", "v_prev", "fstate", "istate", "fifo_corr", "fifo_decorr")
 
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the whole state to one ``.npz`` file atomically (temp file, fsync, rename)."""
+    def state_digest(self) -> str:
+        """A short SHA-256 of the whole state (arrays and RNG): equal digests, equal states bit for bit."""
+        h = hashlib.sha256()
+        for name in self._ARRAYS:
+            h.update(np.ascontiguousarray(getattr(self, name)).tobytes())
+        h.update(json.dumps(self.rng.bit_generator.state, sort_keys=True).encode())
+        return h.hexdigest()[:16]
+
+    def save(self, path: str | os.PathLike[str], extra: dict[str, Any] | None = None) -> Path:
+        """Write the whole state to one ``.npz`` file atomically (temp file, fsync, rename).
+
+        ``extra`` (JSON-able) is stored alongside, for the owner's own bookkeeping; :meth:`load`
+        gives it back as ``saved_extra``."""
         path = Path(path)
         meta = {
+            "extra": extra or {},
             "format": STATE_FORMAT,
             "seed": self.seed,
             "params": self.params.to_dict(),
@@ -315,5 +330,6 @@ class RCHPNetwork:
         net._constants = net._make_constants()
         net.active_input = meta["active_input"]
         net.active_action = meta["active_action"]
+        net.saved_extra = dict(meta.get("extra") or {})
         net._update_drive()
         return net
