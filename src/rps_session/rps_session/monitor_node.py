@@ -7,6 +7,7 @@ far), and exits once simulated time reaches ``duration`` seconds.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -41,6 +42,7 @@ class MonitorNode(Node):
         self.robot = self.tutor = self.answer = None
         self.feedback = 0.0
         self.errors = 0
+        self.rejected = 0  # non-finite rewards ignored
         self.done = False
         self.ready = False
         self._settled_at: float | None = None
@@ -99,7 +101,12 @@ class MonitorNode(Node):
         self.answer = self.answer or msg.data
 
     def on_reward(self, msg: Float32) -> None:
-        self.feedback += float(msg.data)
+        r = float(msg.data)
+        if not math.isfinite(r):
+            self.rejected += 1
+            self.get_logger().warning(f"ignored a reward of {r!r} ({self.rejected} so far)", throttle_duration_sec=5.0)
+            return
+        self.feedback += r
 
     def check_end(self) -> None:
         if self.ready and not self.done and self.now() >= self.duration:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
 from rclpy.node import Node
 from rps_interfaces.images import fill_image
 from rps_interfaces.node_health import InputHealth
@@ -87,12 +88,15 @@ class TutorNode(Node):
             self.counts["judged"] += 1
 
     def on_joints(self, msg: JointState) -> None:
-        if not self._after_go:
-            return
         if list(msg.name) != list(RIGHT_ARM_JOINTS) or len(msg.position) != len(RIGHT_ARM_JOINTS):
             self.health.reject(
                 "bad_joint_state", f"dropped /joint_states: {len(msg.position)} positions of {list(msg.name)[:3]}..."
             )
+            return
+        if not np.all(np.isfinite(msg.position)):
+            self.health.reject("bad_joint_state", "dropped /joint_states: positions contain NaN or Inf")
+            return
+        if not self._after_go:
             return
         self.tutor.see_robot_hand(move_from_hand(msg.position))
 
