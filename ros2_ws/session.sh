@@ -4,6 +4,7 @@
 #   ros2_ws/session.sh [--minutes 20] [--speedup 10] [--seed 0] [--out DIR]
 #                      [--p-missing P] [--p-wrong P] [--delay-max S] [--intensity-spread S]
 #                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
+#                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...]
 #
 # Starts every node with `ros2 run` (the ros2 CLI where one is installed, otherwise the same
 # executables from the venv), on its own ROS_DOMAIN_ID (the environment's if set, else a free
@@ -12,6 +13,8 @@
 # stops every node cleanly; prints the summary, also written to ros2_ws/bags/<timestamp>/summary.json,
 # and draws the paper's figures for the session into ros2_ws/bags/<timestamp>/report/ (rps-report).
 # --nodes chooses which nodes to start, so a real robot or camera can replace some of them.
+# --fault puts a lossy link (rps_session fault_relay: drop rate, delay and jitter in s of sim time)
+# between the node that publishes TOPIC and every subscriber, the recorder included.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
@@ -19,7 +22,7 @@ minutes=20 speedup=10 seed=0 out="" nodes="game_driver,tutor,gesture,skin_reader
 float() {  # a number as a ROS double parameter ("10" would be an integer and be refused)
     python3 -c 'import sys; print(float(sys.argv[1]))' "$1" 2>/dev/null || { echo "session.sh: $1 is not a number" >&2; exit 2; }
 }
-tutor_args=()
+tutor_args=() faults=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --minutes) minutes="$2"; shift 2 ;;
@@ -31,7 +34,8 @@ while [ $# -gt 0 ]; do
         --p-wrong) tutor_args+=(-p "p_wrong:=$(float "$2")"); shift 2 ;;
         --delay-max) tutor_args+=(-p "delay_max:=$(float "$2")"); shift 2 ;;
         --intensity-spread) tutor_args+=(-p "intensity_spread:=$(float "$2")"); shift 2 ;;
-        -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+        --fault) faults+=("$2"); shift 2 ;;
+        -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -80,8 +84,20 @@ stop_all() {
 trap stop_all EXIT
 trap 'exit 130' INT TERM
 
+# --fault TOPIC=DROP[,DELAY[,JITTER]]: the publishing node's TOPIC goes to /faults<TOPIC>, and a
+# fault_relay passes it on to TOPIC
+declare -A remaps=()
+relays=()
+for f in "${faults[@]}"; do
+    topic="${f%%=*}"; IFS=, read -r drop delay jitter <<<"${f#*=}"
+    [ "$topic" != "$f" ] && [ -n "$drop" ] || { echo "session.sh: --fault $f: expected TOPIC=DROP[,DELAY[,JITTER]]" >&2; exit 2; }
+    pub=$("$root/.venv/bin/python" -c 'import sys; from rps_interfaces.topics import PUBLISHER; print(PUBLISHER.get(sys.argv[1], ""))' "$topic")
+    [ -n "$pub" ] || { echo "session.sh: --fault $f: $topic is no topic a node of the graph publishes" >&2; exit 2; }
+    remaps[$pub]="${remaps[$pub]:-} -r $topic:=/faults$topic"
+    relays+=("$topic $(float "$drop") $(float "${delay:-0}") $(float "${jitter:-0}")")
+done
 # --params-file must come before every -p: rcl lets a file given after a -p win over it
-params() { echo "--ros-args --params-file $here/params/$1.yaml -p use_sim_time:=true"; }
+params() { echo "--ros-args --params-file $here/params/$1.yaml -p use_sim_time:=true${remaps[$1]:-}"; }
 IFS=, read -r -a chosen <<<"$nodes"
 wait_for=(record)
 for n in "${chosen[@]}"; do
@@ -96,6 +112,12 @@ for n in "${chosen[@]}"; do
     wait_for+=("$n")
 done
 sim=(--ros-args -p use_sim_time:=true)
+for i in "${!relays[@]}"; do
+    read -r topic drop delay jitter <<<"${relays[$i]}"
+    start "fault_relay_$i" rps_session fault_relay "${sim[@]}" -r __node:="fault_relay_$i" -p topic:="$topic" \
+        -p drop_rate:="$drop" -p delay:="$delay" -p jitter:="$jitter" -p seed:="$((seed + i))"
+    wait_for+=("fault_relay_$i")
+done
 start record rps_session record "${sim[@]}" -p output:="$out/bag"
 echo "session: ${minutes} min at ${speedup}x, seed ${seed}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
 names=$(IFS=,; echo "${wait_for[*]}")

@@ -45,3 +45,39 @@ def test_colcon_workspace_puts_every_executable_where_ros2_run_finds_it():
         path = install / pkg / "lib" / pkg / exe
         assert path.is_file() and os.access(path, os.X_OK), f"{path} missing (colcon build in ros2_ws)"
         assert (install / pkg / "share" / pkg / "package.xml").is_file()
+
+
+def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(tmp_path):
+    """Two session.sh runs side by side, one with lossy links: each bag holds exactly what its own
+    nodes said, and the lossy session's learner got fewer stimuli than its tutor showed."""
+    from rps_session.bag_reader import read_bag
+
+    env = {k: v for k, v in os.environ.items() if k not in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
+    runs = {"plain": [], "lossy": ["--fault", "/rps/tutor_move=0.7", "--fault", "/rps/reward=0.1,0.2,0.1"]}
+    procs = {
+        name: subprocess.Popen(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "1", "--speedup", "3", "--seed", str(i + 7),
+                                "--out", str(tmp_path / name), *extra],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)  # fmt: skip
+        for i, (name, extra) in enumerate(runs.items())
+    }
+    outputs = {name: p.communicate(timeout=300)[0] for name, p in procs.items()}
+    for name, p in procs.items():
+        assert p.returncode == 0, outputs[name][-3000:]
+    domains = {name: out.split("ROS_DOMAIN_ID=")[1].split(",")[0] for name, out in outputs.items()}
+    assert domains["plain"] != domains["lossy"]
+    for name in runs:
+        out = tmp_path / name
+        bag = read_bag(out / "bag", [topics.ANSWER, topics.ROBOT_MOVE, topics.TUTOR_MOVE])
+        learner_log = (out / "logs" / "learner.log").read_text()
+        driver_log = (out / "logs" / "game_driver.log").read_text()
+        assert len(bag.values(topics.ANSWER)) == learner_log.count(", answer ")
+        assert len(bag.values(topics.ROBOT_MOVE)) == driver_log.count(": robot plays ")
+        gesture_log = (out / "logs" / "gesture.log").read_text()
+        shown = gesture_log.count("tutor shows ")
+        if name == "plain":
+            assert len(bag.values(topics.TUTOR_MOVE)) == shown
+        else:  # the bag records what the subscribers got: the relay's output, about 30 %
+            assert shown >= 4 and len(bag.values(topics.TUTOR_MOVE)) < shown
+            assert "drop_rate': 0.1" in (out / "logs" / "fault_relay_1.log").read_text()
+        for log in (out / "logs").glob("*.log"):  # every node stopped cleanly on SIGTERM
+            assert "Traceback" not in log.read_text(), f"{log.name}:\n{log.read_text()[-1500:]}"

@@ -23,6 +23,7 @@ setup(
             "rps-session-summary = rps_session.summary:main",
             "rps-report = rps_session.report:main",
             "replay = rps_session.replay:main",
+            "fault_relay = rps_session.fault_relay_node:main",
         ],
     },
 )

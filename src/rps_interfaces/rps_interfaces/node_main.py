@@ -17,6 +17,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
     """Create the node with ``make_node()`` and spin it until Ctrl-C or shutdown, or until
     ``until(node)`` holds; returns the exit code."""
     import rclpy
+    from rclpy._rclpy_pybind11 import RCLError
     from rclpy.executors import ExternalShutdownException
 
     rclpy.init(args=args)
@@ -30,6 +31,11 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
                 rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        # SIGTERM/SIGINT shut the context down while the executor was building its wait set:
+        # that is a normal stop.  Anything else is a real error.
+        if rclpy.ok():
+            raise
     except ParameterValueError as exc:
         print(f"{name}: {exc}", file=sys.stderr)
         return 2

@@ -75,6 +75,16 @@ CONTRACT: dict[str, tuple[str, QosSpec]] = {
     CLOCK: ("rosgraph_msgs/msg/Clock", CLOCK_QOS),
 }
 
+# topic -> the node of the simulated graph that publishes it (/diagnostics and /clock have many or
+# none): where session.sh --fault puts a lossy link, by remapping this node's publisher
+PUBLISHER: dict[str, str] = {
+    CAMERA_LEFT: "tutor", SKIN_LEFT_FOREARM: "tutor", SKIN_RIGHT_FOREARM: "tutor",
+    SPEECH: "game_driver", FACE: "game_driver", RIGHT_ARM_COMMAND: "game_driver", JOINT_STATES: "game_driver",
+    ROBOT_MOVE: "game_driver", TUTOR_MOVE: "gesture", ANSWER: "learner", REWARD: "skin_reader",
+    LEARNER_PATHWAYS: "learner", LEARNER_OUTPUT_ACTIVITY: "learner", LEARNER_MODULATION: "learner",
+    LEARNER_THRESHOLDS: "learner",
+}  # fmt: skip
+
 
 def message_type(topic: str) -> str:
     """The ``pkg/msg/Type`` of a contract topic; ``KeyError`` names an unknown topic."""
