@@ -54,8 +54,9 @@ def test_bad_fault_values_are_refused_by_name(bad):
 
 def test_relay_node_drops_messages_and_passes_the_rest_byte_for_byte():
     with ros_context() as (ctx, ex):
-        relay = FaultRelayNode(context=ctx, parameter_overrides=[
-            Parameter("topic", value=topics.REWARD), Parameter("drop_rate", value=0.5), Parameter("seed", value=3)])  # fmt: skip
+        overrides = [Parameter("topic", value=topics.REWARD), Parameter("drop_rate", value=0.5),
+                     Parameter("seed", value=3)]  # fmt: skip
+        relay = FaultRelayNode(context=ctx, parameter_overrides=overrides)
         io = Node("io", context=ctx)
         qos = topics.qos_profile(topics.REWARD)
         pub = io.create_publisher(Float32, "/faults" + topics.REWARD, qos)
@@ -69,7 +70,8 @@ def test_relay_node_drops_messages_and_passes_the_rest_byte_for_byte():
             pub.publish(Float32(data=float(v)))
             for _ in range(3):  # the relay's callback, then ours
                 ex.spin_once(timeout_sec=0.0)
-        assert spin_until(ex, lambda: relay.link.counts["received"] == 200 and len(got) == relay.link.counts["delivered"])
+        counts = relay.link.counts
+        assert spin_until(ex, lambda: counts["received"] == 200 and len(got) == counts["delivered"])
         assert 60 < len(got) < 140
         assert set(np.float32(got)) <= set(sent) and list(got) == sorted(got)
         for n in (relay, io):

@@ -55,8 +55,8 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
     env = {k: v for k, v in os.environ.items() if k not in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
     runs = {"plain": [], "lossy": ["--fault", "/rps/tutor_move=0.7", "--fault", "/rps/reward=0.1,0.2,0.1"]}
     procs = {
-        name: subprocess.Popen(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "1", "--speedup", "3", "--seed", str(i + 7),
-                                "--out", str(tmp_path / name), *extra],
+        name: subprocess.Popen(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "1", "--speedup", "3",
+                                "--seed", str(i + 7), "--out", str(tmp_path / name), *extra],
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)  # fmt: skip
         for i, (name, extra) in enumerate(runs.items())
     }

@@ -54,7 +54,8 @@ class FaultRelayNode(Node):
         if not self.immediate:
             self.create_timer(DELIVERY_PERIOD_S, self.deliver_due)
         self.health = InputHealth(self, "rps_session/fault_relay", topic)
-        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.qos_profile(topics.DIAGNOSTICS))
+        diag_qos = topics.qos_profile(topics.DIAGNOSTICS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, diag_qos)
         self.create_timer(2.0, lambda: self.pub_diag.publish(self.health.diagnostics(dict(self.link.counts))))
         self.get_logger().info(f"{self.source} -> {topic}: {policy.to_dict()}")
 
