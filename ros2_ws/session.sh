@@ -64,11 +64,11 @@ run() {  # run PKG EXE [ARGS...] (exec'd): `ros2 run` where the CLI exists, else
     if [ -x "$here/install/$pkg/lib/$pkg/$exe" ]; then exec "$here/install/$pkg/lib/$pkg/$exe" "$@"; fi
     exec "$root/.venv/bin/$exe" "$@"
 }
-pids=()
+pids=() pid_names=()
 start() {  # start NAME PKG EXE [ARGS...] in the background; its PID is the node's own
     local name="$1"; shift
     (run "$@") >"$out/logs/$name.log" 2>&1 &
-    pids+=($!)
+    pids+=($!) pid_names+=("$name")
 }
 stop_all() {
     [ "${#pids[@]}" -gt 0 ] || return 0
@@ -79,7 +79,7 @@ stop_all() {
         [ "$alive" = 0 ] && break; sleep 0.1
     done
     for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
-    pids=()
+    pids=() pid_names=()
 }
 trap stop_all EXIT
 trap 'exit 130' INT TERM
@@ -123,19 +123,28 @@ echo "session: ${minutes} min at ${speedup}x, seed ${seed}, ROS_DOMAIN_ID=${ROS_
 names=$(IFS=,; echo "${wait_for[*]}")
 (run rps_session monitor "${sim[@]}" -p duration:="$duration" -p "wait_for:=[$names]" -p ready_file:="$out/ready") &
 monitor=$!
-for _ in $(seq 1 600); do [ -e "$out/ready" ] && break; kill -0 "$monitor" 2>/dev/null || break; sleep 0.1; done
+died_early() {  # a node that exits before the end (a refused parameter, a crash): say which, and why
+    for i in "${!pids[@]}"; do
+        if ! kill -0 "${pids[$i]}" 2>/dev/null; then
+            local rc=0; wait "${pids[$i]}" 2>/dev/null || rc=$?
+            echo "session.sh: node ${pid_names[$i]} stopped early (exit $rc); the end of its log:" >&2
+            tail -n 5 "$out/logs/${pid_names[$i]}.log" >&2
+            kill -TERM "$monitor" 2>/dev/null || true
+            return 0
+        fi
+    done
+    return 1
+}
+for _ in $(seq 1 600); do
+    [ -e "$out/ready" ] && break
+    kill -0 "$monitor" 2>/dev/null || break
+    died_early && exit 1
+    sleep 0.1
+done
 [ -e "$out/ready" ] || { echo "session.sh: the nodes did not come up (see $out/logs)" >&2; exit 1; }
 start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup"
 while kill -0 "$monitor" 2>/dev/null; do  # until the session is over; stop if a node dies
-    for i in "${!pids[@]}"; do
-        if ! kill -0 "${pids[$i]}" 2>/dev/null; then
-            wait "${pids[$i]}" 2>/dev/null || true
-            echo "session.sh: a node stopped early; last lines of the logs:" >&2
-            tail -n 3 "$out"/logs/*.log >&2
-            kill -TERM "$monitor" 2>/dev/null || true
-            exit 1
-        fi
-    done
+    died_early && exit 1
     sleep 0.5
 done
 wait "$monitor" || true

@@ -27,3 +27,41 @@ def test_params_file_matches_the_node(name):
         assert declared == set(values), f"in the node, not the file: {declared - set(values)}; " \
             f"in the file, not the node: {set(values) - declared}"  # fmt: skip
         node.destroy_node()
+
+
+# parameters that take any text: paths and names (a range or a fixed set would make no sense)
+FREE_TEXT = {"checkpoint_path", "output", "ready_file", "input_topic", "wait_for", "model", "model_path"}
+
+
+def all_node_classes():
+    from rps_session.fault_relay_node import FaultRelayNode
+    from rps_session.monitor_node import MonitorNode
+    from rps_session.record_node import RecordNode
+    from rps_tutor_sim.sim_clock_node import SimClockNode
+
+    return {**NODES, "fault_relay": FaultRelayNode, "monitor": MonitorNode, "record": RecordNode,
+            "sim_clock": SimClockNode}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", sorted(all_node_classes()))
+def test_every_declared_parameter_has_a_range_or_allowed_values(name, tmp_path):
+    from rcl_interfaces.msg import ParameterType
+
+    overrides = [Parameter("output", value=str(tmp_path / "bag"))] if name == "record" else []
+    with ros_context() as (ctx, _):
+        node = all_node_classes()[name](context=ctx, parameter_overrides=overrides)
+        for pname, param in node._parameters.items():
+            if pname in IMPLICIT:
+                continue
+            desc = node.describe_parameter(pname)
+            kind = param.type_
+            if kind in (Parameter.Type.INTEGER, Parameter.Type.DOUBLE):
+                assert desc.integer_range or desc.floating_point_range, f"{name}.{pname} has no range"
+            elif kind == Parameter.Type.BOOL:
+                continue  # true or false
+            else:
+                assert pname in FREE_TEXT or desc.additional_constraints.startswith("one of:"), (
+                    f"{name}.{pname} ({ParameterType.__name__} {kind.name}) has no set of allowed values"
+                )
+            assert desc.description, f"{name}.{pname} is not described"
+        node.destroy_node()

@@ -81,3 +81,14 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
             assert "drop_rate': 0.1" in (out / "logs" / "fault_relay_1.log").read_text()
         for log in (out / "logs").glob("*.log"):  # every node stopped cleanly on SIGTERM
             assert "Traceback" not in log.read_text(), f"{log.name}:\n{log.read_text()[-1500:]}"
+
+
+def test_a_bad_parameter_value_stops_the_session_at_once_naming_it(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
+    script = str(ROOT / "ros2_ws" / "session.sh")
+    cmd = ["bash", script, "--minutes", "1", "--p-missing", "1.5", "--out", str(tmp_path / "s")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 1
+    assert "node tutor stopped early" in proc.stderr and "'p_missing'" in proc.stderr and "[0.0, 1.0]" in proc.stderr
+    left = subprocess.run(["pgrep", "-f", str(tmp_path)], capture_output=True, text=True)
+    assert left.stdout.strip() == "", "nodes left running"

@@ -45,6 +45,9 @@ def declare(node: Any, name: str, default: Any, description: str, *, lo: float |
         raise ParameterValueError(
             f"parameter {name!r} of node {node.get_name()!r}: wrong type, expected {type(default).__name__} ({exc})"
         ) from None
-    if choices is not None and value not in choices:
-        raise ParameterValueError(f"parameter {name!r} of node {node.get_name()!r}: {value!r} is not {allowed}")
+    if choices is not None:  # for an array, every element must be one of the choices
+        bad = [v for v in (list(value) if isinstance(default, (list, tuple)) else [value]) if v not in choices]
+        if bad:
+            shown = bad[0] if not isinstance(default, (list, tuple)) else bad
+            raise ParameterValueError(f"parameter {name!r} of node {node.get_name()!r}: {shown!r} is not {allowed}")
     return value

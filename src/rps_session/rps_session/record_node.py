@@ -27,10 +27,8 @@ class RecordNode(Node):
         super().__init__("record", **kwargs)
         default_out = f"bags/{time.strftime('%Y%m%d-%H%M%S', time.gmtime())}"
         output = declare(self, "output", default_out, "bag directory to create (must not exist)")
-        wanted = declare(self, "topics", list(topics.CONTRACT), "topics to record (default: the whole contract)")
-        unknown = [t for t in wanted if t not in topics.CONTRACT]
-        if unknown:
-            raise ParameterValueError(f"parameter 'topics' of node 'record': not contract topics: {', '.join(unknown)}")
+        wanted = declare(self, "topics", list(topics.CONTRACT), "topics to record (default: the whole contract)",
+                         choices=tuple(topics.CONTRACT))  # fmt: skip
         try:
             self.bag = BagRecorder(Path(output))
         except BagWriteError as exc:
