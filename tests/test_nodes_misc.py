@@ -25,7 +25,7 @@ from rps_interfaces import topics
 )  # fmt: skip
 def test_out_of_range_parameters_are_refused_by_name(cls, name, value):
     with ros_context() as (ctx, _):
-        with pytest.raises(ParameterValueError, match=name if name != "topics" else "not contract topics"):
+        with pytest.raises(ParameterValueError, match=f"parameter {name!r}"):
             cls(context=ctx, parameter_overrides=[Parameter(name, value=value)])
 
 
