@@ -26,6 +26,7 @@ setup(
             "rps-render-hands = rps_tutor_sim.render_hands:main",
             "sweep = rps_tutor_sim.sweep:main",
             "rps-sweep = rps_tutor_sim.sweep:main",
+            "rps-calibrate = rps_tutor_sim.calibrate:main",
         ],
     },
 )

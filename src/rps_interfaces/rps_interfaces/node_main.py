@@ -5,11 +5,15 @@ Written the stock-Jazzy way (no ``with rclpy.init()``): try/finally and ``rclpy.
 
 from __future__ import annotations
 
+import os
 import sys
+import threading
 from collections.abc import Callable
 from typing import Any
 
 from rps_interfaces.ros_params import ParameterValueError
+
+SHUTDOWN_GRACE_S = 20.0  # s the DDS teardown may take after the node's own cleanup; then exit anyway
 
 
 def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name: str = "node",
@@ -40,7 +44,19 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
         print(f"{name}: {exc}", file=sys.stderr)
         return 2
     finally:
+        # the node's own cleanup (bag closed, checkpoint written) runs first; if the middleware's
+        # teardown then hangs (seen once under heavy load), a watchdog ends the process
+        cleaned = threading.Event()
+        watchdog = threading.Timer(SHUTDOWN_GRACE_S, _force_exit, args=(name, cleaned))
+        watchdog.daemon = True
+        watchdog.start()
         if node is not None:
             node.destroy_node()
+        cleaned.set()
         rclpy.try_shutdown()
     return 0
+
+
+def _force_exit(name: str, cleaned: threading.Event) -> None:
+    print(f"{name}: shutdown did not finish within {SHUTDOWN_GRACE_S:g} s; exiting", file=sys.stderr, flush=True)
+    os._exit(0 if cleaned.is_set() else 1)
