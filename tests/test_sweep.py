@@ -50,3 +50,36 @@ def test_with_values_keeps_types_and_leaves_the_input_alone():
     changed = sweep.with_values(config, [("learner", "group_size", 40.0), ("tutor", "p_missing", 0.2)])
     assert changed["learner"].group_size == 40 and isinstance(changed["learner"].group_size, int)
     assert changed["tutor"].p_missing == 0.2 and config["tutor"].p_missing == 0.0
+
+
+def test_calibrate_ranks_the_defaults_and_random_configs_and_writes_a_usable_params_file(tmp_path):
+    import csv
+
+    from rps_tutor_sim import calibrate
+    from rps_tutor_sim.experiment import load_config
+
+    space = tmp_path / "space.yaml"
+    space.write_text("learner.w_inh: [log, 0.05, 0.5]\nprotocol.input_duration: {choices: [1.0, 2.0]}\n")
+    out = tmp_path / "cal"
+    assert calibrate.main(["--configs", "3", "--minutes", "2", "--seeds", "3", "--workers", "1",
+                           "--space", str(space), "--out", str(out)]) == 0  # fmt: skip
+    rows = list(csv.DictReader(open(out / "results.csv")))
+    assert sorted(int(r["config"]) for r in rows) == [0, 1, 2, 3]
+    assert [float(r["errors_mean"]) for r in rows] == sorted(float(r["errors_mean"]) for r in rows)
+    defaults = next(r for r in rows if r["config"] == "0")
+    assert defaults["learner.w_inh"] == "default"
+    assert all(0.05 <= float(r["learner.w_inh"]) <= 0.5 for r in rows if r["config"] != "0")
+    learner, protocol, _ = load_config(str(out / "best.yaml"))  # the winner runs as it was scored
+    best = rows[0]
+    if best["config"] != "0":
+        assert learner.w_inh == pytest.approx(float(best["learner.w_inh"]))
+        assert protocol.input_duration == float(best["protocol.input_duration"])
+
+
+def test_calibrate_refuses_a_space_that_touches_unknown_values(tmp_path):
+    from rps_tutor_sim import calibrate
+
+    space = tmp_path / "space.yaml"
+    space.write_text("learner.colour: [0, 1]\n")
+    with pytest.raises(SystemExit, match="colour"):
+        calibrate.main(["--configs", "1", "--space", str(space), "--out", str(tmp_path / "o")])
