@@ -5,6 +5,7 @@
 #                      [--p-missing P] [--p-wrong P] [--delay-max S] [--intensity-spread S]
 #                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
 #                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...]
+#   ros2_ws/session.sh --from-bag BAG [--learner-params FILE.yaml] [--speedup 10] [--seed 0] [--out DIR]
 #
 # Starts every node with `ros2 run` (the ros2 CLI where one is installed, otherwise the same
 # executables from the venv), on its own ROS_DOMAIN_ID (the environment's if set, else a free
@@ -15,6 +16,9 @@
 # --nodes chooses which nodes to start, so a real robot or camera can replace some of them.
 # --fault puts a lossy link (rps_session fault_relay: drop rate, delay and jitter in s of sim time)
 # between the node that publishes TOPIC and every subscriber, the recorder included.
+# --from-bag re-teaches a recorded session to a fresh learner: the bag's /clock, moves and rewards
+# are replayed (at --speedup) into a new learner (other parameters from --learner-params, a
+# learner params file that wins over ros2_ws/params/learner.yaml), recorded and reported as usual.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
@@ -22,12 +26,12 @@ minutes=20 speedup=10 seed=0 out="" nodes="game_driver,tutor,gesture,skin_reader
 float() {  # a number as a ROS double parameter ("10" would be an integer and be refused)
     python3 -c 'import sys; print(float(sys.argv[1]))' "$1" 2>/dev/null || { echo "session.sh: $1 is not a number" >&2; exit 2; }
 }
-tutor_args=() faults=()
+tutor_args=() faults=() from_bag="" learner_params="" seed_given=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --minutes) minutes="$2"; shift 2 ;;
         --speedup) speedup="$2"; shift 2 ;;
-        --seed) seed="$2"; shift 2 ;;
+        --seed) seed="$2"; seed_given=1; shift 2 ;;
         --out) out="$2"; shift 2 ;;
         --nodes) nodes="$2"; shift 2 ;;
         --p-missing) tutor_args+=(-p "p_missing:=$(float "$2")"); shift 2 ;;
@@ -35,7 +39,9 @@ while [ $# -gt 0 ]; do
         --delay-max) tutor_args+=(-p "delay_max:=$(float "$2")"); shift 2 ;;
         --intensity-spread) tutor_args+=(-p "intensity_spread:=$(float "$2")"); shift 2 ;;
         --fault) faults+=("$2"); shift 2 ;;
-        -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+        --from-bag) from_bag="$2"; nodes=learner; shift 2 ;;
+        --learner-params) learner_params="$2"; shift 2 ;;
+        -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -54,7 +60,6 @@ fi
 stamp="$(date -u +%Y%m%d-%H%M%S)"
 out="${out:-$here/bags/$stamp}"
 mkdir -p "$out/logs"
-duration=$(python3 -c 'import sys; print(float(sys.argv[1]) * 60.0)' "$minutes")
 speedup=$(float "$speedup")
 
 run() {  # run PKG EXE [ARGS...] (exec'd): `ros2 run` where the CLI exists, else the same
@@ -97,7 +102,23 @@ for f in "${faults[@]}"; do
     relays+=("$topic $(float "$drop") $(float "${delay:-0}") $(float "${jitter:-0}")")
 done
 # --params-file must come before every -p: rcl lets a file given after a -p win over it
-params() { echo "--ros-args --params-file $here/params/$1.yaml -p use_sim_time:=true${remaps[$1]:-}"; }
+params() {
+    local extra=""
+    [ "$1" = learner ] && [ -n "$learner_params" ] && extra=" --params-file $learner_params"
+    echo "--ros-args --params-file $here/params/$1.yaml$extra -p use_sim_time:=true${remaps[$1]:-}"
+}
+if [ -n "$from_bag" ]; then
+    [ -f "$from_bag/metadata.yaml" ] || { echo "session.sh: --from-bag $from_bag: no rosbag2 directory there" >&2; exit 2; }
+    from_bag="$(cd "$from_bag" && pwd)"
+    minutes=$("$root/.venv/bin/python" -c 'import sys, yaml
+m = yaml.safe_load(open(sys.argv[1]))["rosbag2_bagfile_information"]
+print((m["starting_time"]["nanoseconds_since_epoch"] + m["duration"]["nanoseconds"]) / 60e9)' "$from_bag/metadata.yaml")
+fi
+if [ -n "$learner_params" ]; then
+    [ -f "$learner_params" ] || { echo "session.sh: --learner-params $learner_params: no such file" >&2; exit 2; }
+    learner_params="$(cd "$(dirname "$learner_params")" && pwd)/$(basename "$learner_params")"
+fi
+duration=$(python3 -c 'import sys; print(float(sys.argv[1]) * 60.0)' "$minutes")
 IFS=, read -r -a chosen <<<"$nodes"
 wait_for=(record)
 for n in "${chosen[@]}"; do
@@ -106,7 +127,10 @@ for n in "${chosen[@]}"; do
         tutor) start tutor rps_tutor_sim tutor $(params tutor) -p seed:="$seed" "${tutor_args[@]}" ;;
         gesture) start gesture rps_perception gesture $(params gesture) ;;
         skin_reader) start skin_reader rps_perception skin_reader $(params skin_reader) ;;
-        learner) start learner rps_learner learner $(params learner) -p seed:="$seed" -p checkpoint_path:="$out/learner_state.npz" ;;
+        learner)  # a --learner-params file may set the seed; --seed, if given, wins
+            learner_seed=(-p seed:="$seed")
+            [ -n "$learner_params" ] && [ -z "$seed_given" ] && grep -qE '^\s*seed:' "$learner_params" && learner_seed=()
+            start learner rps_learner learner $(params learner) "${learner_seed[@]}" -p checkpoint_path:="$out/learner_state.npz" ;;
         *) echo "session.sh: unknown node $n" >&2; exit 2 ;;
     esac
     wait_for+=("$n")
@@ -142,7 +166,18 @@ for _ in $(seq 1 600); do
     sleep 0.1
 done
 [ -e "$out/ready" ] || { echo "session.sh: the nodes did not come up (see $out/logs)" >&2; exit 1; }
-start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup"
+if [ -n "$from_bag" ]; then  # the recording drives the clock and the game; it ends the session
+    replay_topics=(/clock /rps/robot_move /rps/tutor_move /rps/reward)
+    (run rps_session replay "$from_bag" --rate "$speedup" --topics "${replay_topics[@]}" --wait-subscribers 10) \
+        >"$out/logs/replay.log" 2>&1 &
+    replay=$!
+    while kill -0 "$replay" 2>/dev/null; do died_early && exit 1; sleep 0.5; done
+    wait "$replay" || { echo "session.sh: the replay failed:" >&2; tail -n 5 "$out/logs/replay.log" >&2; exit 1; }
+    sleep 1  # the last messages reach the learner and the recorder
+    kill -TERM "$monitor" 2>/dev/null || true
+else
+    start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup"
+fi
 while kill -0 "$monitor" 2>/dev/null; do  # until the session is over; stop if a node dies
     died_early && exit 1
     sleep 0.5

@@ -36,6 +36,24 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
     assert left.stdout.strip() == ""
 
+    # the recording re-taught to a fresh learner with other values (session.sh --from-bag)
+    params = tmp_path / "other_learner.yaml"
+    params.write_text("learner:\n  ros__parameters:\n    seed: 11\n    gamma: 0.6\n")
+    again = tmp_path / "again"
+    proc = subprocess.run(
+        ["bash", str(ROOT / "ros2_ws" / "session.sh"), "--from-bag", str(out / "bag"), "--learner-params", str(params),
+         "--out", str(again)], capture_output=True, text=True, timeout=240, env=env,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "seed 11, checkpoints to" in (again / "logs" / "learner.log").read_text()
+    redo = yaml.safe_load((again / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    recorded_again = {t["topic_metadata"]["name"]: t["message_count"] for t in redo["topics_with_message_count"]}
+    for topic in (topics.ROBOT_MOVE, topics.TUTOR_MOVE):  # the game as it was played
+        assert recorded_again.get(topic) == recorded.get(topic), (topic, recorded_again, recorded)
+    resummary = json.loads((again / "summary.json").read_text())
+    assert resummary["trials"] == summary["trials"] and resummary["answered"] >= 1
+    assert recorded_again.get(topics.LEARNER_PATHWAYS, 0) > 0  # the new learner's own state
+
 
 def test_colcon_workspace_puts_every_executable_where_ros2_run_finds_it():
     install = ROOT / "ros2_ws" / "install"

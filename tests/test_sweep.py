@@ -55,8 +55,9 @@ def test_with_values_keeps_types_and_leaves_the_input_alone():
 def test_calibrate_ranks_the_defaults_and_random_configs_and_writes_a_usable_params_file(tmp_path):
     import csv
 
-    from rps_tutor_sim import calibrate
     from rps_tutor_sim.experiment import load_config
+
+    from rps_tutor_sim import calibrate
 
     space = tmp_path / "space.yaml"
     space.write_text("learner.w_inh: [log, 0.05, 0.5]\nprotocol.input_duration: {choices: [1.0, 2.0]}\n")

@@ -1,7 +1,7 @@
 """``ros2 run rps_session replay BAG``: publish a recorded session again, like ``ros2 bag play``.
 
     replay BAG [--rate R] [--clock] [--topics T ...] [--exclude T ...] [--start-offset S]
-               [--loop] [--remap FROM:=TO ...]
+               [--loop] [--remap FROM:=TO ...] [--wait-subscribers S]
 
 Messages go out byte for byte as recorded (serialized publishing), with their original spacing
 divided by ``--rate``, each with the QoS of its contract topic.  ``--clock`` publishes
@@ -76,6 +76,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--start-offset", type=float, default=0.0, help="skip the first S seconds")
     ap.add_argument("--loop", action="store_true", help="start again at the end")
     ap.add_argument("--remap", nargs="+", default=[], help="FROM:=TO topic renames")
+    ap.add_argument("--wait-subscribers", type=float, default=0.0, metavar="S",
+                    help="wait up to S seconds until every replayed topic has a subscriber")  # fmt: skip
     return ap
 
 
@@ -116,6 +118,13 @@ def main(argv: list[str] | None = None) -> int:
             clock_pub.publish(msg)
 
         time.sleep(0.5)  # let subscribers match before the first message
+        deadline = time.monotonic() + args.wait_subscribers
+        while (lonely := sorted(t for t, p in pubs.items() if p.get_subscription_count() == 0)) and rclpy.ok():
+            if time.monotonic() >= deadline:
+                if args.wait_subscribers > 0:
+                    print(f"replay: note: no subscriber for {', '.join(lonely)}", file=sys.stderr)
+                break
+            rclpy.spin_once(node, timeout_sec=0.05)
         while True:
             n = play(todo, lambda m: pubs[m.topic].publish(m.data), lambda s: rclpy.spin_once(node, timeout_sec=s),
                      args.rate, publish_clock if clock_pub else None)  # fmt: skip

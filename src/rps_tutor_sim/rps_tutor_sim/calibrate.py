@@ -96,9 +96,19 @@ def search(base: dict[str, Any], space: dict[str, Any], n_configs: int, seeds: l
            sampler_seed: int, workers: int, late_window: float) -> list[dict[str, Any]]:  # fmt: skip
     """Evaluate the defaults and ``n_configs`` random configurations on every seed."""
     rng = np.random.Generator(np.random.PCG64(sampler_seed))
-    configs = [{}] + [sample(space, rng) for _ in range(n_configs)]
-    for values in configs:  # refuse a bad space before hours of runs
-        apply(base, values)
+    apply(base, {})
+    configs: list[dict[str, Any]] = [{}]
+    tries = 0
+    while len(configs) <= n_configs:  # draws that break a constraint between values are drawn again
+        values = sample(space, rng)
+        tries += 1
+        try:
+            apply(base, values)
+        except ValueError:
+            if tries > 100 * (n_configs + 1):
+                raise ValueError("the search space hardly ever gives a valid configuration") from None
+            continue
+        configs.append(values)
     _job_config.update(base=base, minutes=minutes, late_window=late_window)
     jobs = [(i, s, values) for i, values in enumerate(configs) for s in seeds]
     _warm_up(base["learner"])
