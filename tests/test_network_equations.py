@@ -11,6 +11,7 @@ from rps_learner.params import LearnerParams
 TINY = replace(
     LearnerParams(), n_neurons=3, n_excitatory=2, p_connect=1.0, group_size=1, n_inputs=1, n_outputs=1,
     noise=0.0, gamma=0.5, lam=1.0, b=0.0, m_clip=10.0, trace_clip=10.0, rate_window=0.4,
+    plastic_from_inhibitory=False,
 )  # fmt: skip
 
 
@@ -30,6 +31,25 @@ def test_tiny_network_structure():
     # plastic: afferents of excitatory neurons 0, 1 from excitatory neurons only
     assert {(int(net.pre[q]), int(net.post[q])) for q in np.flatnonzero(net.plastic)} == {(0, 1), (1, 0)}
     np.testing.assert_array_equal(net.kappa, [1.0, 1.0, -5.0])
+    # the paper's literal reading (the default): inhibitory afferents of excitatory cells plastic too
+    both = tiny_net(plastic_from_inhibitory=True)
+    plastic = {(int(both.pre[q]), int(both.post[q])) for q in np.flatnonzero(both.plastic)}
+    assert plastic == {(0, 1), (1, 0), (2, 0), (2, 1)}
+    assert both.w[syn(both, 2, 0)] == both.params.w_inh  # they start at the fixed value
+
+
+def test_a_plastic_inhibitory_synapse_follows_eqs_1_to_3():
+    net = tiny_net(plastic_from_inhibitory=True)
+    q = syn(net, 2, 0)
+    net.w[q] = 0.3
+    net.v_prev[:] = [0.0, 0.0, 0.8]  # the inhibitory cell was active at t - dt ...
+    net.v[:] = [0.5, 0.0, 0.0]  # ... and excitatory cell 0 is active at t: a rare correlation
+    net.set_thresholds(0.1, -0.1)
+    net.advance(1, reward=np.array([1.0]))
+    m = 1.0  # lambda r, from m = 0
+    c = 0.1  # +alpha
+    assert net.c[q] == pytest.approx(c, abs=1e-12)
+    assert net.w[q] == pytest.approx(0.3 + 0.2 * m * c, abs=1e-12)
 
 
 def test_one_step_by_hand():

@@ -65,3 +65,14 @@ def test_every_declared_parameter_has_a_range_or_allowed_values(name, tmp_path):
                 )
             assert desc.description, f"{name}.{pname} is not described"
         node.destroy_node()
+
+
+def test_the_learner_params_file_holds_the_calibrated_defaults():
+    """The ROS graph runs the same model as the offline experiment unless a user says otherwise."""
+    from rps_interfaces.protocol import TrialProtocol
+    from rps_learner.params import LearnerParams
+
+    values = yaml.safe_load((PARAMS / "learner.yaml").read_text())["learner"]["ros__parameters"]
+    defaults = {**LearnerParams().to_dict(), **TrialProtocol().to_dict()}
+    differ = {k: (v, defaults[k]) for k, v in values.items() if k in defaults and v != defaults[k]}
+    assert not differ, f"learner.yaml differs from the defaults (file, default): {differ}"

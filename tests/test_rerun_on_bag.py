@@ -71,6 +71,7 @@ def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session
 
         play(inputs, publish, lambda s: ex.spin_once(timeout_sec=s), rate=5.0)
         spin_until(ex, lambda: len(rewards) >= len(recorded_rewards) and len(moves) >= len(recorded_moves), timeout=5)
+        print("rewards", len(rewards), "recorded", len(recorded_rewards))
         assert moves == recorded_moves
         # rewards: the same touches, but not yet message for message -- in a live session about
         # 6 % of the rewards have no skin message in the bag (see docs/robot_loop.md)

@@ -6,9 +6,9 @@ learner:
     pathways_every: 1.0
     checkpoint_path: ""   # the session script sets it (the run's folder)
     resume: false
-    input_duration: 1.6
-    readout_window: 0.4
-    feedback_duration: 1.6
+    input_duration: 2.2
+    readout_window: 1.0
+    feedback_duration: 2.6
     n_neurons: 800
     n_excitatory: 620
     p_connect: 0.1
@@ -33,19 +33,19 @@ learner:
     n_outputs: 3
     input_strength: 10.0
     action_feedback: 1.0
-    gamma: 0.5
-    lam: 0.5
+    gamma: 0.3
+    lam: 0.15
     b: 0.0
     w_exc_init: 0.0
     w_exc_init_spread: 0.0
-    w_inh: 0.2
-    w_to_inh: 0.5
-    w_inh_to_inh: 0.0
-    plastic_from_inhibitory: false
+    w_inh: 0.07
+    w_to_inh: 0.75
+    w_inh_to_inh: 0.3
+    plastic_from_inhibitory: true
     groups_excitatory: true
     groups_disjoint: true
-    trace_clip: 1.0
-    m_clip: 0.5
+    trace_clip: 0.7
+    m_clip: 1.0
     weight_rate: 0.2
     theta_lo_max: 0.0
     theta_hi_min: 0.0

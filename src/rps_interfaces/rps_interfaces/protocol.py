@@ -23,15 +23,18 @@ class TrialProtocol:
     interval_max: float = 12.0
     perception_latency: float = 0.4  # chosen: from "go" to the stimulus reaching the learner;
     #   the gesture node needs a class stable over a few 15 Hz camera frames.
-    input_duration: float = 1.6  # chosen: how long the input group stays on (S = 10); about the
-    #   time the tutor's hand is seen (~1.5 s). Longer inputs give the input -> output pathway
-    #   more steps of overlap with the action feedback (calibration: 1.0 s learns worse).
-    readout_window: float = 0.4  # chosen: the answer is the output group with the highest mean
+    input_duration: float = 2.2  # chosen: how long the input group stays on (S = 10) after the
+    #   move is seen; the stimulus is the pair of moves, which stays known after the hand goes.
+    #   Long enough to overlap the action feedback for over a second: the input -> output
+    #   correlations that a reward later converts (calibration: 1.6 s learns slower).
+    readout_window: float = 1.0  # chosen: the answer is the output group with the highest mean
     #   activity over this window, starting one step after input onset (the input group answers
     #   the stimulus in one step, the output groups one step later): "at the moment of the
-    #   activation of one input, the output groups are monitored".
-    feedback_duration: float = 1.6  # chosen: how long the performing output group gets the
-    #   action feedback (+1), from the answer on; about the time the sentence takes to say.
+    #   activation of one input, the output groups are monitored". Five steps average out the
+    #   noise of a weak, newly learnt pathway (0.4 s: more errors early).
+    feedback_duration: float = 2.6  # chosen: how long the performing output group gets the
+    #   action feedback (+1), from the answer on: while the sentence is said and the face
+    #   waits for the touch.
 
     def to_dict(self) -> dict[str, Any]:
         """All values as a plain dict."""

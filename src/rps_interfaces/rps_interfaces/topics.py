@@ -48,7 +48,7 @@ class QosSpec:
 
 
 SENSOR_DATA = QosSpec(reliable=False, depth=5)  # rclpy's qos_profile_sensor_data
-SKIN = QosSpec(reliable=True, depth=50)  # a touch is the reward: none of its 50 Hz samples may be
+SKIN = QosSpec(reliable=True, depth=1000)  # a touch is the reward: none of its 50 Hz samples may be
 #   lost (best effort lost some at 10x, and a replay then gave other rewards than the session)
 EVENTS = QosSpec(reliable=True, depth=20)  # game events: none may be lost
 STATE = QosSpec(reliable=True, depth=10)

@@ -43,38 +43,46 @@ class LearnerParams:
     action_feedback: float = 1.0  # increase of u of the performing output group
 
     # --- chosen (the paper leaves these open) -------------------------------------------------
-    gamma: float = 0.5  # gain of Eq. 6. The authors' Matlab code uses 0.5; with S = 10 an
-    #   input neuron saturates (tanh 5 = 0.9999) and the action feedback alone gives tanh 0.5 = 0.46.
-    lam: float = 0.5  # lambda of Eq. 4: a full reward r = 1 lifts m to the clip (0.5, the Matlab
-    #   code's bound) and no further, so a weaker (habituated or lighter) touch gives a smaller m.
-    #   With lambda = 1 every |r| >= 0.5 saturated m and habituation had no effect at all.
+    # The chosen values below come from a seeded random search over all of them at once
+    # (``rps-calibrate``, 500 configurations x 2 tuning seeds x 30 min) and a one-at-a-time
+    # sensitivity check (docs/calibration.md). Together they are the regime the paper must have run in.
+    gamma: float = 0.3  # gain of Eq. 6. Low: the output cells stay in tanh's linear range, so a
+    #   pathway of a few rewarded synapses already moves its group's activity, and the readout
+    #   sees it; the input group still saturates (tanh 3 = 0.995). 0.5 (the Matlab code's) makes
+    #   more errors, 0.75 many more (sensitivity table).
+    lam: float = 0.15  # lambda of Eq. 4: a reward r = 1 lifts m by 0.15; with tau_m = 1 s that
+    #   turns a full trace (0.7) into about 0.15 of weight, so one reward gives a pathway a clear
+    #   lead without saturating it, and a wrong (or habituated, lighter) touch costs little.
     b: float = 0.0  # baseline modulation of Eq. 4. Zero: any b > 0 multiplies every trace in
     #   the network at every step and is the main source of the weight drift DESIGN.md reports.
     w_exc_init: float = 0.0  # initial plastic weight (all equal). The Matlab code starts at 0:
     #   no pathway is preferred, the first answers are chance, and spontaneous recurrent
     #   excitation starts at zero, so rare correlations are caused by stimuli and actions.
     w_exc_init_spread: float = 0.0  # half-width of a uniform spread around w_exc_init (0 = none)
-    w_inh: float = 0.2  # fixed weight of inhibitory -> excitatory synapses (x kappa_inh = -1
-    #   effective). The Matlab code's 1 (with Eq. 6 literal, an inhibitory cell's noise of -0.1
-    #   then excites by +0.5) drives a period-2 oscillation of the whole network; the sweeps of
-    #   docs/calibration.md found 0.2 best of 0.05-1.
-    w_to_inh: float = 0.5  # fixed weight of excitatory -> inhibitory synapses: an active group
-    #   (about 5 presynaptic cells per inhibitory cell) recruits inhibition at once, which keeps
-    #   rewarded recurrent loops (an input group onto itself) from becoming self-sustained
-    #   attractors; 0.1 lets them explode (rate > 10 %/s, theta_hi > 1, learning stops).
-    w_inh_to_inh: float = 0.0  # fixed weight of inhibitory -> inhibitory synapses. Zero: with
-    #   I -> I inhibition (0.03-0.1) the inhibitory population damps itself, the input groups'
-    #   saturated self-excitation (w -> 1) wins and the network explodes after 20-30 min.
-    plastic_from_inhibitory: bool = False  # inhibitory -> excitatory synapses plastic? False:
-    #   the Matlab code keeps inhibitory weights fixed (at 1); a plastic I->E weight would be
-    #   rewarded whenever an inhibitory cell happened to fire before a rewarded action.
+    w_inh: float = 0.07  # weight of inhibitory -> excitatory synapses at the start (x kappa_inh
+    #   = -0.35 each). Weak, so the resting network hardly inhibits an output group fed +1; they
+    #   are plastic (below) and grow where inhibition is needed.
+    w_to_inh: float = 0.75  # fixed weight of excitatory -> inhibitory synapses: an active input
+    #   group (about 5 presynaptic cells per inhibitory cell) recruits the inhibitory population
+    #   within one step.
+    w_inh_to_inh: float = 0.3  # fixed weight of inhibitory -> inhibitory synapses: the inhibitory
+    #   population limits itself, so recruited inhibition stays moderate instead of silencing the
+    #   whole network (0: more errors; sensitivity table).
+    plastic_from_inhibitory: bool = True  # inhibitory -> excitatory synapses plastic too, as the
+    #   paper says ("all excitatory neurons have plastic afferent connections"). This is what makes
+    #   the regime work: an input group's self-synapses saturate at 1, but the inhibitory synapses
+    #   onto its cells correlate with its activity and grow with every reward (0.07 -> 0.26 in an
+    #   hour), so rewarded groups build the inhibition that stops them being attractors, while
+    #   inhibition onto silent cells decays (-> 0.003). False: 4x more errors (sensitivity table).
     groups_excitatory: bool = True  # input/output groups drawn from excitatory neurons only:
     #   only excitatory afferents are plastic, so an inhibitory output member could never learn.
     groups_disjoint: bool = True  # no neuron in two groups (12 x 50 = 600 of 620 excitatory):
     #   a neuron shared by two inputs would make their pathways interfere.
-    trace_clip: float = 1.0  # |c| <= trace_clip; bounds a trace (Matlab clips traces too) at
-    #   10 events of alpha, i.e. two seconds of uninterrupted correlation.
-    m_clip: float = 0.5  # |m| <= m_clip, the Matlab code's bound on modulation.
+    trace_clip: float = 0.7  # |c| <= trace_clip; bounds a trace (Matlab clips traces too) at
+    #   7 events of alpha: a synapse that correlates through a whole trial counts no more than one
+    #   that correlated for 1.4 s, so the always-correlating input self-synapses do not dominate.
+    m_clip: float = 1.0  # |m| <= m_clip. With lambda 0.15 a reward reaches 0.15, so the bound acts
+    #   only on bursts of touches (Matlab bounds m at 0.5; the value matters little, see the table).
     weight_rate: float = 0.2  # s per step in dw = weight_rate * m * c (Euler step of Eq. 3
     #   with the network step dt = 0.2 s).
     theta_lo_max: float = 0.0  # theta_lo never rises above 0 (a "decorrelation" must be a

@@ -19,6 +19,9 @@ from pathlib import Path
 from rps_interfaces import topics
 from rps_session.bag_reader import BagReadError, RawMessage, read_raw
 
+BUSY_WAIT_S = 0.002  # s before a message is due that replay stops sleeping and spins on the clock:
+#   an executor's wait can overshoot its timeout by a millisecond or more
+
 
 def plan(messages: Sequence[RawMessage], include: Sequence[str] | None = None, exclude: Sequence[str] = (),
          start_offset: float = 0.0, remap: dict[str, str] | None = None) -> list[RawMessage]:  # fmt: skip
@@ -47,8 +50,10 @@ def play(messages: Sequence[RawMessage], publish: Callable[[RawMessage], None], 
     t0 = messages[0].t
     for m in messages:
         due = start + (m.t - t0) / rate
-        while (left := due - time.perf_counter()) > 0:
-            wait(min(left, 0.05))
+        while (left := due - time.perf_counter()) > BUSY_WAIT_S:
+            wait(min(left - BUSY_WAIT_S, 0.05))
+        while time.perf_counter() < due:  # the last stretch without the executor's wake-up jitter
+            pass
         if clock is not None:
             clock(m.t)
         publish(m)
