@@ -34,7 +34,8 @@ class TrialProtocol:
     #   noise of a weak, newly learnt pathway (0.4 s: more errors early).
     feedback_duration: float = 2.6  # chosen: how long the performing output group gets the
     #   action feedback (+1), from the answer on: while the sentence is said and the face
-    #   waits for the touch.
+    #   waits for the touch. Offline, 1.6-3.6 s give the same runs (the overlap with the input
+    #   is what counts).
 
     def to_dict(self) -> dict[str, Any]:
         """All values as a plain dict."""

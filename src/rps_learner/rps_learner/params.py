@@ -48,8 +48,8 @@ class LearnerParams:
     # sensitivity check (docs/calibration.md). Together they are the regime the paper must have run in.
     gamma: float = 0.3  # gain of Eq. 6. Low: the output cells stay in tanh's linear range, so a
     #   pathway of a few rewarded synapses already moves its group's activity, and the readout
-    #   sees it; the input group still saturates (tanh 3 = 0.995). 0.5 (the Matlab code's) makes
-    #   more errors, 0.75 many more (sensitivity table).
+    #   sees it; the input group still saturates (tanh 3 = 0.995). 0.2-0.75 all learn (12-15
+    #   errors per hour); 0.3 was the search's and is the sensitivity table's best.
     lam: float = 0.15  # lambda of Eq. 4: a reward r = 1 lifts m by 0.15; with tau_m = 1 s that
     #   turns a full trace (0.7) into about 0.15 of weight, so one reward gives a pathway a clear
     #   lead without saturating it, and a wrong (or habituated, lighter) touch costs little.
@@ -78,11 +78,11 @@ class LearnerParams:
     #   only excitatory afferents are plastic, so an inhibitory output member could never learn.
     groups_disjoint: bool = True  # no neuron in two groups (12 x 50 = 600 of 620 excitatory):
     #   a neuron shared by two inputs would make their pathways interfere.
-    trace_clip: float = 0.7  # |c| <= trace_clip; bounds a trace (Matlab clips traces too) at
-    #   7 events of alpha: a synapse that correlates through a whole trial counts no more than one
-    #   that correlated for 1.4 s, so the always-correlating input self-synapses do not dominate.
-    m_clip: float = 1.0  # |m| <= m_clip. With lambda 0.15 a reward reaches 0.15, so the bound acts
-    #   only on bursts of touches (Matlab bounds m at 0.5; the value matters little, see the table).
+    trace_clip: float = 0.7  # |c| <= trace_clip (Matlab clips traces too): 7 events of alpha. In
+    #   this regime traces stay below 0.35, so the bound never acts (0.35-1.4 give the same runs);
+    #   it is a guard against runaway correlation, as in the Matlab code.
+    m_clip: float = 1.0  # |m| <= m_clip. With lambda 0.15 a reward lifts m by 0.15, so the bound acts
+    #   only on bursts of touches (0.5-2 give the same offline runs; Matlab bounds m at 0.5).
     weight_rate: float = 0.2  # s per step in dw = weight_rate * m * c (Euler step of Eq. 3
     #   with the network step dt = 0.2 s).
     theta_lo_max: float = 0.0  # theta_lo never rises above 0 (a "decorrelation" must be a
