@@ -79,7 +79,7 @@ class LearnerParams:
     groups_disjoint: bool = True  # no neuron in two groups (12 x 50 = 600 of 620 excitatory):
     #   a neuron shared by two inputs would make their pathways interfere.
     trace_clip: float = 0.7  # |c| <= trace_clip (Matlab clips traces too): 7 events of alpha. In
-    #   this regime traces stay below 0.35, so the bound never acts (0.35-1.4 give the same runs);
+    #   this regime traces stay below 0.35, so the bound hardly acts (0.35-1.4: within 0.1 error per hour);
     #   it is a guard against runaway correlation, as in the Matlab code.
     m_clip: float = 1.0  # |m| <= m_clip. With lambda 0.15 a reward lifts m by 0.15, so the bound acts
     #   only on bursts of touches (0.5-2 give the same offline runs; Matlab bounds m at 0.5).
