@@ -1,5 +1,5 @@
 """Re-running perception on a recording: fresh gesture and skin_reader nodes fed the recorded
-camera and skin topics reproduce the recorded /rps/tutor_move exactly and /rps/reward closely."""
+camera and skin topics reproduce the recorded /rps/tutor_move and /rps/reward sequences exactly."""
 
 import os
 import subprocess
@@ -73,10 +73,10 @@ def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session
         spin_until(ex, lambda: len(rewards) >= len(recorded_rewards) and len(moves) >= len(recorded_moves), timeout=5)
         print("rewards", len(rewards), "recorded", len(recorded_rewards))
         assert moves == recorded_moves
-        # rewards: the same touches, but not yet message for message -- in a live session about
-        # 6 % of the rewards have no skin message in the bag (see docs/robot_loop.md)
-        assert len(rewards) == pytest.approx(len(recorded_rewards), rel=0.15)
-        assert sum(r > 0 for r in rewards) == pytest.approx(sum(r > 0 for r in recorded_rewards), rel=0.15)
-        assert sum(rewards) == pytest.approx(sum(recorded_rewards), abs=0.05 * len(recorded_rewards) * 0.02 + 0.2)
+        # rewards message for message (the recorder keeps every skin sample: reliable, depth 1000).
+        # At the very end the live skin_reader can be stopped before it turns the last recorded
+        # samples into rewards, so the replay may give a few more, after the recorded ones.
+        assert rewards[: len(recorded_rewards)] == recorded_rewards
+        assert len(rewards) - len(recorded_rewards) <= 5
         for n in (gesture, skin, probe):
             n.destroy_node()

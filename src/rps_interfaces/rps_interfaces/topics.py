@@ -49,7 +49,8 @@ class QosSpec:
 
 SENSOR_DATA = QosSpec(reliable=False, depth=5)  # rclpy's qos_profile_sensor_data
 SKIN = QosSpec(reliable=True, depth=1000)  # a touch is the reward: none of its 50 Hz samples may be
-#   lost (best effort lost some at 10x, and a replay then gave other rewards than the session)
+#   lost (best effort lost some at 10x, and a replay then gave other rewards than the session);
+#   1000 deep (20 s of samples): with 50, a recorder busy writing camera frames lost ~6 % in bursts
 EVENTS = QosSpec(reliable=True, depth=20)  # game events: none may be lost
 STATE = QosSpec(reliable=True, depth=10)
 CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock
