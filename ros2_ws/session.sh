@@ -110,9 +110,15 @@ params() {
 if [ -n "$from_bag" ]; then
     [ -f "$from_bag/metadata.yaml" ] || { echo "session.sh: --from-bag $from_bag: no rosbag2 directory there" >&2; exit 2; }
     from_bag="$(cd "$from_bag" && pwd)"
-    minutes=$("$root/.venv/bin/python" -c 'import sys, yaml
-m = yaml.safe_load(open(sys.argv[1]))["rosbag2_bagfile_information"]
-print((m["starting_time"]["nanoseconds_since_epoch"] + m["duration"]["nanoseconds"]) / 60e9)' "$from_bag/metadata.yaml")
+    # the recorded session's length: from its summary.json (session.sh writes one beside the bag),
+    # else the bag's end
+    minutes=$("$root/.venv/bin/python" -c 'import json, pathlib, sys, yaml
+summary = pathlib.Path(sys.argv[1]).parent / "summary.json"
+if summary.is_file() and json.loads(summary.read_text()).get("minutes"):
+    print(json.loads(summary.read_text())["minutes"])
+else:
+    m = yaml.safe_load(open(pathlib.Path(sys.argv[1]) / "metadata.yaml"))["rosbag2_bagfile_information"]
+    print((m["starting_time"]["nanoseconds_since_epoch"] + m["duration"]["nanoseconds"]) / 60e9)' "$from_bag")
 fi
 if [ -n "$learner_params" ]; then
     [ -f "$learner_params" ] || { echo "session.sh: --learner-params $learner_params: no such file" >&2; exit 2; }

@@ -66,6 +66,7 @@ def summarize(bag: str | Path, minutes: float | None = None) -> dict:
     late = [r for r in judged if r["t_go"] >= t_end - 300.0]
     out = {
         "bag": str(bag),
+        "minutes": minutes,  # the session's length the trials were cut at (None: not cut)
         "trials": len(rows),
         "answered": len(judged),
         "errors": sum(1 for r in judged if not r["correct"]),
