@@ -91,14 +91,40 @@ def advance(
         th_hi = fstate[S_THETA_HI]
         th_lo = fstate[S_THETA_LO]
         step_w = wrate * m
+        vp_max = -np.inf
+        vp_min = np.inf
         for j in range(n):
             vk[j] = v[j] * kappa[j]
+            if v_prev[j] > vp_max:
+                vp_max = v_prev[j]
+            if v_prev[j] < vp_min:
+                vp_min = v_prev[j]
         n_corr = 0
         n_decorr = 0
         for i in range(n):
             split = plastic_end[i]
             s = S[i]
             vi = v[i]
+            # the extreme products v_j(t - dt) v_i(t) of this row; when neither crosses a
+            # threshold, no synapse of the row has an event (same products, same decisions)
+            hi_prod = vi * vp_max if vi >= 0.0 else vi * vp_min
+            lo_prod = vi * vp_min if vi >= 0.0 else vi * vp_max
+            if hi_prod <= th_hi and lo_prod >= th_lo:
+                for q in range(indptr[i], split):
+                    wq = w[q]
+                    s += wq * vk[pre[q]]  # Eq. 5, with w(t) and v(t)
+                    cq = c[q] * c_decay  # Eq. 2, no event
+                    c[q] = cq
+                    wq += step_w * cq  # Eq. 3
+                    if wq > wmax:
+                        wq = wmax
+                    elif wq < 0.0:
+                        wq = 0.0
+                    w[q] = wq
+                for q in range(split, indptr[i + 1]):
+                    s += w[q] * vk[pre[q]]  # Eq. 5, fixed synapses
+                u[i] = s
+                continue
             for q in range(indptr[i], split):
                 j = pre[q]
                 wq = w[q]
