@@ -109,38 +109,24 @@ def advance(
             # threshold, no synapse of the row has an event (same products, same decisions)
             hi_prod = vi * vp_max if vi >= 0.0 else vi * vp_min
             lo_prod = vi * vp_min if vi >= 0.0 else vi * vp_max
-            if hi_prod <= th_hi and lo_prod >= th_lo:
-                for q in range(indptr[i], split):
-                    wq = w[q]
-                    s += wq * vk[pre[q]]  # Eq. 5, with w(t) and v(t)
-                    cq = c[q] * c_decay  # Eq. 2, no event
-                    c[q] = cq
-                    wq += step_w * cq  # Eq. 3
-                    if wq > wmax:
-                        wq = wmax
-                    elif wq < 0.0:
-                        wq = 0.0
-                    w[q] = wq
-                for q in range(split, indptr[i + 1]):
-                    s += w[q] * vk[pre[q]]  # Eq. 5, fixed synapses
-                u[i] = s
-                continue
+            events = not (hi_prod <= th_hi and lo_prod >= th_lo)
             for q in range(indptr[i], split):
                 j = pre[q]
                 wq = w[q]
                 s += wq * vk[j]  # Eq. 5, with w(t) and v(t)
-                prod = v_prev[j] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
                 cq = c[q] * c_decay  # Eq. 2 (decay only shrinks |c|: clip after events)
-                if prod > th_hi:
-                    cq += alpha
-                    n_corr += 1
-                    if cq > cclip:
-                        cq = cclip
-                elif prod < th_lo:
-                    cq -= beta
-                    n_decorr += 1
-                    if cq < -cclip:
-                        cq = -cclip
+                if events:
+                    prod = v_prev[j] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
+                    if prod > th_hi:
+                        cq += alpha
+                        n_corr += 1
+                        if cq > cclip:
+                            cq = cclip
+                    elif prod < th_lo:
+                        cq -= beta
+                        n_decorr += 1
+                        if cq < -cclip:
+                            cq = -cclip
                 c[q] = cq
                 wq += step_w * cq  # Eq. 3
                 if wq > wmax:
