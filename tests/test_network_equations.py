@@ -146,3 +146,26 @@ def test_action_feedback_and_input_drive():
     assert not net.S.any()
     with pytest.raises(ValueError, match="stimulus 9 out of range"):
         net.set_input(9)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_every_rare_event_is_found_whatever_rows_the_kernel_skips(seed):
+    """The kernel skips the event tests of rows whose extreme products cross no threshold; the
+    traces after a step must equal Eqs. 1-2 applied to every plastic synapse."""
+    p = replace(LearnerParams(), n_neurons=80, n_excitatory=62, group_size=4, trace_clip=10.0)
+    net = RCHPNetwork(p, seed=seed)
+    rng = np.random.default_rng(seed)
+    # a few strongly active cells (rows with events), the rest at noise level (rows skipped)
+    net.v_prev[:] = rng.uniform(-0.1, 0.1, p.n_neurons)
+    net.v[:] = rng.uniform(-0.1, 0.1, p.n_neurons)
+    net.v_prev[rng.choice(p.n_neurons, 8, replace=False)] = rng.uniform(0.5, 1.0, 8)
+    net.v[rng.choice(p.n_neurons, 8, replace=False)] = rng.uniform(0.5, 1.0, 8)
+    net.c[:] = rng.uniform(-0.5, 0.5, len(net.c))
+    net.set_thresholds(0.2, -0.05)
+    prod = net.v_prev[net.pre] * net.v[net.post]
+    expected = net.c * math.exp(-p.dt / p.tau_c) + p.alpha * (prod > 0.2) - p.beta * (prod < -0.05)
+    before_fixed = net.c[~net.plastic].copy()
+    net.advance(1)
+    np.testing.assert_array_equal(net.c[net.plastic], expected[net.plastic])
+    np.testing.assert_array_equal(net.c[~net.plastic], before_fixed)  # fixed synapses keep no trace
+    assert ((prod > 0.2) & net.plastic).any() and ((prod < -0.05) & net.plastic).any()
