@@ -307,6 +307,5 @@ def make_driver(kind: str, ctx) -> tuple[Any, st.SearchStrategy]:
 
 
 def rejected(driver) -> int:
-    """Messages the driver's node has counted as rejected so far (monitor: ignored rewards)."""
-    node = driver.node
-    return node.counts["rejected"] if hasattr(node, "counts") else node.rejected
+    """Messages the driver's node has counted as rejected so far (on its /diagnostics)."""
+    return driver.node.counts["rejected"]

@@ -13,7 +13,9 @@ import time
 from pathlib import Path
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
+from rps_interfaces.node_health import InputHealth
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import declare
 from rps_interfaces.vocabulary import Move, Outcome
@@ -42,7 +44,10 @@ class MonitorNode(Node):
         self.robot = self.tutor = self.answer = None
         self.feedback = 0.0
         self.errors = 0
-        self.rejected = 0  # non-finite rewards ignored
+        self.health = InputHealth(self, "rps_session/monitor", "session_monitor")
+        self.counts = self.health.counts
+        diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.qos_profile(topics.DIAGNOSTICS))
+        self.create_timer(2.0, lambda: diag.publish(self.health.diagnostics()))
         self.done = False
         self.ready = False
         self._settled_at: float | None = None
@@ -103,8 +108,7 @@ class MonitorNode(Node):
     def on_reward(self, msg: Float32) -> None:
         r = float(msg.data)
         if not math.isfinite(r):
-            self.rejected += 1
-            self.get_logger().warning(f"ignored a reward of {r!r} ({self.rejected} so far)", throttle_duration_sec=5.0)
+            self.health.reject("bad_reward", f"ignored a reward of {r!r}: not finite")
             return
         self.feedback += r
 
