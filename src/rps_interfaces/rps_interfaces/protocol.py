@@ -7,8 +7,10 @@ The paper gives the trial interval (6-12 s); the rest is the choreography of sec
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
+
+from rps_interfaces.records import record_from_mapping
 
 PAIR_WINDOW = 3.0  # s: a tutor move belongs to the trial of a robot move at most this far away
 #   (the gesture node answers about 0.4 s after "go"); the learner pairs moves with it, and
@@ -44,13 +46,7 @@ class TrialProtocol:
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> TrialProtocol:
         """Build from a mapping, refusing unknown keys and bad values with a clear message."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError(f"unknown protocol parameter(s): {', '.join(unknown)}")
-        proto = cls(**{k: float(v) for k, v in values.items()})
-        proto.validate()
-        return proto
+        return record_from_mapping(cls, values, "protocol")
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first value out of range."""

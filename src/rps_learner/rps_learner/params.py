@@ -8,8 +8,10 @@ behind each and how sensitive the result is to it.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
+
+from rps_interfaces.records import record_from_mapping
 
 
 @dataclass(frozen=True)
@@ -96,17 +98,7 @@ class LearnerParams:
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> LearnerParams:
         """Build from a mapping, refusing unknown keys with a message naming them."""
-        known = {f.name: f for f in fields(cls)}
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise ValueError(f"unknown learner parameter(s): {', '.join(unknown)}")
-        cast: dict[str, Any] = {}
-        for key, value in values.items():
-            kind = type(getattr(cls(), key))
-            cast[key] = kind(value)
-        params = cls(**cast)
-        params.validate()
-        return params
+        return record_from_mapping(cls, values, "learner")
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first parameter out of its range."""

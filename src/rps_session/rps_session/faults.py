@@ -8,10 +8,11 @@ graph on purpose.  Every draw comes from the policy's own generator, so a run is
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from rps_interfaces.records import record_from_mapping
 
 
 @dataclass(frozen=True)
@@ -36,12 +37,7 @@ class FaultPolicy:
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> FaultPolicy:
         """Build from a mapping, refusing unknown keys and bad values."""
-        unknown = sorted(set(values) - {f.name for f in fields(cls)})
-        if unknown:
-            raise ValueError(f"unknown fault parameter(s): {', '.join(unknown)}")
-        policy = cls(**values)
-        policy.validate()
-        return policy
+        return record_from_mapping(cls, values, "fault")
 
     def to_dict(self) -> dict[str, Any]:
         """All values as a plain dict."""

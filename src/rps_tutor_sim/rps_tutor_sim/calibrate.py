@@ -20,7 +20,6 @@ import math
 import multiprocessing as mp
 import os
 import sys
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +29,7 @@ from tqdm import tqdm
 
 from rps_tutor_sim.experiment import _warm_up, load_config
 from rps_tutor_sim.offline_session import run_session
-from rps_tutor_sim.sweep import SECTIONS, parse_factor, with_values
+from rps_tutor_sim.sweep import SECTIONS, check_name, parse_factor, with_values
 
 # the open values and where they were worth looking (wider than the sweeps of docs/calibration.md)
 DEFAULT_SPACE: dict[str, Any] = {
@@ -70,13 +69,7 @@ def sample(space: dict[str, Any], rng: np.random.Generator) -> dict[str, Any]:
 
 def apply(config: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
     """The base config with ``values`` (``section.name`` -> value) set and validated."""
-    config = dict(config)
-    for name, value in values.items():
-        section, field = parse_factor(name)
-        current = config[section]
-        kind = type(current.to_dict()[field])
-        config[section] = replace(current, **{field: kind(value)})
-    return with_values(config, [])
+    return with_values(config, [(*parse_factor(name), value) for name, value in values.items()])
 
 
 def _evaluate(job: tuple[int, int, dict[str, Any]]) -> tuple[int, int, dict[str, float]]:
@@ -97,6 +90,8 @@ def search(base: dict[str, Any], space: dict[str, Any], n_configs: int, seeds: l
     """Evaluate the defaults and ``n_configs`` random configurations on every seed."""
     rng = np.random.Generator(np.random.PCG64(sampler_seed))
     apply(base, {})
+    for name in space:  # an unknown name is refused at once, not redrawn
+        check_name(base, *parse_factor(name))
     configs: list[dict[str, Any]] = [{}]
     tries = 0
     while len(configs) <= n_configs:  # draws that break a constraint between values are drawn again
@@ -181,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         rows = search(base, space, args.configs, args.seeds, args.minutes, args.sampler_seed, args.workers,
                       args.late_window)  # fmt: skip
-    except (TypeError, ValueError, KeyError) as exc:
+    except (TypeError, ValueError, KeyError) as exc:  # KeyError: a malformed space entry
         raise SystemExit(f"rps-calibrate: {exc}") from None
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "results.csv", "w", newline="") as fh:

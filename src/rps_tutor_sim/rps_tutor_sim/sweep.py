@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from rps_interfaces.records import typed_values
 
 from rps_tutor_sim.experiment import load_config, run_experiment, summarize
 from rps_tutor_sim.offline_session import SessionResult
@@ -51,15 +52,20 @@ def parse_factor(text: str) -> tuple[str, str]:
     return section, name
 
 
-def with_values(config: dict[str, Any], assignments: list[tuple[str, str, float]]) -> dict[str, Any]:
+def check_name(config: dict[str, Any], section: str, name: str) -> None:
+    """Raise ``ValueError`` if ``config[section]`` has no value ``name``."""
+    known = config[section].to_dict()
+    if name not in known:
+        raise ValueError(f"{section} has no value {name!r} (known: {', '.join(known)})")
+
+
+def with_values(config: dict[str, Any], assignments: list[tuple[str, str, Any]]) -> dict[str, Any]:
     """A copy of ``config`` (section -> frozen dataclass) with the assignments applied and checked."""
     config = dict(config)
     for section, name, value in assignments:
+        check_name(config, section, name)
         current = config[section]
-        if name not in current.to_dict():
-            raise ValueError(f"{section} has no value {name!r} (known: {', '.join(current.to_dict())})")
-        kind = type(current.to_dict()[name])
-        config[section] = replace(current, **{name: kind(value) if kind is not bool else bool(value)})
+        config[section] = replace(current, **typed_values(type(current), {name: value}, section))
     for section in SECTIONS:
         config[section].validate()
     return config

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from rps_interfaces.records import record_from_mapping
 
 
 @dataclass(frozen=True)
@@ -32,13 +33,7 @@ class TutorPolicy:
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> TutorPolicy:
         """Build from a mapping, refusing unknown keys and bad values with a clear message."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError(f"unknown tutor parameter(s): {', '.join(unknown)}")
-        policy = cls(**{k: float(v) for k, v in values.items()})
-        policy.validate()
-        return policy
+        return record_from_mapping(cls, values, "tutor")
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first value out of range."""
