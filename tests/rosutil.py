@@ -45,6 +45,7 @@ class LockStepClock:
         from rps_interfaces import topics
 
         self._Clock = Clock
+        self._stamp = topics.seconds_to_stamp
         self.node = Node("lockstep_clock", context=ctx)
         self.pub = self.node.create_publisher(Clock, topics.CLOCK, topics.qos_profile(topics.CLOCK))
         self.ex = ex
@@ -53,8 +54,7 @@ class LockStepClock:
 
     def publish(self) -> None:
         msg = self._Clock()
-        sec = int(self.t)
-        msg.clock.sec, msg.clock.nanosec = sec, int(round((self.t - sec) * 1e9))
+        msg.clock.sec, msg.clock.nanosec = self._stamp(self.t)
         self.pub.publish(msg)
 
     def advance(self, seconds: float, step: float = 0.02, spins: int = 6) -> None:

@@ -58,3 +58,12 @@ def test_atomic_write_replaces_whole_file(tmp_path):
     p = atomic_write_bytes(tmp_path / "sub" / "f.bin", b"one")
     atomic_write_bytes(p, b"two")
     assert p.read_bytes() == b"two" and [x.name for x in p.parent.iterdir()] == ["f.bin"]
+
+
+def test_seconds_to_stamp_rounds_to_the_nanosecond_and_carries_into_seconds():
+    from rps_interfaces.topics import seconds_to_stamp
+
+    assert seconds_to_stamp(0.05) == (0, 50_000_000)
+    assert seconds_to_stamp(3 * 0.1) == (0, 300_000_000)  # 0.30000000000000004
+    assert seconds_to_stamp(1.9999999999) == (2, 0)  # not (1, 10**9), nor (1, 0)
+    assert seconds_to_stamp(1200.25) == (1200, 250_000_000)

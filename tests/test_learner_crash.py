@@ -18,6 +18,8 @@ from rosutil import ros_context
 from rps_learner.network import RCHPNetwork
 from rps_learner.params import LearnerParams
 
+from rps_interfaces import topics
+
 ACK = re.compile(r"checkpoint after (\d+) feedback episodes: step (\d+), state ([0-9a-f]{16})")
 RESUMED = re.compile(r"resumed from .* step (\d+), state ([0-9a-f]{16})")
 
@@ -60,8 +62,6 @@ class Driver:
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float32, String
 
-        from rps_interfaces import topics
-
         self.String, self.Float32, self.Clock = String, Float32, Clock
         self.node = Node("crash_driver", context=ctx)
         qos = topics.qos_profile
@@ -82,7 +82,7 @@ class Driver:
         for _ in range(int(round(seconds / step))):
             self.t += step
             msg = self.Clock()
-            msg.clock.sec, msg.clock.nanosec = int(self.t), int(round((self.t - int(self.t)) * 1e9))
+            msg.clock.sec, msg.clock.nanosec = topics.seconds_to_stamp(self.t)
             self.clock.publish(msg)
             self.ex.spin_once(timeout_sec=0.005)
 

@@ -87,6 +87,12 @@ PUBLISHER: dict[str, str] = {
 }  # fmt: skip
 
 
+def seconds_to_stamp(t: float) -> tuple[int, int]:
+    """(sec, nanosec) of a time in seconds, rounded to the nanosecond (for /clock and stamps)."""
+    sec, nanosec = divmod(round(t * 1e9), 1_000_000_000)
+    return int(sec), int(nanosec)
+
+
 def message_type(topic: str) -> str:
     """The ``pkg/msg/Type`` of a contract topic; ``KeyError`` names an unknown topic."""
     try:

@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
 
         def publish_clock(t: float) -> None:
             msg = Clock()
-            msg.clock.sec, msg.clock.nanosec = int(t), int(round((t - int(t)) * 1e9)) % 1_000_000_000
+            msg.clock.sec, msg.clock.nanosec = topics.seconds_to_stamp(t)
             clock_pub.publish(msg)
 
         time.sleep(0.5)  # let subscribers match before the first message

@@ -40,8 +40,7 @@ class SimClockNode(Node):
         """Publish the simulated time that corresponds to the wall time elapsed (no drift)."""
         self.t_sim = self._sim0 + (time.monotonic() - self._wall0) * self.speedup
         msg = Clock()
-        sec = int(self.t_sim)
-        msg.clock.sec, msg.clock.nanosec = sec, int((self.t_sim - sec) * 1e9)
+        msg.clock.sec, msg.clock.nanosec = topics.seconds_to_stamp(self.t_sim)
         self.pub.publish(msg)
 
 
