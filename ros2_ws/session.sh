@@ -114,8 +114,9 @@ if [ -n "$from_bag" ]; then
     # else the bag's end
     minutes=$("$root/.venv/bin/python" -c 'import json, pathlib, sys, yaml
 summary = pathlib.Path(sys.argv[1]).parent / "summary.json"
-if summary.is_file() and json.loads(summary.read_text()).get("minutes"):
-    print(json.loads(summary.read_text())["minutes"])
+recorded = json.loads(summary.read_text()).get("minutes") if summary.is_file() else None
+if recorded:
+    print(recorded)
 else:
     m = yaml.safe_load(open(pathlib.Path(sys.argv[1]) / "metadata.yaml"))["rosbag2_bagfile_information"]
     print((m["starting_time"]["nanoseconds_since_epoch"] + m["duration"]["nanoseconds"]) / 60e9)' "$from_bag")
