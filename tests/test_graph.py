@@ -85,7 +85,13 @@ def test_the_loop_goes_on_through_lossy_links():
         learner, relay = nodes["learner"], nodes["relay_0"]
         assert len(seen["raw_tutor"]) >= 4, "the gesture node published nothing to the relay"
         assert relay.link.counts["dropped"] >= 1 and len(seen["tutor"]) == relay.link.counts["delivered"]
-        assert learner.loop.counts["stimuli"] == len(seen["tutor"]) - learner.counts["rejected_unpaired_tutor_move"]
+        # every delivered move starts a stimulus, except: one the learner rejects (no trial waits
+        # for it, or a second sighting within a trial), one seen too long before its trial, and
+        # one still waiting for its robot move when the run ends
+        loop = learner.loop
+        dropped = learner.counts["rejected_unpaired_tutor_move"] + loop.counts["stale_tutor_move"]
+        dropped += int(loop.waiting_tutor_move)
+        assert learner.loop.counts["stimuli"] == len(seen["tutor"]) - dropped
         assert len(seen["answer"]) >= learner.loop.counts["stimuli"] - 1  # every stimulus still gets its answer
         assert nodes["relay_1"].link.counts["received"] > 0 and np.isfinite(seen["reward"]).all()
         net = learner.loop.net

@@ -53,6 +53,14 @@ def test_pairing_early_duplicate_and_late_tutor_moves():
         loop.step()
     loop.on_tutor_move(1)  # too late for trial 1
     assert loop.net.active_input is None and loop.counts["stimuli"] == 1
+    assert loop.waiting_tutor_move and loop.counts["stale_tutor_move"] == 0
+    loop.on_tutor_move(2)  # a newer sighting replaces the waiting one
+    assert loop.counts["stale_tutor_move"] == 1
+    for _ in range(int(PAIR_WINDOW / PARAMS.dt) + 2):
+        loop.step()
+    loop.on_robot_move(1)  # the waiting move is too old for this trial
+    assert loop.counts["stale_tutor_move"] == 2 and not loop.waiting_tutor_move
+    assert loop.counts["stimuli"] == 1
 
 
 def test_rewards_between_steps_enter_as_one_impulse():

@@ -197,10 +197,10 @@ def test_shipped_model_loads_and_classifies_rendered_frames():
     assert acc > 0.5  # far above chance (0.25) on frames the model never saw
 
 
-def test_silhouette_follows_the_hand_when_it_turns():
+def test_hog_patch_follows_the_hand_when_it_turns():
     from rps_perception.features import FEATURE_NAMES
 
-    sil = np.char.startswith(np.array(FEATURE_NAMES), "sil_")
+    hog = np.char.startswith(np.array(FEATURE_NAMES), "hog_")
     img = draw_hand_shape(2)
     feats = []
     for angle in (0, 30, 150):
@@ -208,6 +208,95 @@ def test_silhouette_follows_the_hand_when_it_turns():
             img, cv2.getRotationMatrix2D((160, 130), angle, 1.0), (320, 240), borderMode=cv2.BORDER_REPLICATE
         )
         cand = find_candidates(filtered_mask(turned))[0]
-        feats.append(candidate_features(cand, cv2.cvtColor(turned, cv2.COLOR_RGB2GRAY))[sil])
-    assert np.corrcoef(feats[0], feats[1])[0, 1] > 0.95
-    assert np.corrcoef(feats[0], feats[2])[0, 1] > 0.95
+        feats.append(candidate_features(cand, cv2.cvtColor(turned, cv2.COLOR_RGB2GRAY))[hog])
+    # the patch is turned with the hand, so its gradient histograms hardly change; the same hand
+    # with 5 fingers instead of 2 changes them more
+    other = draw_hand_shape(5)
+    cand = find_candidates(filtered_mask(other))[0]
+    five = candidate_features(cand, cv2.cvtColor(other, cv2.COLOR_RGB2GRAY))[hog]
+    assert np.corrcoef(feats[0], feats[1])[0, 1] > 0.9
+    assert np.corrcoef(feats[0], feats[2])[0, 1] > 0.9
+    assert np.corrcoef(feats[0], five)[0, 1] < min(np.corrcoef(feats[0], feats[1])[0, 1], 0.9)
+
+
+def _nearest_samples(mask, cx, cy, r, dx, dy):
+    h, w = mask.shape
+    xi, yi = np.rint(cx + dx * r).astype(int), np.rint(cy + dy * r).astype(int)
+    ok = (xi >= 0) & (xi < w) & (yi >= 0) & (yi < h)
+    out = np.zeros(dx.shape, np.uint8)
+    out[ok] = mask[yi[ok], xi[ok]]
+    return out
+
+
+def test_mask_profile_matches_direct_sampling():
+    from rps_perception import features as F
+
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        mask = (rng.random((40, 50)) < rng.uniform(0.2, 0.95)).astype(np.uint8)
+        cx, cy, r = rng.uniform(5, 45), rng.uniform(5, 35), rng.uniform(2, 9)
+        runs, cover, last = F._mask_profile(mask, cx, cy, r, F._RING_DX, F._RING_DY, F._RAY_DX, F._RAY_DY)
+
+        rings = _nearest_samples(mask, cx, cy, r, F._RING_DX, F._RING_DY)
+        want_runs = ((rings == 1) & (np.roll(rings, 1, axis=1) == 0)).sum(1) * ~rings.all(1)
+        assert np.array_equal(runs, want_runs) and np.allclose(cover, rings.mean(1))
+        rays = _nearest_samples(mask, cx, cy, r, F._RAY_DX, F._RAY_DY)
+        assert np.array_equal(last, np.cumprod(rays, axis=1).sum(1).astype(int) - 1)
+
+
+def test_longest_circular_run():
+    from rps_perception.features import _longest_circular_run
+
+    assert _longest_circular_run(np.zeros(8, bool)) == 0
+    assert _longest_circular_run(np.ones(8, bool)) == 8
+    assert _longest_circular_run(np.array([1, 1, 0, 0, 1, 0, 1, 1], bool)) == 4  # wraps around
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        f = rng.random(int(rng.integers(1, 30))) < 0.6
+        doubled = np.concatenate([f, f])
+        best = max((len(run) for run in "".join("1" if v else "0" for v in doubled).split("0")), default=0)
+        assert _longest_circular_run(f) == min(best, len(f))
+
+
+def test_weighted_elm_lets_a_rare_class_count():
+    rng = np.random.default_rng(5)
+    # two overlapping classes, the second 20 times rarer: unweighted, the fit leans to the first
+    x = np.concatenate([rng.normal(0.0, 1.0, (2000, 2)), rng.normal(1.0, 1.0, (100, 2))])
+    y = np.array(["common"] * 2000 + ["rare"] * 100)
+    from rps_perception.training import class_weights
+
+    plain = ExtremeLearningMachine(50, alpha=1e-3, random_state=0).fit(x, y)
+    weighted = ExtremeLearningMachine(50, alpha=1e-3, random_state=0).fit(x, y, sample_weight=class_weights(y, 1.0))
+    rare = y == "rare"
+    recall = [(m.predict(x[rare]) == "rare").mean() for m in (plain, weighted)]
+    assert recall[1] > recall[0] + 0.3
+    with pytest.raises(ValueError, match="sample_weight"):
+        plain.fit(x, y, sample_weight=np.ones(3))
+    with pytest.raises(ValueError, match="sample_weight"):
+        plain.fit(x, y, sample_weight=-np.ones(len(y)))
+
+
+def test_elm_fit_in_blocks_equals_fit_at_once(monkeypatch):
+    from rps_perception import elm as E
+
+    rng = np.random.default_rng(6)
+    x, y = rng.normal(size=(500, 6)), rng.choice(["a", "b", "c"], 500)
+    w = rng.uniform(0.5, 2.0, 500)
+    whole = E.ExtremeLearningMachine(40, random_state=2).fit(x, y, sample_weight=w)
+    monkeypatch.setattr(E, "FIT_BLOCK", 64)
+    blocks = E.ExtremeLearningMachine(40, random_state=2).fit(x, y, sample_weight=w)
+    # float32 products per block: equal to rounding, where a block lost or counted twice is O(1)
+    assert np.abs(whole.decision_function(x) - blocks.decision_function(x)).max() < 1e-3
+
+
+def test_renderer_shows_close_ups_with_the_fingers_in_view():
+    from rps_tutor_sim.hand_renderer import CLOSE_UP_PALM_PX, PALM_PX
+
+    close = 0
+    for i in range(60):
+        s = render_scene("paper", scene_rng(13, i))
+        assert PALM_PX[0] <= s.palm_width <= CLOSE_UP_PALM_PX[1]
+        if s.palm_width > PALM_PX[1]:
+            close += 1
+            assert s.meta["centre"][1] >= min(1.6 * s.palm_width, 240 - 0.5 * s.palm_width) - 0.1
+    assert 2 <= close <= 20  # about 15 % of 60

@@ -1,6 +1,8 @@
 """Re-running perception on a recording: fresh gesture and skin_reader nodes fed the recorded
-camera and skin topics reproduce the recorded /rps/tutor_move and /rps/reward sequences exactly."""
+camera and skin topics reproduce the recorded /rps/reward sequence exactly and the /rps/tutor_move
+sequence up to one sighting (camera frames are best effort)."""
 
+import difflib
 import os
 import subprocess
 from pathlib import Path
@@ -72,7 +74,13 @@ def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session
         play(inputs, publish, lambda s: ex.spin_once(timeout_sec=s), rate=5.0)
         spin_until(ex, lambda: len(rewards) >= len(recorded_rewards) and len(moves) >= len(recorded_moves), timeout=5)
         print("rewards", len(rewards), "recorded", len(recorded_rewards))
-        assert moves == recorded_moves
+        # The camera is best effort (sensor-data QoS), as on the robot: under load the live gesture
+        # node can lose a frame the recorder kept, and one frame can decide whether a showing is
+        # stable, so a sighting can differ.  The replay hands every frame over; its moves must be
+        # the recorded ones apart from such a sighting.
+        match = difflib.SequenceMatcher(a=recorded_moves, b=moves, autojunk=False)
+        same = sum(b.size for b in match.get_matching_blocks())
+        assert same >= len(recorded_moves) - 1 and abs(len(moves) - len(recorded_moves)) <= 1, (moves, recorded_moves)
         # rewards message for message (the recorder keeps every skin sample: reliable, depth 1000).
         # At the very end the live skin_reader can be stopped before it turns the last recorded
         # samples into rewards, so the replay may give a few more, after the recorded ones.

@@ -64,6 +64,11 @@ class LearnerLoop:
         return self._pending_reward
 
     @property
+    def waiting_tutor_move(self) -> bool:
+        """A tutor move was seen and waits for the robot's move of its trial."""
+        return self._tutor is not None
+
+    @property
     def time(self) -> float:
         """Simulated time of the network (s)."""
         return self.net.time
@@ -78,6 +83,8 @@ class LearnerLoop:
         self._paired = False
         if self._tutor is not None and abs(self.time - self._tutor[1]) <= PAIR_WINDOW:
             self._start_stimulus(self._tutor[0])
+        elif self._tutor is not None:
+            self.counts["stale_tutor_move"] += 1  # seen too long before this trial to belong to it
         self._tutor = None
 
     def on_tutor_move(self, move: int) -> bool:
@@ -90,6 +97,8 @@ class LearnerLoop:
         if self._robot is not None and self._paired and self.time - self._robot[1] <= PAIR_WINDOW:
             self.counts["duplicate_tutor_move"] += 1
             return False
+        if self._tutor is not None:
+            self.counts["stale_tutor_move"] += 1  # replaced by a newer sighting before any robot move
         self._tutor = (move, self.time)  # may be early: wait for the robot's move
         return True
 

@@ -14,8 +14,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from rps_perception.elm import ExtremeLearningMachine
-from rps_perception.features import N_FEATURES, candidate_features
+from rps_perception.elm import ExtremeLearningMachine, ModelFileError
+from rps_perception.features import N_FEATURES, candidate_features, compile_kernels
 from rps_perception.hand_finder import Candidate, find_candidates
 from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, SkinFilterParams, filtered_mask
 
@@ -75,12 +75,16 @@ class GestureClassifier:
             model = ExtremeLearningMachine.load(model or default_model_path())
         self.model = model
         if model.input_weights_.shape[0] != N_FEATURES:
-            raise ValueError(f"model expects {model.input_weights_.shape[0]} features, this code makes {N_FEATURES}")
+            raise ModelFileError(
+                f"model expects {model.input_weights_.shape[0]} features, this code makes {N_FEATURES}: "
+                "it was trained by another version; retrain it with rps-train-elm"
+            )
         skin.validate()
         # one OpenCV thread: a 320x240 frame is too small to gain from more, and k-means and
         # reductions split over threads can round differently from run to run; with one
         # thread a frame always gets the same answer
         cv2.setNumThreads(1)
+        compile_kernels()
         self.skin = skin
         self.max_candidates = max_candidates
         self.min_area = min_area

@@ -18,6 +18,7 @@ from rps_interfaces.files import atomic_write_bytes
 
 MODEL_FORMAT = "rps-elm"
 MODEL_VERSION = 1
+FIT_BLOCK = 16384  # rows of the hidden matrix formed at a time while fitting (memory, not results)
 _ARRAYS = ("mean_", "scale_", "input_weights_", "biases_", "output_weights_")
 
 
@@ -62,8 +63,13 @@ class ExtremeLearningMachine:
             return 1.0 / (1.0 + np.exp(-z))
         return np.maximum(z, 0.0, out=z)
 
-    def fit(self, x: np.ndarray, y: np.ndarray, classes: list[str] | None = None) -> ExtremeLearningMachine:
-        """Learn from features ``x`` (n, d) and labels ``y`` (n,); ``classes`` fixes their order."""
+    def fit(self, x: np.ndarray, y: np.ndarray, classes: list[str] | None = None,
+            sample_weight: np.ndarray | None = None) -> ExtremeLearningMachine:  # fmt: skip
+        """Learn from features ``x`` (n, d) and labels ``y`` (n,); ``classes`` fixes their order.
+
+        ``sample_weight`` (n,) weights each example's squared error (a weighted ELM, Zong et al.
+        2013): weights of 1 / class frequency let a rare class count as much as a common one.
+        """
         x = np.asarray(x, dtype=np.float32)
         y = np.asarray(y)
         if x.ndim != 2 or len(x) != len(y) or len(x) == 0:
@@ -84,13 +90,29 @@ class ExtremeLearningMachine:
         w = rng.standard_normal((d, self.n_hidden)) / np.sqrt(d)
         self.input_weights_ = w.astype(np.float16).astype(np.float32)
         self.biases_ = rng.uniform(-1.0, 1.0, self.n_hidden).astype(np.float32)
-        h = self._hidden(x).astype(np.float64)
         targets = np.full((len(y), len(self.classes_)), -1.0)
         targets[np.arange(len(y)), [index[v] for v in y.tolist()]] = 1.0
-        gram = h.T @ h
+        if sample_weight is None:
+            sw = np.ones(len(y))
+        else:
+            sw = np.asarray(sample_weight, dtype=np.float64)
+            if sw.shape != (len(y),) or not np.all(np.isfinite(sw)) or np.any(sw < 0) or sw.sum() <= 0:
+                raise ValueError(f"fit: sample_weight must be (n,) finite, >= 0 and not all 0, got {sw.shape}")
+            sw = sw * (len(sw) / sw.sum())
+        # H^T W H and H^T W T summed over row blocks: the hidden matrix of a large training set
+        # (150k regions x 4000 units) would not fit in memory at once
+        gram = np.zeros((self.n_hidden, self.n_hidden))
+        rhs = np.zeros((self.n_hidden, len(self.classes_)))
+        # (each block's products in float32, twice as fast, summed in float64: a block's sum
+        # of 16k products loses nothing the ridge penalty would not swamp)
+        for i in range(0, len(x), FIT_BLOCK):
+            h = self._hidden(x[i : i + FIT_BLOCK])
+            hw = h * sw[i : i + FIT_BLOCK, None].astype(np.float32)
+            gram += hw.T @ h
+            rhs += hw.T.astype(np.float64) @ targets[i : i + FIT_BLOCK]
         ridge = self.alpha * float(np.mean(np.diag(gram))) + 1e-10
         gram[np.diag_indices_from(gram)] += ridge
-        self.output_weights_ = np.linalg.solve(gram, h.T @ targets).astype(np.float32)
+        self.output_weights_ = np.linalg.solve(gram, rhs).astype(np.float32)
         return self
 
     # ------------------------------------------------------------------ prediction

@@ -3,9 +3,14 @@
 Rock, paper and scissors differ in how many fingers leave the palm, so the features count
 what crosses circles around the palm centre (a finger is a run of skin on a ring), describe the
 outline's extent in every direction (rotation-invariant Fourier magnitudes and quantiles), and
-add classic region measures (solidity, convexity defects, Hu moments, holes) and a small
-orientation-normalised silhouette.  All of them are invariant to the hand's size and position;
-all but the silhouette to its rotation and to left versus right.
+add classic region measures (solidity, convexity defects, Hu moments, holes) and gradient
+histograms (HOG) of the grey image in a patch turned to the region's principal axis.  All of
+them are invariant to the hand's size and position; all but the HOG to its rotation and to
+left versus right.  (A 16x16 silhouette block was dropped: without it accuracy was the same,
+0.821 against 0.816, and 256 fewer inputs make the ELM twice as fast.)
+
+The ring and ray sampling runs in numba (one pass over 1500 samples instead of a dozen numpy
+calls); every feature is the same as numpy's to the bit.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import math
 
 import cv2
 import numpy as np
+from numba import njit
 
 from rps_perception.hand_finder import CROP_RADII, Candidate
 
@@ -22,7 +28,7 @@ RING_SAMPLES = 120  # points per ring (a finger of width 0.4 R at 3 R covers abo
 RAY_ANGLES = 64  # rays of the angular extent profile
 RAY_STEPS = np.linspace(0.5, CROP_RADII, 36)  # sample radii along a ray, in R
 FOURIER_TERMS = 12
-SILHOUETTE_SIZE = 16  # the normalised silhouette is 16 x 16 over [-4 R, 4 R]^2
+FRAME_SIZE = 16  # the patch frame: 16 units over [-4 R, 4 R]^2 (the HOG patch is 2x this)
 
 _ring_theta = np.linspace(0.0, 2 * math.pi, RING_SAMPLES, endpoint=False)
 _RING_DX = np.cos(_ring_theta)[None, :] * RING_RADII[:, None]
@@ -30,8 +36,8 @@ _RING_DY = np.sin(_ring_theta)[None, :] * RING_RADII[:, None]
 _ray_theta = np.linspace(0.0, 2 * math.pi, RAY_ANGLES, endpoint=False)
 _RAY_DX = np.cos(_ray_theta)[:, None] * RAY_STEPS[None, :]
 _RAY_DY = np.sin(_ray_theta)[:, None] * RAY_STEPS[None, :]
-_ALL_DX = np.concatenate([_RING_DX.ravel(), _RAY_DX.ravel()])
-_ALL_DY = np.concatenate([_RING_DY.ravel(), _RAY_DY.ravel()])
+_RING_AT_2 = int(np.argmin(np.abs(RING_RADII - 2.0)))  # the rings the finger counts are read on
+_RING_AT_2_6 = int(np.argmin(np.abs(RING_RADII - 2.6)))
 _QUANTILE_INDEX = np.minimum((np.array([0.10, 0.25, 0.50, 0.75, 0.90, 1.0]) * RAY_ANGLES).astype(int), RAY_ANGLES - 1)
 
 
@@ -49,7 +55,6 @@ def _feature_names() -> list[str]:
     names += ["area_r2", "solidity", "compactness", "defects_05", "defects_10", "defect_depth_max",
               "hole_fraction", "holes", "touches_border", "elongation", "beyond_crop", "radius_frac"]  # fmt: skip
     names += [f"hu_{i}" for i in range(7)]
-    names += [f"sil_{i}" for i in range(SILHOUETTE_SIZE * SILHOUETTE_SIZE)]
     names += [f"hog_{i}" for i in range(_HOG.getDescriptorSize())]
     return names
 
@@ -58,14 +63,38 @@ FEATURE_NAMES = tuple(_feature_names())
 N_FEATURES = len(FEATURE_NAMES)
 
 
-def _sample(mask: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+@njit(cache=True, nogil=True)
+def _mask_profile(mask: np.ndarray, cx: float, cy: float, r: float, ring_dx: np.ndarray, ring_dy: np.ndarray,
+                  ray_dx: np.ndarray, ray_dy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Skin runs and coverage on each ring, and the index of the last contiguous skin sample on
+    each ray (-1: the ray starts outside), for a 0/1 mask sampled at the nearest pixel."""
     h, w = mask.shape
-    xi = np.rint(xs).astype(np.int64)
-    yi = np.rint(ys).astype(np.int64)
-    inside = (xi >= 0) & (xi < w) & (yi >= 0) & (yi < h)
-    out = np.zeros(xs.shape, np.uint8)
-    out[inside] = mask[yi[inside], xi[inside]]
-    return out
+    n_rings, n_ring = ring_dx.shape
+    runs = np.zeros(n_rings)
+    cover = np.zeros(n_rings)
+    ring = np.zeros(n_ring, np.uint8)
+    for i in range(n_rings):
+        for j in range(n_ring):
+            x = int(np.rint(cx + ring_dx[i, j] * r))
+            y = int(np.rint(cy + ring_dy[i, j] * r))
+            ring[j] = mask[y, x] if 0 <= x < w and 0 <= y < h else 0
+        n_on = 0
+        starts = 0
+        for j in range(n_ring):
+            n_on += ring[j]
+            starts += ring[j] == 1 and ring[j - 1] == 0  # j - 1 = -1 wraps to the last sample
+        runs[i] = 0.0 if n_on == n_ring else starts  # a closed ring (a face, a wall) has no runs
+        cover[i] = n_on / n_ring
+    n_rays, n_steps = ray_dx.shape
+    last = np.full(n_rays, -1, np.int64)
+    for i in range(n_rays):
+        for j in range(n_steps):
+            x = int(np.rint(cx + ray_dx[i, j] * r))
+            y = int(np.rint(cy + ray_dy[i, j] * r))
+            if not (0 <= x < w and 0 <= y < h and mask[y, x]):
+                break
+            last[i] = j
+    return runs, cover, last
 
 
 def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
@@ -74,30 +103,23 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     mask, (cx, cy), r = cand.mask, cand.centre, cand.radius
     f: list[float] = []
     # rings: runs of skin (fingers, forearm) and coverage at each radius
-    both = _sample(mask, cx + _ALL_DX * r, cy + _ALL_DY * r)  # rings and rays in one lookup
-    rings = both[: _RING_DX.size].reshape(_RING_DX.shape)
-    rays = both[_RING_DX.size :].reshape(_RAY_DX.shape)
-    starts = (rings[:, :] == 1) & (np.concatenate([rings[:, -1:], rings[:, :-1]], axis=1) == 0)
-    runs = starts.sum(axis=1).astype(np.float64)
-    full = rings.all(axis=1)
-    runs[full] = 0.0  # a closed ring (a face, a wall) has no separate runs
-    f += runs.tolist() + rings.mean(axis=1).tolist()
+    runs, cover, last = _mask_profile(mask, cx, cy, r, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY)
+    f += runs.tolist() + cover.tolist()
     # angular extent profile: how far skin reaches, contiguously from the palm, along each ray
-    broken = np.cumprod(rays, axis=1)
-    extent = RAY_STEPS[np.maximum(broken.sum(axis=1) - 1, 0)] * (broken[:, 0] > 0)
+    extent = RAY_STEPS[np.maximum(last, 0)] * (last >= 0)
     spec = np.abs(np.fft.rfft(extent))
     f.append(spec[0] / RAY_ANGLES)
     f += (spec[1 : FOURIER_TERMS + 1] / max(spec[0], 1e-6)).tolist()
     f += np.sort(extent)[_QUANTILE_INDEX].tolist()
-    f.append(float(runs[np.argmin(np.abs(RING_RADII - 2.0))]))
-    f.append(float(runs[np.argmin(np.abs(RING_RADII - 2.6))]))
+    f.append(float(runs[_RING_AT_2]))
+    f.append(float(runs[_RING_AT_2_6]))
     outside = extent < 1.5
     f.append(_longest_circular_run(outside) / RAY_ANGLES)
     # region measures inside the crop disc
     disc = np.zeros_like(mask)
     cv2.circle(disc, (int(round(cx)), int(round(cy))), int(round(CROP_RADII * r)), 1, -1)
     clipped = mask & disc
-    area = float(clipped.sum())
+    area = float(cv2.countNonZero(clipped))
     contours, _ = cv2.findContours(clipped, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     contour = max(contours, key=cv2.contourArea) if contours else None
     hull_area, perimeter, d05, d10, dmax = 1.0, 1.0, 0.0, 0.0, 0.0
@@ -113,7 +135,8 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
             depth = defects[:, 0, 3] / 256.0 / r
             d05, d10, dmax = float((depth > 0.5).sum()), float((depth > 1.0).sum()), float(depth.max())
     holes = cand.holes
-    n_holes = cv2.connectedComponents(holes, connectivity=8)[0] - 1 if holes.any() else 0
+    hole_px = cv2.countNonZero(holes)
+    n_holes = cv2.connectedComponents(holes, connectivity=8)[0] - 1 if hole_px else 0
     m = cv2.moments(clipped, binaryImage=True)
     elong = 1.0
     if m["m00"] > 0:
@@ -123,58 +146,74 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
         elong = math.sqrt(max(lam2, 1e-9) / max(lam1, 1e-9))
     f += [
         area / (math.pi * r * r), area / hull_area, perimeter**2 / (4 * math.pi * max(area, 1.0)), d05, d10, dmax,
-        float(holes.sum()) / max(float(mask.sum()), 1.0), float(min(n_holes, 5)), float(cand.touches_border), elong,
-        float(cand.area) * cand.scale**2 / max(area, 1.0), r / cand.scale / max(image_shape),
+        hole_px / max(cv2.countNonZero(mask), 1), float(min(n_holes, 5)),
+        float(cand.touches_border), elong, float(cand.area) * cand.scale**2 / max(area, 1.0),
+        r / cand.scale / max(image_shape),
     ]  # fmt: skip
     hu = cv2.HuMoments(m).ravel()
     f += (-np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0).tolist()
-    sil, rot = _silhouette(clipped, cx, cy, r, m)
-    return np.concatenate([np.asarray(f, dtype=np.float32), sil.ravel(), _patch_hog(grey, cand, rot)])
+    rot = _orientation(cx, cy, r, m)
+    return np.concatenate([np.asarray(f, dtype=np.float32), _patch_hog(grey, cand, rot)])
 
 
-def _patch_hog(grey: np.ndarray, cand: Candidate, crop_to_sil: np.ndarray) -> np.ndarray:
-    """HOG of the grey frame around the candidate, mapped like the silhouette (32 x 32)."""
+def _patch_hog(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray) -> np.ndarray:
+    """HOG of the grey frame around the candidate, in the turned frame of :func:`_orientation` (32 x 32)."""
     s = cand.scale
-    # image px -> crop px: (p - origin) * s ; crop px -> silhouette px: crop_to_sil ; then x2 for 32
+    # image px -> crop px: (p - origin) * s ; crop px -> frame units: crop_to_frame ; then x2 for 32 px
     img_to_crop = np.array([[s, 0, -cand.origin[0] * s], [0, s, -cand.origin[1] * s], [0, 0, 1]])
-    to_sil = np.vstack([crop_to_sil, [0, 0, 1]]) @ img_to_crop
-    to_patch = np.diag([PATCH_SIZE / SILHOUETTE_SIZE, PATCH_SIZE / SILHOUETTE_SIZE, 1.0]) @ to_sil
+    to_frame = np.vstack([crop_to_frame, [0, 0, 1]]) @ img_to_crop
+    to_patch = np.diag([PATCH_SIZE / FRAME_SIZE, PATCH_SIZE / FRAME_SIZE, 1.0]) @ to_frame
     patch = cv2.warpAffine(
         grey, to_patch[:2], (PATCH_SIZE, PATCH_SIZE), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_REPLICATE
     )
     return _HOG.compute(patch).ravel()
 
 
+@njit(cache=True, nogil=True)
 def _longest_circular_run(flags: np.ndarray) -> int:
     """Length of the longest run of True in a circular array."""
-    if flags.all():
-        return len(flags)
-    if not flags.any():
-        return 0
-    start = int(np.argmin(flags))  # rotate so the array starts on a False: no run wraps around
-    f = np.concatenate([np.roll(flags, -start), [False]]).astype(np.int8)
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], f])))
-    return int((edges[1::2] - edges[::2]).max()) if len(edges) >= 2 else 0
+    n = len(flags)
+    start = -1
+    for i in range(n):
+        if not flags[i]:
+            start = i
+            break
+    if start < 0:
+        return n
+    best = 0
+    run = 0
+    for k in range(1, n + 1):  # from just after a False, so no run wraps around the end
+        if flags[(start + k) % n]:
+            run += 1
+            best = max(best, run)
+        else:
+            run = 0
+    return best
 
 
-def _silhouette(clipped: np.ndarray, cx: float, cy: float, r: float, m: dict) -> tuple[np.ndarray, np.ndarray]:
-    """The crop disc rotated so that its principal axis is vertical, mass centre below, 16x16,
-    and the 2x3 map from crop pixels to silhouette pixels."""
+def _orientation(cx: float, cy: float, r: float, m: dict) -> np.ndarray:
+    """The 2x3 map from crop pixels to a 16x16 frame over [-4 R, 4 R]^2 about the palm, turned so
+    that the region's principal axis is vertical with its mass centre below the palm."""
     if m["m00"] <= 0:
         m = {"m00": 1.0, "mu11": 0.0, "mu20": 1.0, "mu02": 0.0, "m10": cx, "m01": cy}
     angle = 0.5 * math.degrees(math.atan2(2 * m["mu11"], m["mu20"] - m["mu02"]))
     mx, my = m["m10"] / m["m00"], m["m01"] / m["m00"]
-    # turn the principal axis to vertical; then flip so the mass centre lies below the palm
-    rot = cv2.getRotationMatrix2D((cx, cy), angle - 90.0, 1.0)
-    vy = rot[1, 0] * mx + rot[1, 1] * my + rot[1, 2] - cy
-    if vy < 0:
-        rot = cv2.getRotationMatrix2D((cx, cy), angle + 90.0, 1.0)
-    side = CROP_RADII * r
-    fine = 4 * SILHOUETTE_SIZE  # warp to 64 x 64 (point sampling), then area-average to 16 x 16
-    scale = fine / (2 * side)
-    rot = rot * scale
-    rot[0, 2] += fine / 2 - cx * scale
-    rot[1, 2] += fine / 2 - cy * scale
-    big = cv2.warpAffine(clipped.astype(np.float32), rot, (fine, fine), flags=cv2.INTER_LINEAR)
-    to_sil = rot / 4.0  # crop px -> 16 x 16 silhouette px
-    return cv2.resize(big, (SILHOUETTE_SIZE, SILHOUETTE_SIZE), interpolation=cv2.INTER_AREA), to_sil
+    # a turn by (angle - 90) degrees about the palm (cv2.getRotationMatrix2D's convention), and by
+    # another 180 if that leaves the mass centre above the palm
+    a = math.radians(angle - 90.0)
+    ca, sa = math.cos(a), math.sin(a)
+    if -sa * (mx - cx) + ca * (my - cy) < 0:
+        ca, sa = -ca, -sa
+    scale = FRAME_SIZE / (2 * CROP_RADII * r)
+    return np.array([
+        [ca * scale, sa * scale, FRAME_SIZE / 2 - (ca * cx + sa * cy) * scale],
+        [-sa * scale, ca * scale, FRAME_SIZE / 2 - (-sa * cx + ca * cy) * scale],
+    ])  # fmt: skip
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) the sampling kernels now, so that the first frame
+    with a hand is not the one that pays for it."""
+    mask = np.ones((8, 8), np.uint8)
+    _mask_profile(mask, 4.0, 4.0, 1.0, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY)
+    _longest_circular_run(np.zeros(4, np.bool_))

@@ -28,6 +28,9 @@ MAX_SPLIT_PARTS = 5  # colour-split parts kept as candidates (the largest ones);
 #   the hand as a region of its own in 89 % of rendered frames instead of 85 %
 SPLIT_CLUSTERS = 3  # a hand, the surface behind it and a third object often merge into one region
 SPLIT_LUMA_WEIGHT = 0.4  # shading changes luminance across a hand; colour tells hand from wall better
+SPLIT_SAMPLE = 400  # pixels k-means is fitted on (every n-th of the region); the rest are assigned to
+#   the nearest centre.  Three colour centres are well fixed by a few hundred pixels, and this
+#   makes the split 4x cheaper on a region of several thousand pixels
 SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the farthest colour centres for a split to count
 SPLIT_MAX_SHARE = 0.9  # a part with this share of its region or more is the region again: skipped
 _KERNEL3 = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
@@ -63,7 +66,7 @@ def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 1
     order = np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable")[:max_candidates] + 1
     h, w = mask.shape
     out: list[Candidate] = []
-    extra: list[Candidate] = []
+    parts: list[tuple] = []  # colour-split parts: (area, mask, origin, sides, scale)
     for lab in order:
         x, y, bw, bh, area = (int(v) for v in stats[lab])
         if area < min_area:
@@ -81,9 +84,13 @@ def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 1
             crop = rgb[y : y + bh, x : x + bw]
             if s < 1.0:
                 crop = cv2.resize(crop, (region.shape[1], region.shape[0]), interpolation=cv2.INTER_AREA)
-            extra += _split_by_colour(region, crop, (x, y), s, min_area, (w, h))
-    extra.sort(key=lambda c: -c.area)
-    return out + extra[:MAX_SPLIT_PARTS]
+            parts += _split_by_colour(region, crop, (x, y), s, min_area, (w, h))
+    parts.sort(key=lambda p: -p[0])  # only the largest parts over all regions are described
+    for area, sub, origin, sides, s in parts[:MAX_SPLIT_PARTS]:
+        cand = _candidate(sub, origin, s, area, sides)
+        if cand is not None:
+            out.append(cand)
+    return out
 
 
 PALM_TIE = 0.8  # inscribed circles at least this share of the largest count as palm candidates;
@@ -125,8 +132,9 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
 
 
 def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, int], s: float, min_area: int,
-                     image_size: tuple[int, int]) -> list[Candidate]:  # fmt: skip
-    """The largest parts of a region after k-means clustering of its colours (YCrCb)."""
+                     image_size: tuple[int, int]) -> list[tuple]:  # fmt: skip
+    """The largest parts of a region after k-means clustering of its colours (YCrCb), as
+    (area in image px, part mask, origin, sides it touches, scale)."""
     ycc = cv2.cvtColor(np.ascontiguousarray(crop), cv2.COLOR_RGB2YCrCb).astype(np.float32)
     ycc[:, :, 0] *= SPLIT_LUMA_WEIGHT
     inside = region > 0
@@ -135,12 +143,15 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
         return []
     cv2.setRNGSeed(12345)  # k-means++ seeding: deterministic for a given frame
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
-    _, labels_px, centres = cv2.kmeans(pixels, SPLIT_CLUSTERS, None, crit, 1, cv2.KMEANS_PP_CENTERS)
+    step = max(1, len(pixels) // SPLIT_SAMPLE)
+    _, _, centres = cv2.kmeans(pixels[::step], SPLIT_CLUSTERS, None, crit, 1, cv2.KMEANS_PP_CENTERS)
     gaps = [np.linalg.norm(a - b) for i, a in enumerate(centres) for b in centres[i + 1 :]]
     if max(gaps) < SPLIT_MIN_DISTANCE:
         return []
+    # every pixel of the region goes to its nearest centre
+    dist = (pixels * pixels).sum(1)[:, None] - 2.0 * pixels @ centres.T + (centres * centres).sum(1)[None, :]
     cluster = np.zeros(region.shape, np.uint8)
-    cluster[inside] = labels_px[:, 0].astype(np.uint8) + 1
+    cluster[inside] = np.argmin(dist, axis=1).astype(np.uint8) + 1
     region_area = int(inside.sum())
     parts = []  # (area, labels image, label) of every part large enough, not the whole region again
     for k in range(1, len(centres) + 1):
@@ -151,15 +162,13 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
             if parea / (s * s) >= min_area and parea < SPLIT_MAX_SHARE * region_area:
                 parts.append((parea, labels, lab, stats[lab]))
     parts.sort(key=lambda p: -p[0])
-    out: list[Candidate] = []
+    out = []
     for parea, labels, lab, st in parts[:MAX_SPLIT_PARTS]:
         px, py, pw, ph = (int(v) for v in st[:4])
         sub = (labels[py : py + ph, px : px + pw] == lab).astype(np.uint8)
         ox, oy = origin[0] + int(round(px / s)), origin[1] + int(round(py / s))
         sides = (ox <= 0, oy <= 0, ox + pw / s >= image_size[0] - 1, oy + ph / s >= image_size[1] - 1)
-        cand = _candidate(sub, (ox, oy), s, int(round(parea / (s * s))), sides)
-        if cand is not None:
-            out.append(cand)
+        out.append((int(round(parea / (s * s))), sub, (ox, oy), sides, s))
     return out
 
 

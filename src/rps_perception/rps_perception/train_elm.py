@@ -1,6 +1,6 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
-    rps-train-elm --data DIR --out MODEL [--hidden 1500] [--alpha 1e-3] [--seed 0] [--holdout 0.2]
+    rps-train-elm --data DIR --out MODEL [--hidden 4000] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
@@ -64,8 +64,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
     ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
-    ap.add_argument("--hidden", type=int, default=1500, help="hidden units (default 1500)")
-    ap.add_argument("--alpha", type=float, default=1e-2, help="ridge penalty (default 1e-2)")
+    ap.add_argument("--hidden", type=int, default=training.N_HIDDEN,
+                    help=f"hidden units (default {training.N_HIDDEN})")
+    ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
+    ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
+                    help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the hidden layer and the split")
     ap.add_argument("--holdout", type=float, default=0.2, help="share held out for the accuracy (default 0.2)")
     ap.add_argument("--workers", type=int, default=0, help="processes for feature extraction (default: all cores)")
@@ -74,6 +77,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not 0.0 <= args.holdout < 1.0:
         ap.error("--holdout must be in [0, 1)")
+    if not 0.0 <= args.balance <= 1.0:
+        ap.error("--balance must be in [0, 1]")
     t0 = time.perf_counter()
     try:
         items = list_images(args.data)
@@ -88,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     train = [by_path[str(p)] for p, _ in train_items]
     test = [by_path[str(p)] for p, _ in test_items]
     try:
-        model = training.fit(train, args.hidden, args.alpha, args.seed)
+        model = training.fit(train, args.hidden, args.alpha, args.seed, balance=args.balance)
     except ValueError as exc:
         print(f"rps-train-elm: {exc}", file=sys.stderr)
         return 2
@@ -102,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
         png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {args.data.name}")
         print(f"confusion matrix: {png}")
     if args.refit_all:
-        model = training.fit(samples, args.hidden, args.alpha, args.seed)
+        model = training.fit(samples, args.hidden, args.alpha, args.seed, balance=args.balance)
     model.meta.update(data=str(args.data), report=report)
     ExtremeLearningMachine.save(model, args.out)
     print(json.dumps(report))

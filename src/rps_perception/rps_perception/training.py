@@ -23,6 +23,13 @@ from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
 from rps_perception.elm import ExtremeLearningMachine
 
 ROUNDS = 3
+N_HIDDEN = 4000  # hidden units of the shipped model; on 40000 rendered frames 2000 / 3000 / 4000 gave
+#   frame accuracy 0.83 / 0.85 / 0.86, and 4000 still classifies a frame's candidates in 0.4 ms
+ALPHA = 1e-2  # ridge penalty relative to the mean of diag(H^T H); 1e-3 was no better
+CLASS_BALANCE = 0.5  # examples are weighted by (1 / class frequency) ** this.  "none" regions
+#   (faces, walls, arms, every region of a none image) outnumber each hand class about 4 to 1;
+#   unweighted, the least-squares fit leans to "none" and calls found hands none.  0.5 was best
+#   of 0 / 0.5 / 0.7 / 1 on rendered frames (frame accuracy 0.81 / 0.87 / 0.87 / 0.86, 4000 units)
 
 
 @dataclass
@@ -76,8 +83,15 @@ def extract(
         return out
 
 
-def fit(samples: Sequence[Sample], n_hidden: int = 1500, alpha: float = 1e-2, seed: int = 0,
-        rounds: int = ROUNDS) -> ExtremeLearningMachine:  # fmt: skip
+def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE) -> np.ndarray:
+    """Per-example weights (1 / class frequency) ** ``balance``: 0 = plain least squares, 1 = every
+    class counts the same in total."""
+    classes, inverse, counts = np.unique(y, return_inverse=True, return_counts=True)
+    return (1.0 / counts[inverse].astype(np.float64)) ** balance
+
+
+def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPHA, seed: int = 0,
+        rounds: int = ROUNDS, balance: float = CLASS_BALANCE) -> ExtremeLearningMachine:  # fmt: skip
     """Fit the ELM with the multiple-instance rounds described in the module docstring."""
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
@@ -101,7 +115,8 @@ def fit(samples: Sequence[Sample], n_hidden: int = 1500, alpha: float = 1e-2, se
                 others = s.feats[~_overlaps(s.boxes, ch)]
                 xs.append(others)
                 ys += [NONE] * len(others)
-        model.fit(np.concatenate(xs), np.array(ys), classes=classes)
+        y = np.array(ys)
+        model.fit(np.concatenate(xs), y, classes=classes, sample_weight=class_weights(y, balance))
         if rnd == rounds - 1:
             break
         idx = {c: i for i, c in enumerate(classes)}

@@ -6,8 +6,9 @@ width, then placed in a scene with a background, perhaps a face, and the camera'
 Everything that varies in real sessions varies here, each draw from the generator passed in:
 
 - skin tones from very light to very dark (palms lighter than backs, as on real hands);
-- hand size, position, rotation, left or right hand, palm or back towards the camera, finger
-  spread and curl, forearm in view with or without a sleeve;
+- hand size (15 % of hands are close-ups, as in a photograph), position, rotation, left or
+  right hand, palm or back towards the camera, finger spread and curl, forearm in view with or
+  without a sleeve;
 - lighting level and gradient, white balance, plain / cluttered / textured / skin-coloured
   backgrounds (walls, wood, cardboard), a face (often of the same skin tone) in view;
 - camera noise, defocus, motion blur and JPEG artefacts.
@@ -26,6 +27,9 @@ from rps_interfaces.images import CAMERA_HEIGHT, CAMERA_WIDTH
 from rps_interfaces.vocabulary import Move
 
 CLASSES = ("rock", "paper", "scissors", "none")  # folder names of a data set, in this order
+PALM_PX = (24.0, 62.0)  # palm width in a 320x240 frame: a hand shown at arm's length to 1 m
+CLOSE_UP_SHARE = 0.15  # share of hands held close, as in a photograph of one's own hand
+CLOSE_UP_PALM_PX = (62.0, 85.0)  # up to the largest palm whose raised fingers still fit in 240 px
 _SHIFT = 4  # fixed-point bits of cv2 drawing coordinates (1/16 px)
 _SCALE = 1 << _SHIFT
 
@@ -469,9 +473,17 @@ def render_scene(label: str | Move | None, rng: np.random.Generator, width: int 
     palm_px = 0.0
     centre = None
     if label is not None:
-        palm_px = float(rng.uniform(24.0, 62.0)) * min(width / CAMERA_WIDTH, height / CAMERA_HEIGHT)
-        reach = 1.2 * palm_px
-        centre = (float(rng.uniform(reach, width - reach)), float(rng.uniform(reach * 0.8, height - reach * 0.5)))
+        scale = min(width / CAMERA_WIDTH, height / CAMERA_HEIGHT)
+        if rng.random() < CLOSE_UP_SHARE:  # a hand held close to the eye: large, fingers still in view
+            palm_px = float(rng.uniform(*CLOSE_UP_PALM_PX)) * scale
+            low = min(1.6 * palm_px, height - 0.5 * palm_px)  # raised fingertips reach about 1.6 palms up
+            cx = float(rng.uniform(1.2 * palm_px, width - 1.2 * palm_px))
+            centre = (cx, float(rng.uniform(low, height - 0.5 * palm_px)))
+        else:
+            palm_px = float(rng.uniform(*PALM_PX)) * scale
+            reach = 1.2 * palm_px
+            centre = (float(rng.uniform(reach, width - reach)), float(rng.uniform(reach * 0.8, height - reach * 0.5)))
+        meta["centre"] = (round(centre[0], 1), round(centre[1], 1))
     if rng.random() < 0.45:  # a face in view, usually of the tutor (same tone)
         face_tone = tone if rng.random() < 0.8 else skin_tone(rng.random(), rng)
         avoid = (centre[0], centre[1] - palm_px, 2.2 * palm_px) if centre is not None else None

@@ -1,0 +1,70 @@
+"""rps-train-elm and rps-eval-gestures end to end on a small rendered folder and on photos of
+the kinds users bring (JPEG, other sizes, grey, 16-bit, an unreadable file)."""
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+from rps_perception.elm import ExtremeLearningMachine
+from rps_tutor_sim.render_hands import render_dataset
+
+from rps_perception import eval_gestures, train_elm
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    root = tmp_path_factory.mktemp("hands")
+    render_dataset(root, 160, seed=31, workers=1, quiet=True)
+    return root
+
+
+def test_train_then_evaluate_a_folder(rendered, tmp_path, capsys):
+    out = tmp_path / "m.npz"
+    rc = train_elm.main(["--data", str(rendered), "--out", str(out), "--hidden", "300", "--quiet", "--workers", "1"])
+    assert rc == 0 and out.is_file() and out.with_suffix(".confusion.png").is_file()
+    printed = capsys.readouterr().out
+    report = json.loads([line for line in printed.splitlines() if line.startswith("{")][-1])
+    assert report["images"] == 160 and report["held_out"] == 32 and 0.0 <= report["accuracy"] <= 1.0
+    model = ExtremeLearningMachine.load(out)
+    assert model.n_hidden == 300 and model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
+
+    assert eval_gestures.main(["--data", str(rendered), "--model", str(out), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert set(res) >= {"accuracy", "per_class", "confusion", "ms_per_frame"}
+    assert res["n"] == 160 and np.array(res["confusion"]).sum() == 160
+    assert res["accuracy"] > 0.4  # trained on these very frames: far above chance (0.25)
+
+
+def test_training_options_are_checked(rendered, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        train_elm.main(["--data", str(rendered), "--out", str(tmp_path / "m.npz"), "--balance", "2"])
+    assert "--balance" in capsys.readouterr().err
+    assert train_elm.main(["--data", str(tmp_path / "nope"), "--out", str(tmp_path / "m.npz")]) == 2
+
+
+def test_evaluate_photos_of_any_format_and_size(rendered, tmp_path, capsys):
+    """Photos come as JPEG, in other sizes and aspect ratios, grey or 16-bit; a broken file is
+    counted as unreadable and the rest are still scored."""
+    src = sorted((rendered / "paper").glob("*.png"))[:4]
+    folder = tmp_path / "photos" / "paper"
+    folder.mkdir(parents=True)
+    imgs = [cv2.imread(str(p)) for p in src]
+    big = cv2.resize(imgs[0], (1280, 960), interpolation=cv2.INTER_CUBIC)
+    cv2.imwrite(str(folder / "a.jpg"), big, [cv2.IMWRITE_JPEG_QUALITY, 90])
+    cv2.imwrite(str(folder / "b.png"), cv2.resize(imgs[1], (480, 640)))  # portrait
+    cv2.imwrite(str(folder / "c.png"), cv2.cvtColor(imgs[2], cv2.COLOR_BGR2GRAY))
+    cv2.imwrite(str(folder / "d.png"), imgs[3].astype(np.uint16) * 257)
+    (folder / "e.jpg").write_bytes(b"\xff\xd8 not really a jpeg")
+    assert eval_gestures.main(["--data", str(tmp_path / "photos"), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["n"] == 4 and res["unreadable"] == 1 and res["classes"] == ["paper"]
+
+
+def test_a_model_of_another_feature_version_is_refused_clearly(rendered, tmp_path, capsys):
+    rng = np.random.default_rng(0)
+    old = ExtremeLearningMachine(20).fit(rng.normal(size=(40, 10)), rng.choice(["rock", "none"], 40))
+    path = old.save(tmp_path / "old.npz")
+    assert eval_gestures.main(["--data", str(rendered), "--model", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "expects 10 features" in err and "retrain" in err
