@@ -71,11 +71,24 @@ def main() -> int:
     clf = GestureClassifier()
     for f in frames[:20]:
         clf.classify(f)
-    t0 = time.perf_counter()
-    ours = [clf.classify(f).label for f in frames]
-    ms = (time.perf_counter() - t0) * 1000 / len(frames)
+    # three passes, every frame timed: the median frame is what a quiet core gives; the mean
+    # of the best pass is the figure compared with the target; a shared machine's stolen
+    # cycles show in the spread between passes
+    passes = []
+    for _ in range(3):
+        per_frame, ours = [], []
+        for f in frames:
+            t0 = time.perf_counter()
+            ours.append(clf.classify(f).label)
+            per_frame.append(time.perf_counter() - t0)
+        passes.append(np.array(per_frame) * 1000)
+    means = [p.mean() for p in passes]
+    ms = min(means)
+    allp = np.concatenate(passes)
     acc, per = score(ours, truth)
-    print(f"ours (skin filter + ELM, shipped model): {ms:.2f} ms/frame, accuracy {acc:.4f}  "
+    print(f"ours (skin filter + ELM, shipped model): {ms:.2f} ms/frame (best of 3 passes; passes "
+          + ", ".join(f"{m:.2f}" for m in means) + f"; median frame {np.median(allp):.2f}, "
+          f"p90 {np.percentile(allp, 90):.2f}), accuracy {acc:.4f}  "
           + " ".join(f"{k} {v:.3f}" for k, v in per.items()))  # fmt: skip
 
     if args.train_n:

@@ -29,11 +29,18 @@ def test_train_then_evaluate_a_folder(rendered, tmp_path, capsys):
     model = ExtremeLearningMachine.load(out)
     assert model.n_hidden == 300 and model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
 
-    assert eval_gestures.main(["--data", str(rendered), "--model", str(out), "--json"]) == 0
+    sheet = tmp_path / "errors.png"
+    argv = ["--data", str(rendered), "--model", str(out), "--json", "--errors", str(sheet)]
+    assert eval_gestures.main(argv) == 0
     res = json.loads(capsys.readouterr().out)
     assert set(res) >= {"accuracy", "per_class", "confusion", "ms_per_frame"}
     assert res["n"] == 160 and np.array(res["confusion"]).sum() == 160
     assert res["accuracy"] > 0.4  # trained on these very frames: far above chance (0.25)
+    # the contact sheet holds every misread image (up to 48), 8 to a row of 320x240 tiles
+    wrong = round((1 - res["accuracy"]) * 160)
+    img = cv2.imread(str(sheet))
+    assert img is not None and img.shape[1] == 320 * min(8, max(wrong, 1))
+    assert img.shape[0] == 240 * max(1, -(-min(wrong, 48) // 8))
 
 
 def test_training_options_are_checked(rendered, tmp_path, capsys):
@@ -68,3 +75,18 @@ def test_a_model_of_another_feature_version_is_refused_clearly(rendered, tmp_pat
     assert eval_gestures.main(["--data", str(rendered), "--model", str(path)]) == 2
     err = capsys.readouterr().err
     assert "expects 10 features" in err and "retrain" in err
+
+
+def test_phone_photos_are_turned_by_their_exif_orientation(tmp_path):
+    from PIL import Image
+    from rps_perception.dataset import read_rgb
+
+    landscape = np.zeros((40, 80, 3), np.uint8)
+    landscape[:, :20] = 255  # a white band at the left of the stored pixels
+    img = Image.fromarray(landscape)
+    exif = img.getexif()
+    exif[0x0112] = 6  # "turn 90 degrees clockwise to display", as phones write it
+    img.save(tmp_path / "phone.jpg", exif=exif)
+    shown = read_rgb(tmp_path / "phone.jpg")
+    assert shown.shape == (80, 40, 3)  # portrait, as displayed
+    assert shown[:15].mean() > 200 and shown[25:].mean() < 60  # the band is now at the top

@@ -81,7 +81,8 @@ def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session
         match = difflib.SequenceMatcher(a=recorded_moves, b=moves, autojunk=False)
         same = sum(b.size for b in match.get_matching_blocks())
         assert same >= len(recorded_moves) - 1 and abs(len(moves) - len(recorded_moves)) <= 1, (moves, recorded_moves)
-        # rewards message for message (the recorder keeps every skin sample: reliable, depth 1000).
+        # rewards message for message (the recorder keeps every skin sample and every reward:
+        # reliable, depth 1000).
         # At the very end the live skin_reader can be stopped before it turns the last recorded
         # samples into rewards, so the replay may give a few more, after the recorded ones.
         assert rewards[: len(recorded_rewards)] == recorded_rewards

@@ -51,6 +51,9 @@ SENSOR_DATA = QosSpec(reliable=False, depth=5)  # rclpy's qos_profile_sensor_dat
 SKIN = QosSpec(reliable=True, depth=1000)  # a touch is the reward: none of its 50 Hz samples may be
 #   lost (best effort lost some at 10x, and a replay then gave other rewards than the session);
 #   1000 deep (20 s of samples): with 50, a recorder busy writing camera frames lost ~6 % in bursts
+REWARD_QOS = SKIN  # rewards come one per touched skin sample, at the same 50 Hz: with depth 20 a
+#   recorder (or learner) busy for 0.4 s lost some under load, and the bag then held fewer
+#   rewards than the learner was given (tests/test_rerun_on_bag.py, 2 of 3 runs beside a CPU hog)
 EVENTS = QosSpec(reliable=True, depth=20)  # game events: none may be lost
 STATE = QosSpec(reliable=True, depth=10)
 CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock
@@ -67,7 +70,7 @@ CONTRACT: dict[str, tuple[str, QosSpec]] = {
     ROBOT_MOVE: ("std_msgs/msg/String", EVENTS),
     TUTOR_MOVE: ("std_msgs/msg/String", EVENTS),
     ANSWER: ("std_msgs/msg/String", EVENTS),
-    REWARD: ("std_msgs/msg/Float32", EVENTS),
+    REWARD: ("std_msgs/msg/Float32", REWARD_QOS),
     LEARNER_PATHWAYS: ("std_msgs/msg/Float32MultiArray", STATE),
     LEARNER_OUTPUT_ACTIVITY: ("std_msgs/msg/Float32MultiArray", STATE),
     LEARNER_MODULATION: ("std_msgs/msg/Float32", STATE),

@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import scipy.linalg
 from rps_interfaces.files import atomic_write_bytes
 
 MODEL_FORMAT = "rps-elm"
@@ -90,7 +91,7 @@ class ExtremeLearningMachine:
         w = rng.standard_normal((d, self.n_hidden)) / np.sqrt(d)
         self.input_weights_ = w.astype(np.float16).astype(np.float32)
         self.biases_ = rng.uniform(-1.0, 1.0, self.n_hidden).astype(np.float32)
-        targets = np.full((len(y), len(self.classes_)), -1.0)
+        targets = np.full((len(y), len(self.classes_)), -1.0, np.float32)
         targets[np.arange(len(y)), [index[v] for v in y.tolist()]] = 1.0
         if sample_weight is None:
             sw = np.ones(len(y))
@@ -109,10 +110,16 @@ class ExtremeLearningMachine:
             h = self._hidden(x[i : i + FIT_BLOCK])
             hw = h * sw[i : i + FIT_BLOCK, None].astype(np.float32)
             gram += hw.T @ h
-            rhs += hw.T.astype(np.float64) @ targets[i : i + FIT_BLOCK]
+            rhs += hw.T @ targets[i : i + FIT_BLOCK]
         ridge = self.alpha * float(np.mean(np.diag(gram))) + 1e-10
         gram[np.diag_indices_from(gram)] += ridge
-        self.output_weights_ = np.linalg.solve(gram, rhs).astype(np.float32)
+        # H^T W H + ridge I is symmetric positive definite: a Cholesky solve, twice as fast as LU;
+        # with almost no ridge it can be singular in floating point, then least squares
+        try:
+            beta = scipy.linalg.solve(gram, rhs, assume_a="pos")
+        except np.linalg.LinAlgError:
+            beta = np.linalg.lstsq(gram, rhs, rcond=None)[0]
+        self.output_weights_ = beta.astype(np.float32)
         return self
 
     # ------------------------------------------------------------------ prediction

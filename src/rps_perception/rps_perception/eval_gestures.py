@@ -1,11 +1,13 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
-    rps-eval-gestures --data DIR [--model MODEL] [--json]
+    rps-eval-gestures --data DIR [--model MODEL] [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
 Prints accuracy, per-class recall, the confusion matrix (rows true, columns predicted, in the
 order rock, paper, scissors, none of the classes found) and ms per frame (filter + features +
-ELM, image decoding excluded).
+ELM, image decoding excluded).  ``--errors PNG`` draws the misread images (up to 48) to one
+contact sheet, each with its true and read class and the region the answer came from: the
+quickest way to see why a model fails on your own photos.
 """
 
 from __future__ import annotations
@@ -23,9 +25,12 @@ from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_im
 from rps_perception.elm import ModelFileError
 from rps_perception.train_elm import format_confusion
 
+MAX_ERRORS_SHOWN = 48  # misread images on the --errors sheet (8 columns)
 
-def evaluate_folder(clf: GestureClassifier, data: Path) -> dict:
-    """Classify every image of ``data``; the dict printed by ``--json``."""
+
+def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = None) -> dict:
+    """Classify every image of ``data``; the dict printed by ``--json``.  Misread frames are
+    appended to ``errors`` as (frame, true class, GestureResult) when it is given."""
     items = list_images(data)
     classes = [c for c in CLASSES if any(lab == c for _, lab in items)]
     conf = np.zeros((len(classes), len(CLASSES)), np.int64)
@@ -38,9 +43,12 @@ def evaluate_folder(clf: GestureClassifier, data: Path) -> dict:
             unreadable += 1
             continue
         t0 = time.perf_counter()
-        pred = clf.classify(frame).label
+        result = clf.classify(frame)
         spent += time.perf_counter() - t0
+        pred = result.label
         conf[classes.index(label), CLASSES.index(pred)] += 1
+        if errors is not None and pred != label and len(errors) < MAX_ERRORS_SHOWN:
+            errors.append((frame, label, result))
     cols = classes + [c for c in CLASSES if c not in classes and conf[:, CLASSES.index(c)].any()]
     conf = conf[:, [CLASSES.index(c) for c in cols]]
     n = int(conf.sum())
@@ -56,16 +64,46 @@ def evaluate_folder(clf: GestureClassifier, data: Path) -> dict:
     }
 
 
+def error_sheet(errors: list, path: Path, columns: int = 8) -> Path:
+    """Draw misread frames to one PNG: true -> read class, margin, and the chosen region's box."""
+    import cv2
+
+    tiles = []
+    for frame, label, result in errors:
+        tile = frame.copy()
+        if result.box is not None:
+            x, y, w, h = result.box
+            cv2.rectangle(tile, (x, y), (x + w - 1, y + h - 1), (255, 255, 0), 2)
+        cv2.rectangle(tile, (0, 0), (tile.shape[1] - 1, 17), (0, 0, 0), -1)
+        text = f"{label} -> {result.label}  {result.margin:+.2f}" if np.isfinite(result.margin) else f"{label} -> none"
+        cv2.putText(tile, text, (3, 13), cv2.FONT_HERSHEY_SIMPLEX, 0.42, (255, 255, 255), 1, cv2.LINE_AA)
+        tiles.append(tile)
+    if not tiles:
+        tiles = [np.zeros((240, 320, 3), np.uint8)]
+        cv2.putText(tiles[0], "no misread images", (60, 125), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (255, 255, 255), 1)
+    while len(tiles) % columns and len(tiles) > columns:
+        tiles.append(np.zeros_like(tiles[0]))
+    rows = [np.concatenate(tiles[i : i + columns], axis=1) for i in range(0, len(tiles), columns)]
+    sheet = np.concatenate(rows, axis=0)
+    if not cv2.imwrite(str(path), cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR)):
+        raise OSError(f"{path}: could not write the PNG")
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-eval-gestures", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
     ap.add_argument("--model", type=Path, default=None, help="model file (default: the one shipped)")
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
+    ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
+    errors: list | None = [] if args.errors else None
     try:
         clf = GestureClassifier(args.model)
-        result = evaluate_folder(clf, args.data)
-    except (DatasetError, ModelFileError) as exc:
+        result = evaluate_folder(clf, args.data, errors)
+        if args.errors:
+            error_sheet(errors, args.errors)
+    except (DatasetError, ModelFileError, OSError) as exc:
         print(f"rps-eval-gestures: {exc}", file=sys.stderr)
         return 2
     if args.json:

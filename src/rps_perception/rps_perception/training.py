@@ -120,9 +120,14 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
         if rnd == rounds - 1:
             break
         idx = {c: i for i, c in enumerate(classes)}
-        for i, s in enumerate(samples):
-            if s.label != NONE and len(s.feats) > 1:
-                sc = model.decision_function(s.feats)
+        redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1]
+        if redo:  # all candidates scored in one pass: the hidden layer's weights are read once
+            scores = model.decision_function(np.concatenate([samples[i].feats for i in redo]))
+            start = 0
+            for i in redo:
+                s = samples[i]
+                sc = scores[start : start + len(s.feats)]
+                start += len(s.feats)
                 choice[i] = int(np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]]))
     model.meta = {"trained_on": len(samples), "rounds": rounds}
     return model

@@ -29,7 +29,8 @@ from rps_interfaces.vocabulary import Move
 CLASSES = ("rock", "paper", "scissors", "none")  # folder names of a data set, in this order
 PALM_PX = (24.0, 62.0)  # palm width in a 320x240 frame: a hand shown at arm's length to 1 m
 CLOSE_UP_SHARE = 0.15  # share of hands held close, as in a photograph of one's own hand
-CLOSE_UP_PALM_PX = (62.0, 85.0)  # up to the largest palm whose raised fingers still fit in 240 px
+CLOSE_UP_PALM_PX = (62.0, 100.0)  # up to the largest palm whose raised fingers still fit in 240 px
+#   (1.6 palms above the palm centre, 0.5 below), as in a photo of a hand filling the frame
 _SHIFT = 4  # fixed-point bits of cv2 drawing coordinates (1/16 px)
 _SCALE = 1 << _SHIFT
 
