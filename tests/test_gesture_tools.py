@@ -90,3 +90,30 @@ def test_phone_photos_are_turned_by_their_exif_orientation(tmp_path):
     shown = read_rgb(tmp_path / "phone.jpg")
     assert shown.shape == (80, 40, 3)  # portrait, as displayed
     assert shown[:15].mean() > 200 and shown[25:].mean() < 60  # the band is now at the top
+
+
+def test_masks_label_the_regions_of_rendered_frames(tmp_path):
+    from rps_perception.dataset import list_images
+
+    from rps_perception import training
+
+    root = tmp_path / "masked"
+    render_dataset(root, 24, seed=32, workers=1, quiet=True, masks=True)
+    assert len(list(root.glob("masks/paper/*.png"))) == 6
+    items = list_images(root)
+    assert len(items) == 24  # the masks folder is not taken for a class
+    samples = training.extract(items, workers=1)
+    for s in samples:
+        assert (s.ious is None) == (s.label == "none")
+        if s.ious is not None:
+            assert s.ious.shape == (len(s.feats),) and np.all((s.ious >= 0) & (s.ious <= 1))
+    assert max(s.ious.max() for s in samples if s.ious is not None and len(s.ious)) > 0.5
+    # the hand is the region the mask says, and it does not move between rounds
+    masked = [s for s in samples if s.ious is not None and len(s.ious) and s.ious.max() > 0.5]
+    assert all(training._masked_choice(s) == int(np.argmax(s.ious)) for s in masked)
+    model = training.fit(samples, n_hidden=100)
+    assert model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
+    # without masks the same images train by multiple instances, and the result differs
+    plain = training.fit([training.Sample(s.path, s.label, s.feats, s.boxes) for s in samples], n_hidden=100)
+    x = np.concatenate([s.feats for s in samples if len(s.feats)])
+    assert not np.allclose(model.decision_function(x), plain.decision_function(x))

@@ -5,6 +5,11 @@ alternates (a multiple-instance scheme): the hand region of each hand image is f
 its largest skin region, an ELM is fitted, then each hand image's region is re-chosen as the one
 the ELM finds most like its label, and the regions apart from it (faces, walls, arms) become
 examples of "none", as does every region of a "none" image.  Three rounds settle it.
+
+An image that comes with a hand mask (``DIR/masks/<class>/<stem>.png``, which
+``rps-render-hands --masks`` writes, or one you drew for a photo) needs no guessing: the
+region overlapping the hand most (IoU > 0.5) is the hand, regions far from it are none, and
+regions in between (parts of the hand, the hand merged with a wall) are left out.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from rps_perception.classifier import NONE, GestureClassifier, frame_candidates
+from rps_perception.classifier import NONE, WORK_SCALE, GestureClassifier, frame_candidates
 from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
 from rps_perception.elm import ExtremeLearningMachine
 
@@ -40,12 +45,46 @@ class Sample:
     label: str
     feats: np.ndarray  # (k, N_FEATURES)
     boxes: np.ndarray  # (k, 4) x, y, w, h of each candidate in the image
+    ious: np.ndarray | None = None  # (k,) overlap of each candidate with the image's hand mask, if it has one
+
+
+MASKS = "masks"  # a data set's optional hand masks: DIR/masks/<class>/<stem>.png beside DIR/<class>/<stem>.*
+MASK_HAND_IOU = 0.5  # with a mask: the candidate overlapping the hand most, if by this much, is the hand
+MASK_NONE_IOU = 0.05  # candidates overlapping the hand less than this are examples of "none"; those
+#   between are parts of the hand or the hand merged with something, and are left out
+
+
+def mask_path(path: str | Path, label: str) -> Path:
+    """Where the hand mask of image ``path`` of class ``label`` would be."""
+    path = Path(path)
+    return path.parent.parent / MASKS / label / (path.stem + ".png")
+
+
+def candidate_ious(cands: Sequence, hand: np.ndarray) -> np.ndarray:
+    """Intersection over union of each candidate's region with the boolean ``hand`` mask (camera px)."""
+    out = np.zeros(len(cands))
+    total = int(hand.sum())
+    for k, c in enumerate(cands):
+        x, y, w, h = (int(round(v / WORK_SCALE)) for v in c.box)
+        region = np.zeros(hand.shape, bool)
+        big = cv2.resize(c.mask, (max(w, 1), max(h, 1)), interpolation=cv2.INTER_NEAREST) > 0
+        x0, y0, x1, y1 = max(x, 0), max(y, 0), min(x + w, hand.shape[1]), min(y + h, hand.shape[0])
+        if x1 > x0 and y1 > y0:
+            region[y0:y1, x0:x1] = big[y0 - y : y1 - y, x0 - x : x1 - x]
+        inter = int((region & hand).sum())
+        out[k] = inter / max(int(region.sum()) + total - inter, 1)
+    return out
 
 
 def _extract_one(item: tuple[str, str]) -> Sample:
     path, label = item
     cands, feats = frame_candidates(fit_to_camera(read_rgb(path)))
-    return Sample(path, label, feats, boxes_of(cands))
+    ious = None
+    mpath = mask_path(path, label)
+    if label != NONE and mpath.is_file():
+        hand = fit_to_camera(cv2.cvtColor(read_rgb(mpath), cv2.COLOR_RGB2GRAY)[:, :, None].repeat(3, 2))
+        ious = candidate_ious(cands, hand[:, :, 0] > 127)
+    return Sample(path, label, feats, boxes_of(cands), ious)
 
 
 def boxes_of(cands: Sequence) -> np.ndarray:
@@ -96,12 +135,18 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
         raise ValueError("training needs examples of 'none' (a none/ folder)")
-    choice = [0 if len(s.feats) else None for s in samples]
+    # the hand region of an image: the largest region to start with (multiple-instance), or,
+    # with a hand mask, the region that overlaps the hand (None: no region is the hand)
+    choice = [_masked_choice(s) if s.ious is not None else (0 if len(s.feats) else None) for s in samples]
     model = ExtremeLearningMachine(n_hidden=n_hidden, alpha=alpha, random_state=seed)
     for rnd in range(rounds):
         xs, ys = [], []
         for s, ch in zip(samples, choice, strict=True):
             if ch is None:
+                if s.ious is not None and len(s.feats):  # the hand was not isolated; the rest is none
+                    others = s.feats[s.ious < MASK_NONE_IOU]
+                    xs.append(others)
+                    ys += [NONE] * len(others)
                 continue
             if s.label == NONE:
                 xs.append(s.feats)
@@ -109,6 +154,11 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
                 continue
             xs.append(s.feats[ch : ch + 1])
             ys.append(s.label)
+            if s.ious is not None:  # labelled by the mask: far from the hand is none, near is left out
+                others = s.feats[(s.ious < MASK_NONE_IOU)]
+                xs.append(others)
+                ys += [NONE] * len(others)
+                continue
             if rnd > 0 and len(s.feats) > 1:
                 # regions apart from the hand are examples of none (a face, a wall); regions that
                 # overlap it (the hand merged with a wall, or a part of it) are left out
@@ -120,7 +170,7 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
         if rnd == rounds - 1:
             break
         idx = {c: i for i, c in enumerate(classes)}
-        redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1]
+        redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1 and s.ious is None]
         if redo:  # all candidates scored in one pass: the hidden layer's weights are read once
             scores = model.decision_function(np.concatenate([samples[i].feats for i in redo]))
             start = 0
@@ -131,6 +181,15 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
                 choice[i] = int(np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]]))
     model.meta = {"trained_on": len(samples), "rounds": rounds}
     return model
+
+
+def _masked_choice(s: Sample) -> int | None:
+    """The candidate that is the hand by its mask, or None when none overlaps it enough."""
+    if s.label == NONE:
+        return 0 if len(s.feats) else None
+    if len(s.ious) == 0 or s.ious.max() <= MASK_HAND_IOU:
+        return None
+    return int(np.argmax(s.ious))
 
 
 def evaluate(clf: GestureClassifier, samples: Sequence[Sample]) -> dict:

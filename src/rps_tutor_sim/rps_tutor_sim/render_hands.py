@@ -1,6 +1,6 @@
 """``rps-render-hands``: write an image-folder data set of rendered camera frames.
 
-    rps-render-hands --out DIR --n N --seed S [--start K] [--workers W]
+    rps-render-hands --out DIR --n N --seed S [--start K] [--workers W] [--masks]
 
 writes ``DIR/{rock,paper,scissors,none}/NNNNN.png`` (classes in turn, so balanced), image i
 drawn from its own generator (seed S, index i): any image can be re-made alone, and the set
@@ -16,28 +16,41 @@ from multiprocessing import get_context
 from pathlib import Path
 
 import cv2
+import numpy as np
 from tqdm import tqdm
 
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 
+MASKS = "masks"  # DIR/masks/<class>/<name>.png: the hand's pixels (255) of DIR/<class>/<name>.png
 
-def _render_one(job: tuple[str, int, int]) -> str:
-    out, seed, i = job
+
+def _render_one(job: tuple[str, int, int, bool]) -> str:
+    out, seed, i, masks = job
     label = CLASSES[i % len(CLASSES)]
     scene = render_scene(label, scene_rng(seed, i))
     path = Path(out) / label / f"{i:05d}.png"
     if not cv2.imwrite(str(path), scene.image[:, :, ::-1]):
         raise OSError(f"could not write {path}")
+    if masks:
+        mask_path = Path(out) / MASKS / label / f"{i:05d}.png"
+        if not cv2.imwrite(str(mask_path), scene.hand_mask.astype(np.uint8) * 255):
+            raise OSError(f"could not write {mask_path}")
     return label
 
 
 def render_dataset(
-    out: Path, n: int, seed: int, workers: int = 0, quiet: bool = False, start: int = 0
+    out: Path, n: int, seed: int, workers: int = 0, quiet: bool = False, start: int = 0, masks: bool = False
 ) -> dict[str, int]:
-    """Render frames ``start`` .. ``start + n - 1`` of set ``seed`` into ``out``; returns images per class."""
+    """Render frames ``start`` .. ``start + n - 1`` of set ``seed`` into ``out``; returns images per class.
+
+    With ``masks``, each frame's hand mask is written too (``out/masks/<class>/``), and
+    ``rps-train-elm`` then labels the regions of that frame by their overlap with the hand
+    instead of guessing which region is the hand."""
     for label in CLASSES:
         (out / label).mkdir(parents=True, exist_ok=True)
-    jobs = [(str(out), seed, i) for i in range(start, start + n)]
+        if masks:
+            (out / MASKS / label).mkdir(parents=True, exist_ok=True)
+    jobs = [(str(out), seed, i, masks) for i in range(start, start + n)]
     counts = dict.fromkeys(CLASSES, 0)
     workers = workers or os.cpu_count() or 1
     bar = tqdm(total=n, unit="img", disable=quiet, desc="render")
@@ -63,12 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--start", type=int, default=0, help="index of the first image (to extend a set; default 0)")
     ap.add_argument("--workers", type=int, default=0, help="processes (default: all cores)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--masks", action="store_true", help="also write each frame's hand mask to OUT/masks/")
     args = ap.parse_args(argv)
     if args.n < 1:
         ap.error("--n must be >= 1")
     if args.start < 0:
         ap.error("--start must be >= 0")
-    counts = render_dataset(args.out, args.n, args.seed, args.workers, args.quiet, args.start)
+    counts = render_dataset(args.out, args.n, args.seed, args.workers, args.quiet, args.start, args.masks)
     print(f"wrote {sum(counts.values())} images to {args.out}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     return 0
 
