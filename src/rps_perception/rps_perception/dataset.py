@@ -6,9 +6,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from rps_interfaces.gesture_data import CLASSES
 from rps_interfaces.images import CAMERA_HEIGHT, CAMERA_WIDTH
 
-CLASSES = ("rock", "paper", "scissors", "none")
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"}
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from rps_interfaces.gesture_data import mask_path
 
 from rps_perception.classifier import NONE, WORK_SCALE, GestureClassifier, frame_candidates
 from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
@@ -48,16 +49,9 @@ class Sample:
     ious: np.ndarray | None = None  # (k,) overlap of each candidate with the image's hand mask, if it has one
 
 
-MASKS = "masks"  # a data set's optional hand masks: DIR/masks/<class>/<stem>.png beside DIR/<class>/<stem>.*
 MASK_HAND_IOU = 0.5  # with a mask: the candidate overlapping the hand most, if by this much, is the hand
 MASK_NONE_IOU = 0.05  # candidates overlapping the hand less than this are examples of "none"; those
 #   between are parts of the hand or the hand merged with something, and are left out
-
-
-def mask_path(path: str | Path, label: str) -> Path:
-    """Where the hand mask of image ``path`` of class ``label`` would be."""
-    path = Path(path)
-    return path.parent.parent / MASKS / label / (path.stem + ".png")
 
 
 def candidate_ious(cands: Sequence, hand: np.ndarray) -> np.ndarray:
@@ -81,9 +75,8 @@ def _extract_one(item: tuple[str, str]) -> Sample:
     cands, feats = frame_candidates(fit_to_camera(read_rgb(path)))
     ious = None
     mpath = mask_path(path, label)
-    if label != NONE and mpath.is_file():
-        hand = fit_to_camera(cv2.cvtColor(read_rgb(mpath), cv2.COLOR_RGB2GRAY)[:, :, None].repeat(3, 2))
-        ious = candidate_ious(cands, hand[:, :, 0] > 127)
+    if label != NONE and mpath.is_file():  # a grey PNG: its three channels are equal
+        ious = candidate_ious(cands, fit_to_camera(np.ascontiguousarray(read_rgb(mpath)[:, :, 0])) > 127)
     return Sample(path, label, feats, boxes_of(cands), ious)
 
 
@@ -135,30 +128,29 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
         raise ValueError("training needs examples of 'none' (a none/ folder)")
-    # the hand region of an image: the largest region to start with (multiple-instance), or,
-    # with a hand mask, the region that overlaps the hand (None: no region is the hand)
-    choice = [_masked_choice(s) if s.ious is not None else (0 if len(s.feats) else None) for s in samples]
+    # the hand region of each image without a mask: the largest region to start with
+    choice = [0 if len(s.feats) else None for s in samples]
     model = ExtremeLearningMachine(n_hidden=n_hidden, alpha=alpha, random_state=seed)
     for rnd in range(rounds):
         xs, ys = [], []
         for s, ch in zip(samples, choice, strict=True):
-            if ch is None:
-                if s.ious is not None and len(s.feats):  # the hand was not isolated; the rest is none
-                    others = s.feats[s.ious < MASK_NONE_IOU]
-                    xs.append(others)
-                    ys += [NONE] * len(others)
-                continue
             if s.label == NONE:
                 xs.append(s.feats)
                 ys += [NONE] * len(s.feats)
                 continue
-            xs.append(s.feats[ch : ch + 1])
-            ys.append(s.label)
             if s.ious is not None:  # labelled by the mask: far from the hand is none, near is left out
-                others = s.feats[(s.ious < MASK_NONE_IOU)]
+                hand = _masked_choice(s)
+                if hand is not None:
+                    xs.append(s.feats[hand : hand + 1])
+                    ys.append(s.label)
+                others = s.feats[s.ious < MASK_NONE_IOU]
                 xs.append(others)
                 ys += [NONE] * len(others)
                 continue
+            if ch is None:
+                continue
+            xs.append(s.feats[ch : ch + 1])
+            ys.append(s.label)
             if rnd > 0 and len(s.feats) > 1:
                 # regions apart from the hand are examples of none (a face, a wall); regions that
                 # overlap it (the hand merged with a wall, or a part of it) are left out
@@ -185,8 +177,6 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
 
 def _masked_choice(s: Sample) -> int | None:
     """The candidate that is the hand by its mask, or None when none overlaps it enough."""
-    if s.label == NONE:
-        return 0 if len(s.feats) else None
     if len(s.ious) == 0 or s.ious.max() <= MASK_HAND_IOU:
         return None
     return int(np.argmax(s.ious))

@@ -17,11 +17,10 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from rps_interfaces.gesture_data import MASKS_DIR, mask_path
 from tqdm import tqdm
 
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
-
-MASKS = "masks"  # DIR/masks/<class>/<name>.png: the hand's pixels (255) of DIR/<class>/<name>.png
 
 
 def _render_one(job: tuple[str, int, int, bool]) -> str:
@@ -32,9 +31,9 @@ def _render_one(job: tuple[str, int, int, bool]) -> str:
     if not cv2.imwrite(str(path), scene.image[:, :, ::-1]):
         raise OSError(f"could not write {path}")
     if masks:
-        mask_path = Path(out) / MASKS / label / f"{i:05d}.png"
-        if not cv2.imwrite(str(mask_path), scene.hand_mask.astype(np.uint8) * 255):
-            raise OSError(f"could not write {mask_path}")
+        mpath = mask_path(path, label)
+        if not cv2.imwrite(str(mpath), scene.hand_mask.astype(np.uint8) * 255):
+            raise OSError(f"could not write {mpath}")
     return label
 
 
@@ -49,7 +48,7 @@ def render_dataset(
     for label in CLASSES:
         (out / label).mkdir(parents=True, exist_ok=True)
         if masks:
-            (out / MASKS / label).mkdir(parents=True, exist_ok=True)
+            (out / MASKS_DIR / label).mkdir(parents=True, exist_ok=True)
     jobs = [(str(out), seed, i, masks) for i in range(start, start + n)]
     counts = dict.fromkeys(CLASSES, 0)
     workers = workers or os.cpu_count() or 1
