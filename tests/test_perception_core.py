@@ -123,6 +123,39 @@ def test_elm_same_seed_same_model_and_save_load_identical(tmp_path):
     assert loaded.classes_.tolist() == a.classes_.tolist()
 
 
+def test_elm_projection_onto_principal_axes(tmp_path):
+    rng = np.random.default_rng(7)
+    # the classes differ along two axes of large variance; eight more axes are small noise
+    signal = rng.choice([-3.0, 3.0], (400, 2)) + rng.normal(0, 0.3, (400, 2))
+    x = np.concatenate([signal, rng.normal(0, 0.05, (400, 8))], axis=1) @ np.linalg.qr(rng.normal(size=(10, 10)))[0]
+    y = np.array(["a", "b", "c", "d"])[(signal[:, 0] > 0) * 2 + (signal[:, 1] > 0)]
+    full = ExtremeLearningMachine(60, random_state=2).fit(x, y)
+    same = ExtremeLearningMachine(60, random_state=2, n_components=10).fit(x, y)  # all axes: no projection
+    assert np.array_equal(full.decision_function(x), same.decision_function(x))
+    small = ExtremeLearningMachine(60, random_state=2, n_components=2).fit(x, y)
+    assert small.projection_.shape == (10, 2) and small.input_weights_.shape == (2, 60)
+    assert np.allclose(small.projection_.T @ small.projection_, np.eye(2), atol=1e-5)
+    assert (small.predict(x) == y).mean() > 0.97  # the two axes that matter are the two kept
+    loaded = ExtremeLearningMachine.load(small.save(tmp_path / "p.npz"))
+    assert loaded.n_components == 2
+    assert np.array_equal(loaded.decision_function(x), small.decision_function(x))
+    with pytest.raises(ValueError, match="n_components"):
+        ExtremeLearningMachine(10, n_components=0)
+
+
+def test_elm_reads_version_1_files_without_a_projection(tmp_path):
+    rng = np.random.default_rng(8)
+    x, y = rng.normal(size=(80, 5)), rng.choice(["r", "p"], 80)
+    model = ExtremeLearningMachine(30, random_state=1).fit(x, y)
+    with np.load(model.save(tmp_path / "v2.npz")) as data:
+        header = json.loads(str(data["header"]))
+        arrays = {k: data[k] for k in data.files if k not in ("header", "projection_")}
+    header["version"] = 1
+    np.savez(tmp_path / "v1.npz", header=np.array(json.dumps(header)), **arrays)
+    old = ExtremeLearningMachine.load(tmp_path / "v1.npz")
+    assert np.array_equal(old.decision_function(x), model.decision_function(x))
+
+
 def test_elm_refuses_bad_files(tmp_path):
     with pytest.raises(ModelFileError, match="no such"):
         ExtremeLearningMachine.load(tmp_path / "missing.npz")
@@ -300,3 +333,28 @@ def test_renderer_shows_close_ups_with_the_fingers_in_view():
             close += 1
             assert s.meta["centre"][1] >= min(1.6 * s.palm_width, 240 - 0.5 * s.palm_width) - 0.1
     assert 2 <= close <= 20  # about 15 % of 60
+
+
+def test_profile_spectrum_matches_numpy_fft():
+    from rps_perception import features as F
+
+    rng = np.random.default_rng(9)
+    for _ in range(20):
+        extent = rng.uniform(0, 4, F.RAY_ANGLES) * (rng.random(F.RAY_ANGLES) < 0.7)
+        expected = np.abs(np.fft.rfft(extent))[: F.FOURIER_TERMS + 1]
+        assert np.allclose(F._spectrum(extent, F._DFT_COS, F._DFT_SIN), expected, rtol=1e-10, atol=1e-10)
+
+
+def test_colour_split_kernels_match_brute_force():
+    from rps_perception.hand_finder import _nearest_centre, _widest_gap
+
+    rng = np.random.default_rng(10)
+    pixels = rng.uniform(0, 255, (500, 3)).astype(np.float32)
+    centres = rng.uniform(0, 255, (3, 3)).astype(np.float32)
+    inside = np.flatnonzero(rng.random(500) < 0.6)
+    labels = _nearest_centre(pixels, inside, centres)
+    dist = ((pixels[:, None, :].astype(np.float64) - centres[None]) ** 2).sum(-1)
+    assert (labels[inside] == np.argmin(dist[inside], axis=1) + 1).all()
+    assert (np.delete(labels, inside) == 0).all()
+    pairs = [np.linalg.norm(a - b) for i, a in enumerate(centres.astype(np.float64)) for b in centres[i + 1 :]]
+    assert np.isclose(_widest_gap(centres.astype(np.float64)), max(pairs))

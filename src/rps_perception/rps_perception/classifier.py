@@ -74,9 +74,9 @@ class GestureClassifier:
         if model is None or isinstance(model, (str, Path)):
             model = ExtremeLearningMachine.load(model or default_model_path())
         self.model = model
-        if model.input_weights_.shape[0] != N_FEATURES:
+        if model.n_features_in_ != N_FEATURES:
             raise ModelFileError(
-                f"model expects {model.input_weights_.shape[0]} features, this code makes {N_FEATURES}: "
+                f"model expects {model.n_features_in_} features, this code makes {N_FEATURES}: "
                 "it was trained by another version; retrain it with rps-train-elm"
             )
         skin.validate()

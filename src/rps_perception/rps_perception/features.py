@@ -10,7 +10,8 @@ left versus right.  (A 16x16 silhouette block was dropped: without it accuracy w
 0.821 against 0.816, and 256 fewer inputs make the ELM twice as fast.)
 
 The ring and ray sampling runs in numba (one pass over 1500 samples instead of a dozen numpy
-calls); every feature is the same as numpy's to the bit.
+calls), bit-identical to numpy; so does the profile's Fourier spectrum (a direct sum, equal to
+numpy's FFT to rounding).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import cv2
 import numpy as np
 from numba import njit
 
+from rps_perception import hand_finder
 from rps_perception.hand_finder import CROP_RADII, Candidate
 
 RING_RADII = np.linspace(1.2, 3.6, 13)  # in R: from just outside the palm to past the fingertips
@@ -38,6 +40,8 @@ _RAY_DX = np.cos(_ray_theta)[:, None] * RAY_STEPS[None, :]
 _RAY_DY = np.sin(_ray_theta)[:, None] * RAY_STEPS[None, :]
 _RING_AT_2 = int(np.argmin(np.abs(RING_RADII - 2.0)))  # the rings the finger counts are read on
 _RING_AT_2_6 = int(np.argmin(np.abs(RING_RADII - 2.6)))
+_DFT_ANGLE = 2 * math.pi * np.outer(np.arange(FOURIER_TERMS + 1), np.arange(RAY_ANGLES)) / RAY_ANGLES
+_DFT_COS, _DFT_SIN = np.cos(_DFT_ANGLE), np.sin(_DFT_ANGLE)  # the first terms of a 64-point DFT
 _QUANTILE_INDEX = np.minimum((np.array([0.10, 0.25, 0.50, 0.75, 0.90, 1.0]) * RAY_ANGLES).astype(int), RAY_ANGLES - 1)
 
 
@@ -97,6 +101,22 @@ def _mask_profile(mask: np.ndarray, cx: float, cy: float, r: float, ring_dx: np.
     return runs, cover, last
 
 
+@njit(cache=True, nogil=True)
+def _spectrum(values: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
+    """Magnitudes of the first ``len(cos)`` terms of the discrete Fourier transform of ``values``
+    (what ``abs(np.fft.rfft(values))[:len(cos)]`` gives, to rounding: for 13 of 33 terms of a
+    64-point profile a direct sum is cheaper than numpy's FFT call)."""
+    out = np.empty(cos.shape[0])
+    for k in range(cos.shape[0]):
+        re = 0.0
+        im = 0.0
+        for j in range(values.shape[0]):
+            re += values[j] * cos[k, j]
+            im -= values[j] * sin[k, j]
+        out[k] = math.sqrt(re * re + im * im)
+    return out
+
+
 def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     """The feature vector (float32, len N_FEATURES) of one candidate of the (H, W) uint8 frame ``grey``."""
     image_shape = grey.shape
@@ -107,7 +127,7 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     f += runs.tolist() + cover.tolist()
     # angular extent profile: how far skin reaches, contiguously from the palm, along each ray
     extent = RAY_STEPS[np.maximum(last, 0)] * (last >= 0)
-    spec = np.abs(np.fft.rfft(extent))
+    spec = _spectrum(extent, _DFT_COS, _DFT_SIN)
     f.append(spec[0] / RAY_ANGLES)
     f += (spec[1 : FOURIER_TERMS + 1] / max(spec[0], 1e-6)).tolist()
     f += np.sort(extent)[_QUANTILE_INDEX].tolist()
@@ -119,7 +139,8 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     disc = np.zeros_like(mask)
     cv2.circle(disc, (int(round(cx)), int(round(cy))), int(round(CROP_RADII * r)), 1, -1)
     clipped = mask & disc
-    area = float(cv2.countNonZero(clipped))
+    m = cv2.moments(clipped, binaryImage=True)
+    area = m["m00"]  # the pixel count of a binary image
     contours, _ = cv2.findContours(clipped, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     contour = max(contours, key=cv2.contourArea) if contours else None
     hull_area, perimeter, d05, d10, dmax = 1.0, 1.0, 0.0, 0.0, 0.0
@@ -137,7 +158,6 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     holes = cand.holes
     hole_px = cv2.countNonZero(holes)
     n_holes = cv2.connectedComponents(holes, connectivity=8)[0] - 1 if hole_px else 0
-    m = cv2.moments(clipped, binaryImage=True)
     elong = 1.0
     if m["m00"] > 0:
         mu20, mu02, mu11 = m["mu20"] / m["m00"], m["mu02"] / m["m00"], m["mu11"] / m["m00"]
@@ -158,13 +178,17 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
 
 def _patch_hog(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray) -> np.ndarray:
     """HOG of the grey frame around the candidate, in the turned frame of :func:`_orientation` (32 x 32)."""
-    s = cand.scale
     # image px -> crop px: (p - origin) * s ; crop px -> frame units: crop_to_frame ; then x2 for 32 px
-    img_to_crop = np.array([[s, 0, -cand.origin[0] * s], [0, s, -cand.origin[1] * s], [0, 0, 1]])
-    to_frame = np.vstack([crop_to_frame, [0, 0, 1]]) @ img_to_crop
-    to_patch = np.diag([PATCH_SIZE / FRAME_SIZE, PATCH_SIZE / FRAME_SIZE, 1.0]) @ to_frame
+    # (the 2x3 product written out: a dozen scalar products instead of four small numpy calls)
+    s, k = cand.scale, PATCH_SIZE / FRAME_SIZE
+    ox, oy = -cand.origin[0] * s, -cand.origin[1] * s
+    (a, b, c), (d, e, f) = crop_to_frame.tolist()
+    to_patch = np.array([
+        [k * (a * s), k * (b * s), k * (a * ox + b * oy + c)],
+        [k * (d * s), k * (e * s), k * (d * ox + e * oy + f)],
+    ])  # fmt: skip
     patch = cv2.warpAffine(
-        grey, to_patch[:2], (PATCH_SIZE, PATCH_SIZE), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_REPLICATE
+        grey, to_patch, (PATCH_SIZE, PATCH_SIZE), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_REPLICATE
     )
     return _HOG.compute(patch).ravel()
 
@@ -212,8 +236,10 @@ def _orientation(cx: float, cy: float, r: float, m: dict) -> np.ndarray:
 
 
 def compile_kernels() -> None:
-    """Compile (or load from numba's cache) the sampling kernels now, so that the first frame
-    with a hand is not the one that pays for it."""
+    """Compile (or load from numba's cache) the sampling kernels and the hand finder's now, so
+    that the first frame with a hand is not the one that pays for it."""
+    hand_finder.compile_kernels()
     mask = np.ones((8, 8), np.uint8)
     _mask_profile(mask, 4.0, 4.0, 1.0, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY)
     _longest_circular_run(np.zeros(4, np.bool_))
+    _spectrum(np.zeros(RAY_ANGLES), _DFT_COS, _DFT_SIN)

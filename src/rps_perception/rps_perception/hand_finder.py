@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from numba import njit
 
 CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm centre:
 #   an extended middle finger ends at about 3.3 R, so this holds a whole hand and drops most
@@ -137,22 +138,18 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
     (area in image px, part mask, origin, sides it touches, scale)."""
     ycc = cv2.cvtColor(np.ascontiguousarray(crop), cv2.COLOR_RGB2YCrCb).astype(np.float32)
     ycc[:, :, 0] *= SPLIT_LUMA_WEIGHT
-    inside = region > 0
-    pixels = ycc[inside]
-    if len(pixels) < 20:
+    inside = np.flatnonzero(region)
+    region_area = len(inside)
+    if region_area < 20:
         return []
+    pixels = ycc.reshape(-1, 3)
     cv2.setRNGSeed(12345)  # k-means++ seeding: deterministic for a given frame
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
-    step = max(1, len(pixels) // SPLIT_SAMPLE)
-    _, _, centres = cv2.kmeans(pixels[::step], SPLIT_CLUSTERS, None, crit, 1, cv2.KMEANS_PP_CENTERS)
-    gaps = [np.linalg.norm(a - b) for i, a in enumerate(centres) for b in centres[i + 1 :]]
-    if max(gaps) < SPLIT_MIN_DISTANCE:
+    step = max(1, region_area // SPLIT_SAMPLE)
+    _, _, centres = cv2.kmeans(pixels[inside[::step]], SPLIT_CLUSTERS, None, crit, 1, cv2.KMEANS_PP_CENTERS)
+    if _widest_gap(centres.astype(np.float64)) < SPLIT_MIN_DISTANCE:
         return []
-    # every pixel of the region goes to its nearest centre
-    dist = (pixels * pixels).sum(1)[:, None] - 2.0 * pixels @ centres.T + (centres * centres).sum(1)[None, :]
-    cluster = np.zeros(region.shape, np.uint8)
-    cluster[inside] = np.argmin(dist, axis=1).astype(np.uint8) + 1
-    region_area = int(inside.sum())
+    cluster = _nearest_centre(pixels, inside, centres).reshape(region.shape)  # 0 outside, 1.. inside
     parts = []  # (area, labels image, label) of every part large enough, not the whole region again
     for k in range(1, len(centres) + 1):
         part = cv2.morphologyEx((cluster == k).astype(np.uint8), cv2.MORPH_OPEN, _KERNEL3)
@@ -172,9 +169,45 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
     return out
 
 
+@njit(cache=True, nogil=True)
+def _widest_gap(centres: np.ndarray) -> float:
+    """Largest distance between two of the rows of ``centres``."""
+    best = 0.0
+    for i in range(centres.shape[0]):
+        for j in range(i + 1, centres.shape[0]):
+            d = 0.0
+            for c in range(centres.shape[1]):
+                d += (centres[i, c] - centres[j, c]) ** 2
+            best = max(best, d)
+    return np.sqrt(best)
+
+
+@njit(cache=True, nogil=True)
+def _nearest_centre(pixels: np.ndarray, inside: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """Label image (flat, uint8): 1 + the index of the centre nearest to each pixel listed in
+    ``inside`` (squared distance; the first centre on a tie), 0 for the pixels not listed."""
+    out = np.zeros(pixels.shape[0], np.uint8)
+    for i in inside:
+        best, arg = np.inf, 0
+        for k in range(centres.shape[0]):
+            d = 0.0
+            for c in range(pixels.shape[1]):
+                d += (pixels[i, c] - centres[k, c]) ** 2
+            if d < best:
+                best, arg = d, k
+        out[i] = arg + 1
+    return out
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) the colour-split kernels now, not on the first large region."""
+    _widest_gap(np.zeros((2, 3)))
+    _nearest_centre(np.zeros((1, 3), np.float32), np.zeros(1, np.int64), np.zeros((2, 3), np.float32))
+
+
 def _fill_holes(region: np.ndarray) -> np.ndarray:
     """Region with its interior holes filled (flood fill of the background from the border)."""
     flood = region.copy()
     ff_mask = np.zeros((region.shape[0] + 2, region.shape[1] + 2), np.uint8)
     cv2.floodFill(flood, ff_mask, (0, 0), 2)
-    return np.where(flood == 2, 0, 1).astype(np.uint8)
+    return (flood != 2).astype(np.uint8)

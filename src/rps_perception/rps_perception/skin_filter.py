@@ -8,6 +8,7 @@ near-black pixels, whose chroma is noise, are not taken for skin.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import cv2
 import numpy as np
@@ -51,7 +52,8 @@ def skin_mask(rgb: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -
     return cv2.inRange(ycrcb, lo, hi)
 
 
-def _kernel(size: int) -> np.ndarray:
+@lru_cache(maxsize=8)
+def _kernel(size: int) -> np.ndarray:  # made once per size (read-only to OpenCV)
     return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
 
 

@@ -1,6 +1,7 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
-    rps-train-elm --data DIR --out MODEL [--hidden 4000] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
+    rps-train-elm --data DIR --out MODEL [--hidden 4000] [--components 150] [--alpha 1e-2]
+                  [--balance 0.5] [--seed 0] [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
@@ -66,6 +67,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
     ap.add_argument("--hidden", type=int, default=training.N_HIDDEN,
                     help=f"hidden units (default {training.N_HIDDEN})")
+    ap.add_argument("--components", type=int, default=training.N_COMPONENTS,
+                    help=f"principal axes of the features fed to the hidden layer (default {training.N_COMPONENTS}; "
+                    "0 = all features, no projection)")
     ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
     ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
                     help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")
@@ -77,6 +81,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not 0.0 <= args.holdout < 1.0:
         ap.error("--holdout must be in [0, 1)")
+    if args.components < 0:
+        ap.error("--components must be >= 0")
+    components = args.components or None
     if not 0.0 <= args.balance <= 1.0:
         ap.error("--balance must be in [0, 1]")
     t0 = time.perf_counter()
@@ -93,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     train = [by_path[str(p)] for p, _ in train_items]
     test = [by_path[str(p)] for p, _ in test_items]
     try:
-        model = training.fit(train, args.hidden, args.alpha, args.seed, balance=args.balance)
+        model = training.fit(train, args.hidden, args.alpha, args.seed, balance=args.balance, n_components=components)
     except ValueError as exc:
         print(f"rps-train-elm: {exc}", file=sys.stderr)
         return 2
@@ -107,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
         png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {args.data.name}")
         print(f"confusion matrix: {png}")
     if args.refit_all:
-        model = training.fit(samples, args.hidden, args.alpha, args.seed, balance=args.balance)
+        model = training.fit(samples, args.hidden, args.alpha, args.seed, balance=args.balance,
+                             n_components=components)
     model.meta.update(data=str(args.data), report=report)
     ExtremeLearningMachine.save(model, args.out)
     print(json.dumps(report))

@@ -31,6 +31,9 @@ from rps_perception.elm import ExtremeLearningMachine
 ROUNDS = 3
 N_HIDDEN = 4000  # hidden units of the shipped model; on 40000 rendered frames 2000 / 3000 / 4000 gave
 #   frame accuracy 0.83 / 0.85 / 0.86, and 4000 still classifies a frame's candidates in 0.4 ms
+N_COMPONENTS = 150  # principal axes of the standardised features the random layer sees (of 391);
+#   they hold 93 % of the variance, and on 40000 rendered frames 100 / 150 / 200 / all 391 gave
+#   frame accuracy 0.842 / 0.845 / 0.848 / 0.846, while the hidden layer gets 2.6x less to read
 ALPHA = 1e-2  # ridge penalty relative to the mean of diag(H^T H); 1e-3 was no better
 CLASS_BALANCE = 0.5  # examples are weighted by (1 / class frequency) ** this.  "none" regions
 #   (faces, walls, arms, every region of a none image) outnumber each hand class about 4 to 1;
@@ -123,14 +126,15 @@ def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE) -> np.ndarray:
 
 
 def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPHA, seed: int = 0,
-        rounds: int = ROUNDS, balance: float = CLASS_BALANCE) -> ExtremeLearningMachine:  # fmt: skip
+        rounds: int = ROUNDS, balance: float = CLASS_BALANCE,
+        n_components: int | None = N_COMPONENTS) -> ExtremeLearningMachine:  # fmt: skip
     """Fit the ELM with the multiple-instance rounds described in the module docstring."""
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
         raise ValueError("training needs examples of 'none' (a none/ folder)")
     # the hand region of each image without a mask: the largest region to start with
     choice = [0 if len(s.feats) else None for s in samples]
-    model = ExtremeLearningMachine(n_hidden=n_hidden, alpha=alpha, random_state=seed)
+    model = ExtremeLearningMachine(n_hidden=n_hidden, alpha=alpha, random_state=seed, n_components=n_components)
     for rnd in range(rounds):
         xs, ys = [], []
         for s, ch in zip(samples, choice, strict=True):
