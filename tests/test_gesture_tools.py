@@ -117,3 +117,5 @@ def test_masks_label_the_regions_of_rendered_frames(tmp_path):
     plain = training.fit([training.Sample(s.path, s.label, s.feats, s.boxes) for s in samples], n_hidden=100)
     x = np.concatenate([s.feats for s in samples if len(s.feats)])
     assert not np.allclose(model.decision_function(x), plain.decision_function(x))
+    # every hand image here has its mask: nothing to re-choose, so one round is all it takes
+    assert model.meta["rounds"] == 1 and plain.meta["rounds"] == training.ROUNDS

@@ -151,7 +151,10 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
         return []
     cluster = _nearest_centre(pixels, inside, centres).reshape(region.shape)  # 0 outside, 1.. inside
     parts = []  # (area, labels image, label) of every part large enough, not the whole region again
+    counts = np.bincount(cluster.ravel(), minlength=len(centres) + 1)
     for k in range(1, len(centres) + 1):
+        if counts[k] / (s * s) < min_area:  # an opening only shrinks: no part of it can be large enough
+            continue
         part = cv2.morphologyEx((cluster == k).astype(np.uint8), cv2.MORPH_OPEN, _KERNEL3)
         n, labels, stats, _ = cv2.connectedComponentsWithStats(part, connectivity=8)
         for lab in range(1, n):

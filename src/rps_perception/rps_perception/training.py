@@ -167,15 +167,17 @@ def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPH
             break
         idx = {c: i for i, c in enumerate(classes)}
         redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1 and s.ious is None]
-        if redo:  # all candidates scored in one pass: the hidden layer's weights are read once
-            scores = model.decision_function(np.concatenate([samples[i].feats for i in redo]))
-            start = 0
-            for i in redo:
-                s = samples[i]
-                sc = scores[start : start + len(s.feats)]
-                start += len(s.feats)
-                choice[i] = int(np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]]))
-    model.meta = {"trained_on": len(samples), "rounds": rounds}
+        if not redo:  # every hand region is fixed (by a mask, or it is the image's only region): the
+            break  #   next rounds would fit the same examples again
+        # all candidates scored in one pass: the hidden layer's weights are read once
+        scores = model.decision_function(np.concatenate([samples[i].feats for i in redo]))
+        start = 0
+        for i in redo:
+            s = samples[i]
+            sc = scores[start : start + len(s.feats)]
+            start += len(s.feats)
+            choice[i] = int(np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]]))
+    model.meta = {"trained_on": len(samples), "rounds": rnd + 1}
     return model
 
 
