@@ -80,3 +80,15 @@ def test_replay_of_a_foreign_file_is_one_line_and_exit_2(tmp_path):
         [sys.executable, "-m", "rps_session.replay", str(bad)], capture_output=True, text=True, timeout=60
     )
     assert proc.returncode == 2 and proc.stderr.startswith("replay:") and "Traceback" not in proc.stderr
+
+
+def test_replay_waits_for_the_subscribers_it_is_told_to_and_says_which_are_missing(tmp_path):
+    bag = make_bag(tmp_path / "a")
+    cmd = [sys.executable, "-m", "rps_session.replay", str(bag), "--rate", "20", "--topics", topics.SPEECH]
+    proc = subprocess.run([*cmd, "--wait-subscribers", "1", "--min-subscribers", "2"], capture_output=True,
+                          text=True, timeout=60)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert f"fewer than 2 subscribers for {topics.SPEECH}" in proc.stderr  # nobody listens here
+    assert "published 3 messages" in proc.stdout  # it says so, then replays anyway
+    bad = subprocess.run([*cmd, "--min-subscribers", "0"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--min-subscribers 0 must be >= 1" in bad.stderr

@@ -82,7 +82,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--loop", action="store_true", help="start again at the end")
     ap.add_argument("--remap", nargs="+", default=[], help="FROM:=TO topic renames")
     ap.add_argument("--wait-subscribers", type=float, default=0.0, metavar="S",
-                    help="wait up to S seconds until every replayed topic has a subscriber")  # fmt: skip
+                    help="wait up to S seconds until every replayed topic has --min-subscribers")  # fmt: skip
+    ap.add_argument("--min-subscribers", type=int, default=1, metavar="N",
+                    help="subscribers each replayed topic must have before the replay starts (default 1; "
+                         "session.sh asks for 2, the learner and the recorder: with 1, the recorder "
+                         "could match after the learner and miss the first messages)")  # fmt: skip
     return ap
 
 
@@ -98,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
         remap = parse_remap(args.remap)
         if args.rate <= 0:
             raise ValueError(f"--rate {args.rate} must be > 0")
+        if args.min_subscribers < 1:
+            raise ValueError(f"--min-subscribers {args.min_subscribers} must be >= 1")
         messages, problems = read_raw(args.bag)
     except (ValueError, BagReadError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
@@ -124,10 +130,11 @@ def main(argv: list[str] | None = None) -> int:
 
         time.sleep(0.5)  # let subscribers match before the first message
         deadline = time.monotonic() + args.wait_subscribers
-        while (lonely := sorted(t for t, p in pubs.items() if p.get_subscription_count() == 0)) and rclpy.ok():
+        want = args.min_subscribers
+        while (lonely := sorted(t for t, p in pubs.items() if p.get_subscription_count() < want)) and rclpy.ok():
             if time.monotonic() >= deadline:
                 if args.wait_subscribers > 0:
-                    print(f"replay: note: no subscriber for {', '.join(lonely)}", file=sys.stderr)
+                    print(f"replay: note: fewer than {want} subscribers for {', '.join(lonely)}", file=sys.stderr)
                 break
             rclpy.spin_once(node, timeout_sec=0.05)
         while True:
