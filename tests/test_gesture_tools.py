@@ -6,6 +6,7 @@ import json
 import cv2
 import numpy as np
 import pytest
+from rps_perception.committee import ELMCommittee, load_model
 from rps_perception.elm import ExtremeLearningMachine
 from rps_tutor_sim.render_hands import render_dataset
 
@@ -21,13 +22,16 @@ def rendered(tmp_path_factory):
 
 def test_train_then_evaluate_a_folder(rendered, tmp_path, capsys):
     out = tmp_path / "m.npz"
-    rc = train_elm.main(["--data", str(rendered), "--out", str(out), "--hidden", "300", "--quiet", "--workers", "1"])
+    argv = ["--data", str(rendered), "--out", str(out), "--hidden", "300,200", "--quiet", "--workers", "1"]
+    rc = train_elm.main(argv)
     assert rc == 0 and out.is_file() and out.with_suffix(".confusion.png").is_file()
     printed = capsys.readouterr().out
     report = json.loads([line for line in printed.splitlines() if line.startswith("{")][-1])
     assert report["images"] == 160 and report["held_out"] == 32 and 0.0 <= report["accuracy"] <= 1.0
-    model = ExtremeLearningMachine.load(out)
-    assert model.n_hidden == 300 and model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
+    model = load_model(out)
+    assert isinstance(model, ELMCommittee) and [m.n_hidden for m in model.members] == [300, 200]
+    assert [m.n_components for m in model.members] == [None, 120]  # the defaults of the groups
+    assert model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
 
     sheet = tmp_path / "errors.png"
     argv = ["--data", str(rendered), "--model", str(out), "--json", "--errors", str(sheet)]
@@ -47,6 +51,15 @@ def test_training_options_are_checked(rendered, tmp_path, capsys):
     with pytest.raises(SystemExit):
         train_elm.main(["--data", str(rendered), "--out", str(tmp_path / "m.npz"), "--balance", "2"])
     assert "--balance" in capsys.readouterr().err
+    for bad in (["--hidden", "300"], ["--hidden", "a,b"], ["--components", "0,-1"]):  # two groups: two values
+        with pytest.raises(SystemExit):
+            train_elm.main(["--data", str(rendered), "--out", str(tmp_path / "m.npz"), *bad])
+        assert bad[0] in capsys.readouterr().err
+    out = tmp_path / "single.npz"
+    argv = ["--data", str(rendered), "--out", str(out), "--groups", "all", "--hidden", "150", "--quiet"]
+    assert train_elm.main([*argv, "--workers", "1", "--components", "0"]) == 0
+    single = load_model(out).members
+    assert len(single) == 1 and single[0].n_hidden == 150 and single[0].n_components is None
     assert train_elm.main(["--data", str(tmp_path / "nope"), "--out", str(tmp_path / "m.npz")]) == 2
 
 
@@ -111,10 +124,11 @@ def test_masks_label_the_regions_of_rendered_frames(tmp_path):
     # the hand is the region the mask says, and it does not move between rounds
     masked = [s for s in samples if s.ious is not None and len(s.ious) and s.ious.max() > 0.5]
     assert all(training._masked_choice(s) == int(np.argmax(s.ious)) for s in masked)
-    model = training.fit(samples, n_hidden=100)
+    small = [training.MemberSpec(s.name, s.start, s.stop, 100, s.n_components) for s in training.COMMITTEE]
+    model = training.fit(samples, small)
     assert model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
     # without masks the same images train by multiple instances, and the result differs
-    plain = training.fit([training.Sample(s.path, s.label, s.feats, s.boxes) for s in samples], n_hidden=100)
+    plain = training.fit([training.Sample(s.path, s.label, s.feats, s.boxes) for s in samples], small)
     x = np.concatenate([s.feats for s in samples if len(s.feats)])
     assert not np.allclose(model.decision_function(x), plain.decision_function(x))
     # every hand image here has its mask: nothing to re-choose, so one round is all it takes

@@ -358,3 +358,43 @@ def test_colour_split_kernels_match_brute_force():
     assert (np.delete(labels, inside) == 0).all()
     pairs = [np.linalg.norm(a - b) for i, a in enumerate(centres.astype(np.float64)) for b in centres[i + 1 :]]
     assert np.isclose(_widest_gap(centres.astype(np.float64)), max(pairs))
+
+
+def test_committee_averages_members_on_their_columns_and_round_trips(tmp_path):
+    from rps_perception.committee import ELMCommittee, MemberSpec, load_model
+
+    rng = np.random.default_rng(11)
+    x, y = rng.normal(size=(200, 9)), rng.choice(["r", "p", "s"], 200)
+    specs = [MemberSpec("a", 0, 4, 40), MemberSpec("b", 4, 9, 60, n_components=3)]
+    com = ELMCommittee(specs, alpha=1e-3, random_state=5).fit(x, y)
+    alone = [ExtremeLearningMachine(40, 1e-3, random_state=5).fit(x[:, :4], y),
+             ExtremeLearningMachine(60, 1e-3, random_state=6, n_components=3).fit(x[:, 4:], y)]  # fmt: skip
+    mean = (alone[0].decision_function(x[:, :4]) + alone[1].decision_function(x[:, 4:])) / 2
+    assert np.allclose(com.decision_function(x), mean, atol=1e-6)
+    back = load_model(com.save(tmp_path / "c.npz"))
+    assert isinstance(back, ELMCommittee) and [s.name for s in back.specs] == ["a", "b"]
+    assert np.array_equal(back.decision_function(x), com.decision_function(x))
+    assert isinstance(load_model(alone[0].save(tmp_path / "e.npz")), ExtremeLearningMachine)  # single ELM files
+    with pytest.raises(ValueError, match="expected 9 features"):
+        com.decision_function(x[:, :5])
+    with pytest.raises(ValueError, match="columns"):
+        MemberSpec("empty", 3, 3, 10)
+
+
+def test_committee_file_that_does_not_fit_together_is_refused(tmp_path):
+    from rps_perception.committee import ELMCommittee, MemberSpec, load_model
+
+    rng = np.random.default_rng(12)
+    x, y = rng.normal(size=(60, 6)), rng.choice(["r", "p"], 60)
+    path = ELMCommittee([MemberSpec("a", 0, 3, 20), MemberSpec("b", 3, 6, 20)]).fit(x, y).save(tmp_path / "c.npz")
+    with np.load(path) as data:
+        header = json.loads(str(data["header"]))
+        arrays = {k: data[k] for k in data.files if k != "header"}
+    header["members"][1]["spec"]["start"] = 2  # member b now claims 4 columns but was fitted on 3
+    np.savez(tmp_path / "bad.npz", header=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(ModelFileError, match="does not fit columns"):
+        load_model(tmp_path / "bad.npz")
+    del arrays["m1.output_weights_"]
+    np.savez(tmp_path / "short.npz", header=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(ModelFileError, match="missing"):
+        load_model(tmp_path / "short.npz")

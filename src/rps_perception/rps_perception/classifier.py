@@ -14,7 +14,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from rps_perception.elm import ExtremeLearningMachine, ModelFileError
+from rps_perception.committee import GestureModel, load_model
+from rps_perception.elm import ModelFileError
 from rps_perception.features import N_FEATURES, candidate_features, compile_kernels
 from rps_perception.hand_finder import Candidate, find_candidates
 from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, SkinFilterParams, filtered_mask
@@ -68,11 +69,11 @@ def frame_candidates(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILT
 class GestureClassifier:
     """Frame in, gesture out.  ``model`` defaults to the shipped one."""
 
-    def __init__(self, model: ExtremeLearningMachine | str | Path | None = None,
+    def __init__(self, model: GestureModel | str | Path | None = None,
                  skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
                  min_area: int = MIN_AREA, min_margin: float = 0.0) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
-            model = ExtremeLearningMachine.load(model or default_model_path())
+            model = load_model(model or default_model_path())
         self.model = model
         if model.n_features_in_ != N_FEATURES:
             raise ModelFileError(

@@ -176,8 +176,8 @@ class ExtremeLearningMachine:
             raise RuntimeError("ExtremeLearningMachine is not fitted; call fit() or load()")
 
     # ------------------------------------------------------------------ persistence
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the model to one ``.npz`` file atomically (temp file, fsync, rename)."""
+    def state(self) -> tuple[dict, dict[str, np.ndarray]]:
+        """(header, arrays) that :meth:`from_state` rebuilds the model from (what a file holds)."""
         self._check_fitted()
         header = {
             "format": MODEL_FORMAT, "version": MODEL_VERSION, "n_hidden": self.n_hidden, "alpha": self.alpha,
@@ -187,27 +187,21 @@ class ExtremeLearningMachine:
         }  # fmt: skip
         arrays = {k: getattr(self, k) for k in _ARRAYS}
         arrays["input_weights_"] = arrays["input_weights_"].astype(np.float16)  # exact: see fit
-        buf = io.BytesIO()
-        np.savez_compressed(buf, header=np.array(json.dumps(header)), **arrays)
-        return atomic_write_bytes(path, buf.getvalue())
+        return header, arrays
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> ExtremeLearningMachine:
-        """Read a model written by :meth:`save`; raises :class:`ModelFileError` on a bad file."""
-        path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                header = json.loads(str(data["header"]))
-                arrays = {k: data[k] for k in _ARRAYS if k != "projection_" or header.get("version") != 1}
-        except FileNotFoundError:
-            raise ModelFileError(f"{path}: no such model file") from None
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
-            raise ModelFileError(f"{path}: not a readable rps ELM model ({exc})") from None
+    def from_state(cls, header: dict, arrays: dict[str, np.ndarray], where: str = "model") -> ExtremeLearningMachine:
+        """The model of a :meth:`state`; raises :class:`ModelFileError` (naming ``where``) when the
+        header or the arrays are not a consistent rps ELM."""
         if header.get("format") != MODEL_FORMAT or header.get("version") not in (1, MODEL_VERSION):
             raise ModelFileError(
-                f"{path}: format {header.get('format')!r} v{header.get('version')}, "
+                f"{where}: format {header.get('format')!r} v{header.get('version')}, "
                 f"expected {MODEL_FORMAT} v{MODEL_VERSION}"
             )
+        arrays = dict(arrays)
+        missing = [k for k in _ARRAYS if k not in arrays and (k != "projection_" or header["version"] != 1)]
+        if missing:
+            raise ModelFileError(f"{where}: arrays {missing} missing")
         model = cls(header["n_hidden"], header["alpha"], header["activation"], header["random_state"],
                     header.get("n_components"))  # fmt: skip
         model.meta = header.get("meta", {})
@@ -221,13 +215,48 @@ class ExtremeLearningMachine:
             and arrays["biases_"].shape == (hdim,) and arrays["output_weights_"].shape == (hdim, len(model.classes_))
         )  # fmt: skip
         if not shapes_ok:
-            raise ModelFileError(f"{path}: array shapes do not fit together")
-        if not all(np.all(np.isfinite(a)) for a in arrays.values()):
-            raise ModelFileError(f"{path}: model contains NaN or Inf")
-        for name, v in arrays.items():
-            setattr(model, name, v.astype(np.float32))
+            raise ModelFileError(f"{where}: array shapes do not fit together")
+        if not all(np.all(np.isfinite(arrays[k])) for k in _ARRAYS):
+            raise ModelFileError(f"{where}: model contains NaN or Inf")
+        for name in _ARRAYS:
+            setattr(model, name, arrays[name].astype(np.float32))
         model._prepare()
         return model
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the model to one ``.npz`` file atomically (temp file, fsync, rename)."""
+        header, arrays = self.state()
+        return write_model_file(path, header, arrays)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> ExtremeLearningMachine:
+        """Read a model written by :meth:`save`; raises :class:`ModelFileError` on a bad file."""
+        header, arrays = read_model_file(path)
+        return cls.from_state(header, arrays, str(path))
+
+
+def write_model_file(path: str | os.PathLike[str], header: dict, arrays: dict[str, np.ndarray]) -> Path:
+    """One compressed ``.npz``: a JSON header and the arrays, written atomically."""
+    buf = io.BytesIO()
+    np.savez_compressed(buf, header=np.array(json.dumps(header)), **arrays)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
+def read_model_file(path: str | os.PathLike[str]) -> tuple[dict, dict[str, np.ndarray]]:
+    """(header, arrays) of a file written by :func:`write_model_file`; :class:`ModelFileError`
+    when it is missing or not such a file."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            header = json.loads(str(data["header"]))
+            arrays = {k: data[k] for k in data.files if k != "header"}
+    except FileNotFoundError:
+        raise ModelFileError(f"{path}: no such model file") from None
+    except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+        raise ModelFileError(f"{path}: not a readable rps ELM model ({exc})") from None
+    if not isinstance(header, dict):
+        raise ModelFileError(f"{path}: not a readable rps ELM model (header is not a mapping)")
+    return header, arrays
 
 
 def _principal_axes(x: np.ndarray, mean: np.ndarray, scale: np.ndarray, n_components: int | None) -> np.ndarray:

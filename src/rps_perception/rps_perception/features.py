@@ -65,6 +65,7 @@ def _feature_names() -> list[str]:
 
 FEATURE_NAMES = tuple(_feature_names())
 N_FEATURES = len(FEATURE_NAMES)
+N_SHAPE_FEATURES = FEATURE_NAMES.index("hog_0")  # the shape measures come first, the HOG after them
 
 
 @njit(cache=True, nogil=True)

@@ -1,11 +1,14 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
-    rps-train-elm --data DIR --out MODEL [--hidden 4000] [--components 150] [--alpha 1e-2]
-                  [--balance 0.5] [--seed 0] [--holdout 0.2]
+    rps-train-elm --data DIR --out MODEL [--groups shape+hog] [--hidden 2000,3000]
+                  [--components 0,120] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
-model.  ``--refit-all`` then retrains on every image before saving.
+model.  ``--refit-all`` then retrains on every image before saving.  The model is a committee of
+ELMs on feature groups (``--groups shape+hog``, the default: one ELM on the shape measures, one on
+the HOG) or one ELM on every feature (``--groups all``); ``--hidden`` and ``--components`` give one
+value per group.
 """
 
 from __future__ import annotations
@@ -20,8 +23,8 @@ from tqdm import tqdm
 
 from rps_perception import training
 from rps_perception.classifier import GestureClassifier
+from rps_perception.committee import MemberSpec
 from rps_perception.dataset import DatasetError, list_images
-from rps_perception.elm import ExtremeLearningMachine
 
 
 def confusion_png(result: dict, path: Path, title: str) -> Path:
@@ -61,15 +64,37 @@ def format_confusion(result: dict) -> str:
     return "\n".join(lines)
 
 
+def _members(specs: tuple[MemberSpec, ...], hidden: str | None, components: str | None) -> list[MemberSpec]:
+    """The groups' specs with ``--hidden`` / ``--components`` (comma lists, one value per group) applied."""
+    from dataclasses import replace
+
+    out = list(specs)
+    for flag, text, field in (("--hidden", hidden, "n_hidden"), ("--components", components, "n_components")):
+        if text is None:
+            continue
+        try:
+            values = [int(v) for v in text.split(",")]
+        except ValueError:
+            raise ValueError(f"{flag} {text!r}: give whole numbers separated by commas") from None
+        if len(values) != len(out) or any(v < (1 if field == "n_hidden" else 0) for v in values):
+            names = ",".join(s.name for s in out)
+            raise ValueError(f"{flag} {text!r}: one value per group ({names}), hidden >= 1, components >= 0")
+        if field == "n_components":
+            values = [v or None for v in values]
+        out = [replace(s, **{field: v}) for s, v in zip(out, values, strict=True)]
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
     ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
-    ap.add_argument("--hidden", type=int, default=training.N_HIDDEN,
-                    help=f"hidden units (default {training.N_HIDDEN})")
-    ap.add_argument("--components", type=int, default=training.N_COMPONENTS,
-                    help=f"principal axes of the features fed to the hidden layer (default {training.N_COMPONENTS}; "
-                    "0 = all features, no projection)")
+    ap.add_argument("--groups", choices=sorted(training.GROUPS), default="shape+hog",
+                    help="feature groups, one ELM each (default shape+hog; all: one ELM on all)")  # fmt: skip
+    ap.add_argument("--hidden", default=None, help="hidden units per group, comma-separated "
+                    "(default 2000,3000 for shape+hog, 4000 for all)")  # fmt: skip
+    ap.add_argument("--components", default=None, help="principal axes each group's inputs are projected onto, "
+                    "comma-separated, 0 = no projection (default 0,120 for shape+hog, 150 for all)")  # fmt: skip
     ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
     ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
                     help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")
@@ -81,9 +106,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not 0.0 <= args.holdout < 1.0:
         ap.error("--holdout must be in [0, 1)")
-    if args.components < 0:
-        ap.error("--components must be >= 0")
-    components = args.components or None
+    try:
+        members = _members(training.GROUPS[args.groups], args.hidden, args.components)
+    except ValueError as exc:
+        ap.error(str(exc))
     if not 0.0 <= args.balance <= 1.0:
         ap.error("--balance must be in [0, 1]")
     t0 = time.perf_counter()
@@ -100,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     train = [by_path[str(p)] for p, _ in train_items]
     test = [by_path[str(p)] for p, _ in test_items]
     try:
-        model = training.fit(train, args.hidden, args.alpha, args.seed, balance=args.balance, n_components=components)
+        model = training.fit(train, members, args.alpha, args.seed, balance=args.balance)
     except ValueError as exc:
         print(f"rps-train-elm: {exc}", file=sys.stderr)
         return 2
@@ -114,10 +140,9 @@ def main(argv: list[str] | None = None) -> int:
         png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {args.data.name}")
         print(f"confusion matrix: {png}")
     if args.refit_all:
-        model = training.fit(samples, args.hidden, args.alpha, args.seed, balance=args.balance,
-                             n_components=components)
+        model = training.fit(samples, members, args.alpha, args.seed, balance=args.balance)
     model.meta.update(data=str(args.data), report=report)
-    ExtremeLearningMachine.save(model, args.out)
+    model.save(args.out)
     print(json.dumps(report))
     print(f"model: {args.out} (trained in {fit_s:.1f} s)")
     return 0

@@ -25,15 +25,26 @@ import numpy as np
 from rps_interfaces.gesture_data import mask_path
 
 from rps_perception.classifier import NONE, WORK_SCALE, GestureClassifier, frame_candidates
+from rps_perception.committee import ELMCommittee, MemberSpec
 from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
-from rps_perception.elm import ExtremeLearningMachine
+from rps_perception.features import N_FEATURES, N_SHAPE_FEATURES
 
 ROUNDS = 3
-N_HIDDEN = 4000  # hidden units of the shipped model; on 40000 rendered frames 2000 / 3000 / 4000 gave
-#   frame accuracy 0.83 / 0.85 / 0.86, and 4000 still classifies a frame's candidates in 0.4 ms
-N_COMPONENTS = 150  # principal axes of the standardised features the random layer sees (of 391);
-#   they hold 93 % of the variance, and on 40000 rendered frames 100 / 150 / 200 / all 391 gave
-#   frame accuracy 0.842 / 0.845 / 0.848 / 0.846, while the hidden layer gets 2.6x less to read
+# The shipped classifier: an ELM on the 67 shape measures and one on the 324 HOG values, their
+# scores averaged (rps_perception.committee).  On 40000 rendered frames (seed 1, masks), frame
+# accuracy on seed 2 was 0.857-0.8595 over two seeds, against 0.847 for one ELM on all features
+# (4000 units, 150 axes); shape 1000 / 3000 units gave 0.8535 / 0.858, HOG 2000 / 4000 units
+# 0.8525 / 0.8625, the HOG without projection 0.8515, a third group (region measures apart)
+# 0.845-0.85.  Per frame it reads 2.1 MB of weights, the single ELM 2.6 MB.
+COMMITTEE = (
+    MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=2000),  # 67 inputs: no projection needed
+    MemberSpec("hog", N_SHAPE_FEATURES, N_FEATURES, n_hidden=3000, n_components=120),  # 120 of 324
+    #   axes hold most of the HOG's variance, and make the member 2.5x cheaper to evaluate
+)
+SINGLE = (MemberSpec("all", 0, N_FEATURES, n_hidden=4000, n_components=150),)  # one ELM on every feature:
+#   150 of 391 principal axes keep 93 % of the variance; 100 / 120 / 150 / 200 / all 391 gave
+#   0.841 / 0.836 / 0.847 / 0.848 / 0.846, and 2000 / 3000 / 4000 units 0.83 / 0.85 / 0.86 (earlier features)
+GROUPS = {"shape+hog": COMMITTEE, "all": SINGLE}
 ALPHA = 1e-2  # ridge penalty relative to the mean of diag(H^T H); 1e-3 was no better
 CLASS_BALANCE = 0.5  # examples are weighted by (1 / class frequency) ** this.  "none" regions
 #   (faces, walls, arms, every region of a none image) outnumber each hand class about 4 to 1;
@@ -125,16 +136,16 @@ def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE) -> np.ndarray:
     return (1.0 / counts[inverse].astype(np.float64)) ** balance
 
 
-def fit(samples: Sequence[Sample], n_hidden: int = N_HIDDEN, alpha: float = ALPHA, seed: int = 0,
-        rounds: int = ROUNDS, balance: float = CLASS_BALANCE,
-        n_components: int | None = N_COMPONENTS) -> ExtremeLearningMachine:  # fmt: skip
-    """Fit the ELM with the multiple-instance rounds described in the module docstring."""
+def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, alpha: float = ALPHA, seed: int = 0,
+        rounds: int = ROUNDS, balance: float = CLASS_BALANCE) -> ELMCommittee:  # fmt: skip
+    """Fit the committee of ELMs ``members`` with the multiple-instance rounds described in the
+    module docstring."""
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
         raise ValueError("training needs examples of 'none' (a none/ folder)")
     # the hand region of each image without a mask: the largest region to start with
     choice = [0 if len(s.feats) else None for s in samples]
-    model = ExtremeLearningMachine(n_hidden=n_hidden, alpha=alpha, random_state=seed, n_components=n_components)
+    model = ELMCommittee(members, alpha=alpha, random_state=seed)
     for rnd in range(rounds):
         xs, ys = [], []
         for s, ch in zip(samples, choice, strict=True):
