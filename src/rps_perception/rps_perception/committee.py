@@ -4,8 +4,8 @@ One ELM's random layer mixes all of its inputs.  Among the gesture features, 324
 and 67 shape measures (rings, extent profile, region measures), the shape measures carry a
 sixth of every hidden unit's input.  Two ELMs, one on the shape measures and one on the HOG,
 each see their own group whole.  The mean of their scores is more accurate than one ELM on
-everything, at the same cost per frame: 0.852-0.862 against 0.847 on rendered frames, over
-seeds and sizes (docs/perception.md).  It is still an ELM: every member has a random hidden
+everything, at about the same cost per frame: 0.852-0.871 against 0.847 on rendered frames,
+over seeds and sizes (docs/perception.md).  It is still an ELM: every member has a random hidden
 layer and output weights from regularised least squares.
 """
 

@@ -1,7 +1,7 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
-    rps-train-elm --data DIR --out MODEL [--groups shape+hog] [--hidden 2000,3000]
-                  [--components 0,120] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
+    rps-train-elm --data DIR --out MODEL [--groups shape+hog] [--hidden 3000,3000]
+                  [--components 0,100] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
@@ -92,9 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--groups", choices=sorted(training.GROUPS), default="shape+hog",
                     help="feature groups, one ELM each (default shape+hog; all: one ELM on all)")  # fmt: skip
     ap.add_argument("--hidden", default=None, help="hidden units per group, comma-separated "
-                    "(default 2000,3000 for shape+hog, 4000 for all)")  # fmt: skip
+                    "(default 3000,3000 for shape+hog, 4000 for all)")  # fmt: skip
     ap.add_argument("--components", default=None, help="principal axes each group's inputs are projected onto, "
-                    "comma-separated, 0 = no projection (default 0,120 for shape+hog, 150 for all)")  # fmt: skip
+                    "comma-separated, 0 = no projection (default 0,100 for shape+hog, 150 for all)")  # fmt: skip
     ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
     ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
                     help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")

@@ -31,15 +31,22 @@ from rps_perception.features import N_FEATURES, N_SHAPE_FEATURES
 
 ROUNDS = 3
 # The shipped classifier: an ELM on the 67 shape measures and one on the 324 HOG values, their
-# scores averaged (rps_perception.committee).  On 40000 rendered frames (seed 1, masks), frame
-# accuracy on seed 2 was 0.857-0.8595 over two seeds, against 0.847 for one ELM on all features
-# (4000 units, 150 axes); shape 1000 / 3000 units gave 0.8535 / 0.858, HOG 2000 / 4000 units
-# 0.8525 / 0.8625, the HOG without projection 0.8515, a third group (region measures apart)
-# 0.845-0.85.  Per frame it reads 2.1 MB of weights, the single ELM 2.6 MB.
+# scores averaged (rps_perception.committee).  Trained on 40000 rendered frames (seed 1, masks),
+# frame accuracy on seed 2 (two seeds of the random layers each):
+#   one ELM on all features (4000 units, 150 axes)      0.847
+#   shape 2000 / HOG 3000 units, HOG on 120 axes        0.857, 0.8595
+#   shape 3000 / HOG 4000, 120 axes                     0.864, 0.8685
+#   shape 4000 / HOG 3000, 100 axes                     0.863, 0.8665
+#   shape 3000 / HOG 3000, 100 axes (these)             0.859, 0.868
+#   shape 5000 / HOG 4000, 120 axes                     0.871 (one seed)
+# Units cost training time as their square (the Gram matrix): with 4000 + 3000, training on
+# 5000 unmasked images took 28.4 s on 2 cores, too close to the 30 s target; 3000 + 3000 fit
+# 28 % faster.  Per frame they read 2.1 MB of weights (the single ELM 2.6 MB).
 COMMITTEE = (
-    MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=2000),  # 67 inputs: no projection needed
-    MemberSpec("hog", N_SHAPE_FEATURES, N_FEATURES, n_hidden=3000, n_components=120),  # 120 of 324
-    #   axes hold most of the HOG's variance, and make the member 2.5x cheaper to evaluate
+    MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),  # 67 inputs: no projection needed
+    MemberSpec("hog", N_SHAPE_FEATURES, N_FEATURES, n_hidden=3000, n_components=100),  # 100 of 324
+    #   axes hold most of the HOG's variance (120 gave the same accuracy), and make the member
+    #   3x cheaper to evaluate
 )
 SINGLE = (MemberSpec("all", 0, N_FEATURES, n_hidden=4000, n_components=150),)  # one ELM on every feature:
 #   150 of 391 principal axes keep 93 % of the variance; 100 / 120 / 150 / 200 / all 391 gave
