@@ -12,6 +12,12 @@ from rps_interfaces import topics
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _log_tails(out: Path, lines: int = 8) -> dict[str, str]:
+    """The last lines of every node log of a session (what a failed assertion should show)."""
+    logs = sorted((out / "logs").glob("*.log"))
+    return {p.name: "\n".join(p.read_text(errors="replace").splitlines()[-lines:]) for p in logs}
+
+
 def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     out = tmp_path / "session"
     env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
@@ -31,7 +37,7 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     # command-line values win over the params files (--seed reaches the nodes)
     assert "seed 4, checkpoints to" in (out / "logs" / "learner.log").read_text()
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["trials"] >= 4 and summary["answered"] >= 1
+    assert summary["trials"] >= 4 and summary["answered"] >= 1, (summary, _log_tails(out))
     # no node is left behind
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
     assert left.stdout.strip() == ""
@@ -49,9 +55,9 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     redo = yaml.safe_load((again / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     recorded_again = {t["topic_metadata"]["name"]: t["message_count"] for t in redo["topics_with_message_count"]}
     for topic in (topics.ROBOT_MOVE, topics.TUTOR_MOVE):  # the game as it was played
-        assert recorded_again.get(topic) == recorded.get(topic), (topic, recorded_again, recorded)
+        assert recorded_again.get(topic) == recorded.get(topic), (topic, recorded_again, recorded, _log_tails(again))
     resummary = json.loads((again / "summary.json").read_text())
-    assert resummary["trials"] == summary["trials"] and resummary["answered"] >= 1
+    assert resummary["trials"] == summary["trials"] and resummary["answered"] >= 1, (resummary, summary)
     assert recorded_again.get(topics.LEARNER_PATHWAYS, 0) > 0  # the new learner's own state
 
 
