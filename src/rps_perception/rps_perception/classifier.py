@@ -14,9 +14,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from rps_perception import features, hand_finder
 from rps_perception.committee import GestureModel, load_model
 from rps_perception.elm import ModelFileError
-from rps_perception.features import N_FEATURES, candidate_features, compile_kernels
+from rps_perception.features import N_FEATURES, candidate_features
 from rps_perception.hand_finder import Candidate, find_candidates
 from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, SkinFilterParams, filtered_mask
 
@@ -85,7 +86,8 @@ class GestureClassifier:
         # reductions split over threads can round differently from run to run; with one
         # thread a frame always gets the same answer
         cv2.setNumThreads(1)
-        compile_kernels()
+        features.compile_kernels()  # numba: compiled (or loaded from its cache) now, not on the
+        hand_finder.compile_kernels()  #   first frame with a hand
         self.skin = skin
         self.max_candidates = max_candidates
         self.min_area = min_area

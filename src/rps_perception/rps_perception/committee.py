@@ -132,9 +132,9 @@ class ELMCommittee:
                 prefix = f"m{i}."
                 own = {k[len(prefix) :]: v for k, v in arrays.items() if k.startswith(prefix)}
                 model.members.append(ExtremeLearningMachine.from_state(m["elm"], own, f"{where} member {i}"))
+        except ModelFileError:
+            raise
         except (KeyError, TypeError, ValueError) as exc:
-            if isinstance(exc, ModelFileError):
-                raise
             raise ModelFileError(f"{where}: not a readable committee ({exc})") from None
         for spec, member in zip(specs, model.members, strict=True):
             if member.n_features_in_ != spec.stop - spec.start or spec.stop > n_features:

@@ -22,7 +22,6 @@ import cv2
 import numpy as np
 from numba import njit
 
-from rps_perception import hand_finder
 from rps_perception.hand_finder import CROP_RADII, Candidate
 
 RING_RADII = np.linspace(1.2, 3.6, 13)  # in R: from just outside the palm to past the fingertips
@@ -237,9 +236,8 @@ def _orientation(cx: float, cy: float, r: float, m: dict) -> np.ndarray:
 
 
 def compile_kernels() -> None:
-    """Compile (or load from numba's cache) the sampling kernels and the hand finder's now, so
-    that the first frame with a hand is not the one that pays for it."""
-    hand_finder.compile_kernels()
+    """Compile (or load from numba's cache) the sampling kernels now, so that the first frame
+    with a hand is not the one that pays for it."""
     mask = np.ones((8, 8), np.uint8)
     _mask_profile(mask, 4.0, 4.0, 1.0, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY)
     _longest_circular_run(np.zeros(4, np.bool_))

@@ -17,6 +17,7 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from tqdm import tqdm
@@ -66,8 +67,6 @@ def format_confusion(result: dict) -> str:
 
 def _members(specs: tuple[MemberSpec, ...], hidden: str | None, components: str | None) -> list[MemberSpec]:
     """The groups' specs with ``--hidden`` / ``--components`` (comma lists, one value per group) applied."""
-    from dataclasses import replace
-
     out = list(specs)
     for flag, text, field in (("--hidden", hidden, "n_hidden"), ("--components", components, "n_components")):
         if text is None:
@@ -85,16 +84,23 @@ def _members(specs: tuple[MemberSpec, ...], hidden: str | None, components: str 
     return out
 
 
+def _defaults(field: str) -> str:
+    """The default of ``--hidden`` / ``--components`` for each choice of ``--groups``, as help text."""
+    return ", ".join(
+        f"{','.join(str(getattr(s, field) or 0) for s in specs)} for {name}" for name, specs in training.GROUPS.items()
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
     ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
     ap.add_argument("--groups", choices=sorted(training.GROUPS), default="shape+hog",
                     help="feature groups, one ELM each (default shape+hog; all: one ELM on all)")  # fmt: skip
-    ap.add_argument("--hidden", default=None, help="hidden units per group, comma-separated "
-                    "(default 3000,3000 for shape+hog, 4000 for all)")  # fmt: skip
+    ap.add_argument("--hidden", default=None,
+                    help=f"hidden units per group, comma-separated (default {_defaults('n_hidden')})")  # fmt: skip
     ap.add_argument("--components", default=None, help="principal axes each group's inputs are projected onto, "
-                    "comma-separated, 0 = no projection (default 0,100 for shape+hog, 150 for all)")  # fmt: skip
+                    f"comma-separated, 0 = no projection (default {_defaults('n_components')})")  # fmt: skip
     ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
     ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
                     help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")
