@@ -22,15 +22,15 @@ def rendered(tmp_path_factory):
 
 def test_train_then_evaluate_a_folder(rendered, tmp_path, capsys):
     out = tmp_path / "m.npz"
-    argv = ["--data", str(rendered), "--out", str(out), "--hidden", "300,200", "--quiet", "--workers", "1"]
+    argv = ["--data", str(rendered), "--out", str(out), "--hidden", "300,200,150", "--quiet", "--workers", "1"]
     rc = train_elm.main(argv)
     assert rc == 0 and out.is_file() and out.with_suffix(".confusion.png").is_file()
     printed = capsys.readouterr().out
     report = json.loads([line for line in printed.splitlines() if line.startswith("{")][-1])
     assert report["images"] == 160 and report["held_out"] == 32 and 0.0 <= report["accuracy"] <= 1.0
     model = load_model(out)
-    assert isinstance(model, ELMCommittee) and [m.n_hidden for m in model.members] == [300, 200]
-    assert [m.n_components for m in model.members] == [None, 100]  # the defaults of the groups
+    assert isinstance(model, ELMCommittee) and [m.n_hidden for m in model.members] == [300, 200, 150]
+    assert [m.n_components for m in model.members] == [None, 100, 100]  # the defaults of the groups
     assert model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
 
     sheet = tmp_path / "errors.png"
@@ -51,7 +51,7 @@ def test_training_options_are_checked(rendered, tmp_path, capsys):
     with pytest.raises(SystemExit):
         train_elm.main(["--data", str(rendered), "--out", str(tmp_path / "m.npz"), "--balance", "2"])
     assert "--balance" in capsys.readouterr().err
-    for bad in (["--hidden", "300"], ["--hidden", "a,b"], ["--components", "0,-1"]):  # two groups: two values
+    for bad in (["--hidden", "300"], ["--hidden", "a,b"], ["--components", "0,-1,0"]):  # three groups: three values
         with pytest.raises(SystemExit):
             train_elm.main(["--data", str(rendered), "--out", str(tmp_path / "m.npz"), *bad])
         assert bad[0] in capsys.readouterr().err

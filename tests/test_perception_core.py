@@ -230,10 +230,12 @@ def test_shipped_model_loads_and_classifies_rendered_frames():
     assert acc > 0.5  # far above chance (0.25) on frames the model never saw
 
 
-def test_hog_patch_follows_the_hand_when_it_turns():
+@pytest.mark.parametrize(("prefix", "same"), [("hog_", 0.9), ("inner_hog_", 0.85)])  # the inner patch, at
+def test_hog_patch_follows_the_hand_when_it_turns(prefix, same):  # 8 px per R, sees the turned outline's jaggies
     from rps_perception.features import FEATURE_NAMES
 
-    hog = np.char.startswith(np.array(FEATURE_NAMES), "hog_")
+    hog = np.char.startswith(np.array(FEATURE_NAMES), prefix)
+    assert hog.sum() == 324
     img = draw_hand_shape(2)
     feats = []
     for angle in (0, 30, 150):
@@ -247,9 +249,28 @@ def test_hog_patch_follows_the_hand_when_it_turns():
     other = draw_hand_shape(5)
     cand = find_candidates(filtered_mask(other))[0]
     five = candidate_features(cand, cv2.cvtColor(other, cv2.COLOR_RGB2GRAY))[hog]
-    assert np.corrcoef(feats[0], feats[1])[0, 1] > 0.9
-    assert np.corrcoef(feats[0], feats[2])[0, 1] > 0.9
-    assert np.corrcoef(feats[0], five)[0, 1] < min(np.corrcoef(feats[0], feats[1])[0, 1], 0.9)
+    assert np.corrcoef(feats[0], feats[1])[0, 1] > same
+    assert np.corrcoef(feats[0], feats[2])[0, 1] > same
+    assert np.corrcoef(feats[0], five)[0, 1] < min(np.corrcoef(feats[0], feats[1])[0, 1], same)
+
+
+def test_inner_patch_is_the_middle_of_the_outer_one_at_twice_the_resolution():
+    from rps_perception.features import CROP_RADII, INNER_HALF_WIDTH, orientation, turned_patch
+
+    img = draw_hand_shape(3)
+    grey = cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)
+    cand = find_candidates(filtered_mask(img))[0]
+    rot = orientation(*cand.centre, cand.radius, cv2.moments(cand.mask, binaryImage=True))
+    outer = turned_patch(grey, cand, rot, CROP_RADII).astype(float)
+    inner = turned_patch(grey, cand, rot, INNER_HALF_WIDTH).astype(float)
+    assert outer.shape == inner.shape == (32, 32) and INNER_HALF_WIDTH == CROP_RADII / 2
+    middle = outer[8:24, 8:24]  # [-2 R, 2 R] of the outer patch, at 16 px
+    shrunk = cv2.resize(inner, (16, 16), interpolation=cv2.INTER_AREA)
+    assert middle.std() > 10  # the hand's edge runs through it: the comparison means something
+    assert np.corrcoef(shrunk.ravel(), middle.ravel())[0, 1] > 0.9
+    assert np.abs(shrunk - middle).mean() < 0.1 * (middle.max() - middle.min())
+    # and it is not the same as the patch off-centre
+    assert np.corrcoef(shrunk.ravel(), outer[0:16, 0:16].ravel())[0, 1] < 0.9
 
 
 def _nearest_samples(mask, cx, cy, r, dx, dy):

@@ -4,9 +4,11 @@ Rock, paper and scissors differ in how many fingers leave the palm, so the featu
 what crosses circles around the palm centre (a finger is a run of skin on a ring), describe the
 outline's extent in every direction (rotation-invariant Fourier magnitudes and quantiles), and
 add classic region measures (solidity, convexity defects, Hu moments, holes) and gradient
-histograms (HOG) of the grey image in a patch turned to the region's principal axis.  All of
-them are invariant to the hand's size and position; all but the HOG to its rotation and to
-left versus right.  (A 16x16 silhouette block was dropped: without it accuracy was the same,
+histograms (HOG) of the grey image in two patches turned to the region's principal axis: one
+over the whole crop (8 R across) and one over the inner 4 R at twice the resolution, where the
+fingers' outlines and a fist's knuckles are drawn with 8 px per R instead of 4.  All of them are
+invariant to the hand's size and position; all but the HOG to its rotation and to left versus
+right.  (A 16x16 silhouette block was dropped: without it accuracy was the same,
 0.821 against 0.816, and 256 fewer inputs make the ELM twice as fast.)
 
 The ring and ray sampling runs in numba (one pass over 1500 samples instead of a dozen numpy
@@ -47,6 +49,10 @@ _QUANTILE_INDEX = np.minimum((np.array([0.10, 0.25, 0.50, 0.75, 0.90, 1.0]) * RA
 PATCH_SIZE = 32  # grey-level patch over [-4 R, 4 R]^2, same orientation as the silhouette
 # gradient histograms of the patch: the edges of fingers show even where the skin mask has
 # merged the hand with a skin-coloured background
+INNER_HALF_WIDTH = 2.0  # in R: the inner patch covers [-2 R, 2 R]^2 (palm and finger roots) in the
+#   same 32 px, so at 8 px per R.  As a third committee member, its HOG took frame accuracy on
+#   rendered seed 2 from 0.866 to 0.8845 (two seeds each; 1.5 R: 0.883, 2.5 R: 0.878, 3.0 R:
+#   0.872; 48 px or full-resolution patches at 2-2.5 R: 0.882-0.885, at more cost)
 _HOG = cv2.HOGDescriptor((PATCH_SIZE, PATCH_SIZE), (16, 16), (8, 8), (8, 8), 9)
 
 
@@ -59,12 +65,14 @@ def _feature_names() -> list[str]:
               "hole_fraction", "holes", "touches_border", "elongation", "beyond_crop", "radius_frac"]  # fmt: skip
     names += [f"hu_{i}" for i in range(7)]
     names += [f"hog_{i}" for i in range(_HOG.getDescriptorSize())]
+    names += [f"inner_hog_{i}" for i in range(_HOG.getDescriptorSize())]
     return names
 
 
 FEATURE_NAMES = tuple(_feature_names())
 N_FEATURES = len(FEATURE_NAMES)
-N_SHAPE_FEATURES = FEATURE_NAMES.index("hog_0")  # the shape measures come first, the HOG after them
+N_SHAPE_FEATURES = FEATURE_NAMES.index("hog_0")  # the shape measures come first, the HOG after them,
+N_OUTER_FEATURES = FEATURE_NAMES.index("inner_hog_0")  # then the inner patch's HOG
 
 
 @njit(cache=True, nogil=True)
@@ -172,25 +180,30 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     ]  # fmt: skip
     hu = cv2.HuMoments(m).ravel()
     f += (-np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0).tolist()
-    rot = _orientation(cx, cy, r, m)
-    return np.concatenate([np.asarray(f, dtype=np.float32), _patch_hog(grey, cand, rot)])
+    rot = orientation(cx, cy, r, m)
+    return np.concatenate([
+        np.asarray(f, dtype=np.float32), _HOG.compute(turned_patch(grey, cand, rot, CROP_RADII)).ravel(),
+        _HOG.compute(turned_patch(grey, cand, rot, INNER_HALF_WIDTH)).ravel(),
+    ])  # fmt: skip
 
 
-def _patch_hog(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray) -> np.ndarray:
-    """HOG of the grey frame around the candidate, in the turned frame of :func:`_orientation` (32 x 32)."""
-    # image px -> crop px: (p - origin) * s ; crop px -> frame units: crop_to_frame ; then x2 for 32 px
+def turned_patch(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray, half_width: float) -> np.ndarray:
+    """The grey frame over [-half_width R, half_width R]^2 about the palm, in the turned frame of
+    :func:`orientation` (``crop_to_frame``), sampled to PATCH_SIZE x PATCH_SIZE."""
+    # image px -> crop px: (p - origin) * s ; crop px -> frame units (centre FRAME_SIZE / 2):
+    # crop_to_frame ; frame units -> patch px: (u - FRAME_SIZE / 2) * k + PATCH_SIZE / 2
     # (the 2x3 product written out: a dozen scalar products instead of four small numpy calls)
-    s, k = cand.scale, PATCH_SIZE / FRAME_SIZE
+    s, k = cand.scale, PATCH_SIZE / FRAME_SIZE * CROP_RADII / half_width
     ox, oy = -cand.origin[0] * s, -cand.origin[1] * s
+    shift = PATCH_SIZE / 2 - k * FRAME_SIZE / 2
     (a, b, c), (d, e, f) = crop_to_frame.tolist()
     to_patch = np.array([
-        [k * (a * s), k * (b * s), k * (a * ox + b * oy + c)],
-        [k * (d * s), k * (e * s), k * (d * ox + e * oy + f)],
+        [k * (a * s), k * (b * s), k * (a * ox + b * oy + c) + shift],
+        [k * (d * s), k * (e * s), k * (d * ox + e * oy + f) + shift],
     ])  # fmt: skip
-    patch = cv2.warpAffine(
+    return cv2.warpAffine(
         grey, to_patch, (PATCH_SIZE, PATCH_SIZE), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_REPLICATE
     )
-    return _HOG.compute(patch).ravel()
 
 
 @njit(cache=True, nogil=True)
@@ -215,7 +228,7 @@ def _longest_circular_run(flags: np.ndarray) -> int:
     return best
 
 
-def _orientation(cx: float, cy: float, r: float, m: dict) -> np.ndarray:
+def orientation(cx: float, cy: float, r: float, m: dict) -> np.ndarray:
     """The 2x3 map from crop pixels to a 16x16 frame over [-4 R, 4 R]^2 about the palm, turned so
     that the region's principal axis is vertical with its mass centre below the palm."""
     if m["m00"] <= 0:

@@ -1,14 +1,15 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
-    rps-train-elm --data DIR --out MODEL [--groups shape+hog] [--hidden 3000,3000]
-                  [--components 0,100] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
+    rps-train-elm --data DIR --out MODEL [--groups shape+hog+inner] [--hidden 2500,2500,2500]
+                  [--components 0,100,100] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
 model.  ``--refit-all`` then retrains on every image before saving.  The model is a committee of
-ELMs on feature groups (``--groups shape+hog``, the default: one ELM on the shape measures, one on
-the HOG) or one ELM on every feature (``--groups all``); ``--hidden`` and ``--components`` give one
-value per group.
+ELMs on feature groups (``--groups shape+hog+inner``, the default: one ELM on the shape measures,
+one on the HOG of the whole crop, one on the HOG of its inner patch; ``shape+hog``: the first two)
+or one ELM on every feature (``--groups all``); ``--hidden`` and ``--components`` give one value
+per group.
 """
 
 from __future__ import annotations
@@ -95,8 +96,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
     ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
-    ap.add_argument("--groups", choices=sorted(training.GROUPS), default="shape+hog",
-                    help="feature groups, one ELM each (default shape+hog; all: one ELM on all)")  # fmt: skip
+    ap.add_argument("--groups", choices=sorted(training.GROUPS), default=training.DEFAULT_GROUPS,
+                    help=f"feature groups, one ELM each (default {training.DEFAULT_GROUPS}; all: one ELM on all)")
     ap.add_argument("--hidden", default=None,
                     help=f"hidden units per group, comma-separated (default {_defaults('n_hidden')})")  # fmt: skip
     ap.add_argument("--components", default=None, help="principal axes each group's inputs are projected onto, "

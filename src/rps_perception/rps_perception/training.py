@@ -27,31 +27,38 @@ from rps_interfaces.gesture_data import mask_path
 from rps_perception.classifier import NONE, WORK_SCALE, GestureClassifier, frame_candidates
 from rps_perception.committee import ELMCommittee, MemberSpec
 from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
-from rps_perception.features import N_FEATURES, N_SHAPE_FEATURES
+from rps_perception.features import N_FEATURES, N_OUTER_FEATURES, N_SHAPE_FEATURES
 
 ROUNDS = 3
-# The shipped classifier: an ELM on the 67 shape measures and one on the 324 HOG values, their
-# scores averaged (rps_perception.committee).  Trained on 40000 rendered frames (seed 1, masks),
-# frame accuracy on seed 2 (two seeds of the random layers each):
-#   one ELM on all features (4000 units, 150 axes)      0.847
-#   shape 2000 / HOG 3000 units, HOG on 120 axes        0.857, 0.8595
-#   shape 3000 / HOG 4000, 120 axes                     0.864, 0.8685
-#   shape 4000 / HOG 3000, 100 axes                     0.863, 0.8665
-#   shape 3000 / HOG 3000, 100 axes (these)             0.859, 0.868
-#   shape 5000 / HOG 4000, 120 axes                     0.871 (one seed)
-# Units cost training time as their square (the Gram matrix): with 4000 + 3000, training on
-# 5000 unmasked images took 28.4 s on 2 cores, too close to the 30 s target; 3000 + 3000 fit
-# 28 % faster.  Per frame they read 2.1 MB of weights (the single ELM 2.6 MB).
+# The shipped classifier: an ELM on the 67 shape measures, one on the 324 HOG values of the whole
+# crop and one on the 324 of the inner patch, their scores averaged (rps_perception.committee).
+# Trained on 40000 rendered frames (seed 1, masks), frame accuracy on seed 2 (two seeds of the
+# random layers each):
+#   one ELM on all shape and outer HOG features (4000 units, 150 axes)   0.847
+#   shape 3000 / HOG 3000 units, HOG on 100 axes (shipped until 2026-12-16)   0.8685, 0.863
+#   shape 3000 / HOG 4000, 120 axes                                       0.864, 0.8685
+#   shape / HOG / inner HOG, 2000 units each, HOGs on 100 axes            0.8755, 0.8735
+#   the same, 2500 units each (these)                                     0.8835, 0.882
+#   the same, 3000 units each                                             0.8845, 0.8845
+#   3000 each and a fourth member on the HOG at 3 R                       0.883, 0.8815
+# Units cost training time as their square (the Gram matrix): 3 x 2500 costs what 2 x 3000 did
+# (training on 5000 unmasked images had to stay under 30 s on 2 cores), 3 x 3000 44 % more.
 COMMITTEE = (
-    MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),  # 67 inputs: no projection needed
-    MemberSpec("hog", N_SHAPE_FEATURES, N_FEATURES, n_hidden=3000, n_components=100),  # 100 of 324
-    #   axes hold most of the HOG's variance (120 gave the same accuracy), and make the member
+    MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=2500),  # 67 inputs: no projection needed
+    MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=2500, n_components=100),  # 100 of
+    #   324 axes hold most of the HOG's variance (120 gave the same accuracy), and make the member
     #   3x cheaper to evaluate
+    MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=100),
 )
+SHAPE_HOG = (
+    MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),
+    MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=3000, n_components=100),
+)  # the committee shipped until 2026-12-16
 SINGLE = (MemberSpec("all", 0, N_FEATURES, n_hidden=4000, n_components=150),)  # one ELM on every feature:
-#   150 of 391 principal axes keep 93 % of the variance; 100 / 120 / 150 / 200 / all 391 gave
-#   0.841 / 0.836 / 0.847 / 0.848 / 0.846, and 2000 / 3000 / 4000 units 0.83 / 0.85 / 0.86 (earlier features)
-GROUPS = {"shape+hog": COMMITTEE, "all": SINGLE}
+#   on the shape and outer HOG features, 150 of 391 principal axes kept 93 % of the variance;
+#   100 / 120 / 150 / 200 / all 391 gave 0.841 / 0.836 / 0.847 / 0.848 / 0.846
+GROUPS = {"shape+hog+inner": COMMITTEE, "shape+hog": SHAPE_HOG, "all": SINGLE}
+DEFAULT_GROUPS = "shape+hog+inner"
 ALPHA = 1e-2  # ridge penalty relative to the mean of diag(H^T H); 1e-3 was no better
 CLASS_BALANCE = 0.5  # examples are weighted by (1 / class frequency) ** this.  "none" regions
 #   (faces, walls, arms, every region of a none image) outnumber each hand class about 4 to 1;
