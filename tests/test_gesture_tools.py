@@ -81,6 +81,18 @@ def test_evaluate_photos_of_any_format_and_size(rendered, tmp_path, capsys):
     assert res["n"] == 4 and res["unreadable"] == 1 and res["classes"] == ["paper"]
 
 
+def test_the_hand_over_none_margin_moves_frames_between_none_and_the_hands(rendered, capsys):
+    counts = {}
+    for margin in ("-5", "-0.1", "5"):
+        assert eval_gestures.main(["--data", str(rendered), "--json", "--min-margin", margin]) == 0
+        conf = np.array(json.loads(capsys.readouterr().out)["confusion"])
+        counts[margin] = conf[:, 3].sum()  # frames read as none
+    # a margin no score reaches calls every frame none; one every candidate beats leaves only
+    # the frames without any candidate
+    assert counts["5"] == 160
+    assert counts["-5"] < counts["-0.1"] < counts["5"]
+
+
 def test_a_model_of_another_feature_version_is_refused_clearly(rendered, tmp_path, capsys):
     rng = np.random.default_rng(0)
     old = ExtremeLearningMachine(20).fit(rng.normal(size=(40, 10)), rng.choice(["rock", "none"], 40))

@@ -1,8 +1,9 @@
 """The gesture classifier: skin filter -> hand candidates -> features -> ELM.
 
 Every candidate region is scored by the ELM over rock, paper, scissors and none; the frame's
-answer is the candidate whose best hand class beats its "none" score by the widest margin, or
-"none" when no candidate does (a face, a wall, a bare arm, or no skin at all).
+answer is the candidate whose best hand class beats its "none" score by the widest margin, if
+that margin is above ``MIN_MARGIN``, or "none" when no candidate's is (a face, a wall, a bare
+arm, or no skin at all).
 """
 
 from __future__ import annotations
@@ -30,6 +31,13 @@ MIN_PALM_RADIUS = 8.0  # camera px: regions whose widest inscribed circle is sma
 #   described at all; the smallest rendered palm has 9.3 (a 24 px palm), and this drops 18 %
 #   of the other candidates (speckle, thin arms, bits of clutter)
 WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
+MIN_MARGIN = -0.1  # a candidate is a hand when its best hand score beats its none score by more
+#   than this.  Below 0, because the least-squares scores lean to none, the class that holds
+#   most training regions.  Chosen on 8000 held-out frames of seed 1 (a committee fitted on the
+#   other 32000): frame accuracy 0.879 / 0.882 / 0.884 / 0.885 / 0.8865 / 0.888 at 0 / -0.05 /
+#   -0.1 / -0.15 / -0.2 / -0.3; on seed 2 none recall went 0.992 / 0.990 / 0.990 / 0.984 /
+#   0.982 / 0.964.  -0.1 takes most of the gain while a frame without a hand is still called
+#   so 99 times in 100 (the robot sees no hand most of the time)
 
 
 def default_model_path() -> Path:
@@ -42,7 +50,7 @@ class GestureResult:
     """What one frame shows."""
 
     label: str  # rock / paper / scissors / none
-    margin: float  # best hand score minus the none score of the chosen candidate (<= 0: none)
+    margin: float  # best hand score minus the none score of the chosen candidate (<= min_margin: none)
     box: tuple[int, int, int, int] | None = None  # (x, y, w, h) of the chosen candidate
     scores: dict[str, float] = field(default_factory=dict)
 
@@ -72,7 +80,7 @@ class GestureClassifier:
 
     def __init__(self, model: GestureModel | str | Path | None = None,
                  skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
-                 min_area: int = MIN_AREA, min_margin: float = 0.0) -> None:  # fmt: skip
+                 min_area: int = MIN_AREA, min_margin: float = MIN_MARGIN) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = load_model(model or default_model_path())
         self.model = model

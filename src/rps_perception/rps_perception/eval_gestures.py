@@ -1,13 +1,15 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
-    rps-eval-gestures --data DIR [--model MODEL] [--json] [--errors PNG]
+    rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
 Prints accuracy, per-class recall, the confusion matrix (rows true, columns predicted, in the
 order rock, paper, scissors, none of the classes found) and ms per frame (filter + features +
 ELM, image decoding excluded).  ``--errors PNG`` draws the misread images (up to 48) to one
 contact sheet, each with its true and read class and the region the answer came from: the
-quickest way to see why a model fails on your own photos.
+quickest way to see why a model fails on your own photos.  ``--min-margin`` is the hand-over-none
+margin a frame must beat to show a hand (the gesture node's ``min_margin``): lower finds more
+hands and calls more empty frames hands.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rps_perception.classifier import GestureClassifier
+from rps_perception.classifier import MIN_MARGIN, GestureClassifier
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
 from rps_perception.train_elm import format_confusion
@@ -94,12 +96,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-eval-gestures", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
     ap.add_argument("--model", type=Path, default=None, help="model file (default: the one shipped)")
+    ap.add_argument("--min-margin", type=float, default=MIN_MARGIN,
+                    help=f"hand-over-none margin a frame must beat to show a hand (default {MIN_MARGIN})")  # fmt: skip
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
     ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
     errors: list | None = [] if args.errors else None
     try:
-        clf = GestureClassifier(args.model)
+        clf = GestureClassifier(args.model, min_margin=args.min_margin)
         result = evaluate_folder(clf, args.data, errors)
         if args.errors:
             error_sheet(errors, args.errors)

@@ -26,7 +26,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from rps_interfaces import topics
-from rps_perception.classifier import GestureClassifier
+from rps_perception.classifier import MIN_MARGIN, GestureClassifier
 from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
 from rps_perception.stability import GestureDebouncer
@@ -43,7 +43,8 @@ class GestureNode(Node):
         stable = declare(self, "stable_frames", 4, "frames of one class in a row before it is published", lo=1, hi=60)
         release = declare(self, "release_frames", 3, "frames without a hand that end a showing", lo=1, hi=120)
         min_margin = declare(
-            self, "min_margin", 0.0, "ELM hand-over-none margin below which a frame shows no hand", lo=-5.0, hi=5.0
+            self, "min_margin", MIN_MARGIN, "ELM hand-over-none margin at or below which a frame shows no hand",
+            lo=-5.0, hi=5.0,
         )
         self.fit_other_sizes = declare(
             self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
