@@ -230,6 +230,32 @@ def test_shipped_model_loads_and_classifies_rendered_frames():
     assert acc > 0.5  # far above chance (0.25) on frames the model never saw
 
 
+def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypatch):
+    from rps_perception import classifier
+
+    clf = GestureClassifier()
+    calls = []
+    real = classifier.part_features
+    monkeypatch.setattr(classifier, "part_features", lambda frame: calls.append(1) or real(frame))
+    branches = set()
+    for i, c in enumerate(["rock", "paper", "scissors", "none"] * 8):
+        img = render_scene(c, scene_rng(91, i)).image
+        calls.clear()
+        result = clf.classify(img)
+        frame = classifier.frame_regions(img)
+        _, feats = classifier.region_features(frame)
+        region_margin = clf.margins(clf.model.decision_function(feats))[1].max() if len(feats) else -np.inf
+        large = any(r.area >= classifier.SPLIT_MIN_AREA for r in frame.regions)
+        split = bool(calls)
+        assert split == (large and region_margin <= classifier.SPLIT_SKIP_MARGIN)
+        if split or not large:  # then every candidate was scored: the same answer as scoring them all
+            assert result.label == clf.decide(classifier.frame_candidates(img)[1])[0]
+        else:  # the split was skipped for a region that is a hand by more than the skip margin
+            assert result.label != "none" and result.margin > classifier.SPLIT_SKIP_MARGIN
+        branches.add((split, large))
+    assert {(True, True), (False, True)} <= branches  # both ways were taken
+
+
 @pytest.mark.parametrize(("prefix", "same"), [("hog_", 0.9), ("inner_hog_", 0.85)])  # the inner patch, at
 def test_hog_patch_follows_the_hand_when_it_turns(prefix, same):  # 8 px per R, sees the turned outline's jaggies
     from rps_perception.features import FEATURE_NAMES

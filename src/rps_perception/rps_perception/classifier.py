@@ -19,7 +19,14 @@ from rps_perception import features, hand_finder
 from rps_perception.committee import GestureModel, load_model
 from rps_perception.elm import ModelFileError
 from rps_perception.features import N_FEATURES, candidate_features
-from rps_perception.hand_finder import Candidate, find_candidates
+from rps_perception.hand_finder import (
+    SPLIT_MIN_AREA,
+    Candidate,
+    Region,
+    colour_part_candidates,
+    region_candidates,
+    skin_regions,
+)
 from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, SkinFilterParams, filtered_mask
 
 HAND_CLASSES = ("rock", "paper", "scissors")
@@ -38,6 +45,11 @@ MIN_MARGIN = -0.1  # a candidate is a hand when its best hand score beats its no
 #   -0.1 / -0.15 / -0.2 / -0.3; on seed 2 none recall went 0.992 / 0.990 / 0.990 / 0.984 /
 #   0.982 / 0.964.  -0.1 takes most of the gain while a frame without a hand is still called
 #   so 99 times in 100 (the robot sees no hand most of the time)
+SPLIT_SKIP_MARGIN = 0.4  # a region that is a hand by this margin is not split by colour: its parts
+#   are a hand merged with a wall or face only when the region itself is not clearly a hand.
+#   On 2000 rendered frames (seed 2) the answers were as accurate as with every part scored
+#   (0.8885 at 0.4, 0.8885 at 1.0, 0.887 at 0.2, 0.8835 at 0), and 37 % of frames skipped the
+#   split: 2.9 candidates described per frame instead of 3.6
 
 
 def default_model_path() -> Path:
@@ -55,24 +67,68 @@ class GestureResult:
     scores: dict[str, float] = field(default_factory=dict)
 
 
-def frame_candidates(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
-                     min_area: int = MIN_AREA) -> tuple[list[Candidate], np.ndarray]:  # fmt: skip
-    """Candidate regions of a frame and their features (n, N_FEATURES); no model needed.
+@dataclass
+class FrameRegions:
+    """A frame at half resolution (WORK_SCALE) and its skin regions, before any is described."""
 
-    The skin mask is made at full resolution; regions are found and described at half
-    resolution (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature,
-    at a quarter of the cost.  Candidate coordinates are in half-resolution pixels.
-    """
+    small: np.ndarray  # (h, w, 3) uint8 rgb at half resolution
+    regions: list[Region]
+    min_area: int  # the smallest region or part kept, in half-resolution pixels
+    _grey: np.ndarray | None = None
+
+    @property
+    def grey(self) -> np.ndarray:
+        """The half-resolution frame in grey levels (made on first use)."""
+        if self._grey is None:
+            self._grey = cv2.cvtColor(self.small, cv2.COLOR_RGB2GRAY)
+        return self._grey
+
+
+def frame_regions(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
+                  min_area: int = MIN_AREA) -> FrameRegions:  # fmt: skip
+    """The skin mask of a frame (full resolution) and its largest regions (half resolution)."""
     mask = filtered_mask(rgb, skin)
     h, w = mask.shape
     size = (max(1, round(w * WORK_SCALE)), max(1, round(h * WORK_SCALE)))
     small_mask = (cv2.resize(mask, size, interpolation=cv2.INTER_AREA) > 127).astype(np.uint8)
     small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
-    cands = find_candidates(small_mask, max_candidates, max(1, int(min_area * WORK_SCALE * WORK_SCALE)), small)
-    cands = [c for c in cands if c.radius / c.scale / WORK_SCALE >= MIN_PALM_RADIUS]
-    grey = cv2.cvtColor(small, cv2.COLOR_RGB2GRAY) if cands else None
-    feats = np.array([candidate_features(c, grey) for c in cands], np.float32).reshape(len(cands), N_FEATURES)
-    return cands, feats
+    min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
+    return FrameRegions(small, skin_regions(small_mask, max_candidates, min_small), min_small)
+
+
+def _palm_sized(cands: list[Candidate]) -> list[Candidate]:
+    return [c for c in cands if c.radius / c.scale / WORK_SCALE >= MIN_PALM_RADIUS]
+
+
+def region_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
+    """The frame's skin regions as candidates, and their features."""
+    return _described(_palm_sized(region_candidates(frame.regions)), frame)
+
+
+def part_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
+    """The colour-split parts of the frame's large regions as candidates, and their features."""
+    return _described(_palm_sized(colour_part_candidates(frame.regions, frame.small, frame.min_area)), frame)
+
+
+def _described(cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
+    if not cands:
+        return cands, np.zeros((0, N_FEATURES), np.float32)
+    return cands, np.array([candidate_features(c, frame.grey) for c in cands], np.float32)
+
+
+def frame_candidates(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
+                     min_area: int = MIN_AREA) -> tuple[list[Candidate], np.ndarray]:  # fmt: skip
+    """Every candidate of a frame (its regions, then their colour parts) and their features
+    (n, N_FEATURES); no model needed.  This is what training sees.
+
+    The skin mask is made at full resolution; regions are found and described at half
+    resolution (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature,
+    at a quarter of the cost.  Candidate coordinates are in half-resolution pixels.
+    """
+    frame = frame_regions(rgb, skin, max_candidates, min_area)
+    cands, feats = region_features(frame)
+    parts, part_feats = part_features(frame)
+    return cands + parts, np.concatenate([feats, part_feats])
 
 
 class GestureClassifier:
@@ -119,7 +175,11 @@ class GestureClassifier:
         """(label, chosen candidate, margin, its scores) for the features of a frame's candidates."""
         if len(feats) == 0:
             return NONE, None, -np.inf, None
-        scores = self.model.decision_function(feats)
+        return self._decide(self.model.decision_function(feats))
+
+    def _decide(self, scores: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
+        if len(scores) == 0:
+            return NONE, None, -np.inf, None
         cls, margin = self.margins(scores)
         k = int(np.argmax(margin))
         if margin[k] <= self.min_margin:
@@ -127,12 +187,22 @@ class GestureClassifier:
         return str(self.model.classes_[cls[k]]), k, float(margin[k]), scores[k]
 
     def classify(self, rgb: np.ndarray) -> GestureResult:
-        """Classify one (H, W, 3) uint8 rgb frame."""
-        cands, feats = self.candidates(rgb)
-        label, k, margin, scores = self.decide(feats)
-        named = (
-            {} if scores is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), scores, strict=True)}
-        )
+        """Classify one (H, W, 3) uint8 rgb frame.
+
+        The skin regions are scored first; their colour-split parts only when no region is
+        already a hand by more than SPLIT_SKIP_MARGIN (see there).
+        """
+        frame = frame_regions(rgb, self.skin, self.max_candidates, self.min_area)
+        cands, feats = region_features(frame)
+        scores = self.model.decision_function(feats) if len(feats) else np.zeros((0, len(self.model.classes_)))
+        confident = len(scores) > 0 and float(self.margins(scores)[1].max()) > SPLIT_SKIP_MARGIN
+        if not confident and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
+            parts, part_feats = part_features(frame)
+            if parts:
+                cands = cands + parts
+                scores = np.concatenate([scores, self.model.decision_function(part_feats)])
+        label, k, margin, best = self._decide(scores)
+        named = {} if best is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), best, strict=True)}
         box = None
         if label != NONE and k is not None:
             box = tuple(int(round(v / WORK_SCALE)) for v in cands[k].box)

@@ -3,7 +3,10 @@
 Every connected skin region large enough is a candidate; which one is the hand (and not the
 face, a skin-coloured wall or a bare arm) is decided by the classifier, which was trained to
 answer "none" for those.  A large region may be a hand merged with a skin-coloured surface
-behind it, so it is also split into its two dominant colours and the parts become candidates.
+behind it, so it is also split into its dominant colours (SPLIT_CLUSTERS) and the parts become
+candidates: ``skin_regions`` finds the regions, ``region_candidates`` and
+``colour_part_candidates`` make the two kinds of candidate (the classifier makes the second
+only when the first holds no clear hand), ``find_candidates`` makes both.
 
 Each candidate is normalised around its palm: the centre of the largest inscribed circle (the
 maximum of the distance transform; the palm is the widest part of a hand and forearm) and that
@@ -57,17 +60,26 @@ class Candidate:
         return self.origin[0], self.origin[1], int(round(w / self.scale)), int(round(h / self.scale))
 
 
-def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 120,
-                    rgb: np.ndarray | None = None) -> list[Candidate]:  # fmt: skip
-    """The ``max_candidates`` largest skin regions of at least ``min_area`` pixels, and, with
-    ``rgb`` given, the largest colour-split parts of the large ones (up to as many again)."""
+@dataclass
+class Region:
+    """One connected skin region, cut out of the mask (shrunk to at most MAX_CROP px)."""
+
+    mask: np.ndarray  # uint8 0/1, the region in its (shrunk) bounding box
+    origin: tuple[int, int]  # image position (x, y) of its bounding box
+    box_size: tuple[int, int]  # (w, h) of its bounding box in the image
+    scale: float  # crop pixels per image pixel (<= 1)
+    area: int  # pixels of the region in the image
+    sides: tuple[bool, bool, bool, bool]  # it reaches the image's left, top, right, bottom edge
+
+
+def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) -> list[Region]:
+    """The ``max_regions`` largest connected regions of at least ``min_area`` pixels of a skin mask."""
     n, labels, stats, _ = cv2.connectedComponentsWithStats((mask > 0).astype(np.uint8), connectivity=8)
     if n <= 1:
         return []
-    order = np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable")[:max_candidates] + 1
+    order = np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable")[:max_regions] + 1
     h, w = mask.shape
-    out: list[Candidate] = []
-    parts: list[tuple] = []  # colour-split parts: (area, mask, origin, sides, scale)
+    out: list[Region] = []
     for lab in order:
         x, y, bw, bh, area = (int(v) for v in stats[lab])
         if area < min_area:
@@ -77,20 +89,42 @@ def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 1
         if s < 1.0:
             size = (max(1, round(bw * s)), max(1, round(bh * s)))
             region = (cv2.resize(region * 255, size, interpolation=cv2.INTER_AREA) > 127).astype(np.uint8)
-        sides = (x == 0, y == 0, x + bw == w, y + bh == h)
-        cand = _candidate(region, (x, y), s, area, sides)
-        if cand is not None:
-            out.append(cand)
-        if rgb is not None and area >= SPLIT_MIN_AREA:
-            crop = rgb[y : y + bh, x : x + bw]
-            if s < 1.0:
-                crop = cv2.resize(crop, (region.shape[1], region.shape[0]), interpolation=cv2.INTER_AREA)
-            parts += _split_by_colour(region, crop, (x, y), s, min_area, (w, h))
+        out.append(Region(region, (x, y), (bw, bh), s, area, (x == 0, y == 0, x + bw == w, y + bh == h)))
+    return out
+
+
+def region_candidates(regions: list[Region]) -> list[Candidate]:
+    """Each region normalised around its palm (regions with no pixel left after shrinking are dropped)."""
+    out = [_candidate(r.mask, r.origin, r.scale, r.area, r.sides) for r in regions]
+    return [c for c in out if c is not None]
+
+
+def colour_part_candidates(regions: list[Region], rgb: np.ndarray, min_area: int) -> list[Candidate]:
+    """The MAX_SPLIT_PARTS largest colour-split parts, over all regions of at least SPLIT_MIN_AREA
+    pixels, of the (H, W, 3) uint8 ``rgb`` image the mask was made from, as candidates."""
+    h, w = rgb.shape[:2]
+    parts: list[tuple] = []  # (area, mask, origin, sides, scale)
+    for r in regions:
+        if r.area < SPLIT_MIN_AREA:
+            continue
+        (x, y), (bw, bh) = r.origin, r.box_size
+        crop = rgb[y : y + bh, x : x + bw]
+        if r.scale < 1.0:
+            crop = cv2.resize(crop, (r.mask.shape[1], r.mask.shape[0]), interpolation=cv2.INTER_AREA)
+        parts += _split_by_colour(r.mask, crop, r.origin, r.scale, min_area, (w, h))
     parts.sort(key=lambda p: -p[0])  # only the largest parts over all regions are described
-    for area, sub, origin, sides, s in parts[:MAX_SPLIT_PARTS]:
-        cand = _candidate(sub, origin, s, area, sides)
-        if cand is not None:
-            out.append(cand)
+    out = [_candidate(sub, origin, s, area, sides) for area, sub, origin, sides, s in parts[:MAX_SPLIT_PARTS]]
+    return [c for c in out if c is not None]
+
+
+def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 120,
+                    rgb: np.ndarray | None = None) -> list[Candidate]:  # fmt: skip
+    """The ``max_candidates`` largest skin regions of at least ``min_area`` pixels, and, with
+    ``rgb`` given, the largest colour-split parts of the large ones (up to MAX_SPLIT_PARTS more)."""
+    regions = skin_regions(mask, max_candidates, min_area)
+    out = region_candidates(regions)
+    if rgb is not None:
+        out += colour_part_candidates(regions, rgb, min_area)
     return out
 
 
