@@ -162,9 +162,10 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
             defects = None
         if defects is not None:
             depth = defects[:, 0, 3] / 256.0 / r
-            d05, d10, dmax = float((depth > 0.5).sum()), float((depth > 1.0).sum()), float(depth.max())
+            d05, d10 = float(np.count_nonzero(depth > 0.5)), float(np.count_nonzero(depth > 1.0))
+            dmax = float(depth.max())
     holes = cand.holes
-    hole_px = cv2.countNonZero(holes)
+    hole_px = int(np.count_nonzero(holes))  # numpy's count: a tenth of cv2's call cost on a small crop
     n_holes = cv2.connectedComponents(holes, connectivity=8)[0] - 1 if hole_px else 0
     elong = 1.0
     if m["m00"] > 0:
@@ -174,7 +175,7 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
         elong = math.sqrt(max(lam2, 1e-9) / max(lam1, 1e-9))
     f += [
         area / (math.pi * r * r), area / hull_area, perimeter**2 / (4 * math.pi * max(area, 1.0)), d05, d10, dmax,
-        hole_px / max(cv2.countNonZero(mask), 1), float(min(n_holes, 5)),
+        hole_px / max(int(np.count_nonzero(mask)), 1), float(min(n_holes, 5)),
         float(cand.touches_border), elong, float(cand.area) * cand.scale**2 / max(area, 1.0),
         r / cand.scale / max(image_shape),
     ]  # fmt: skip
