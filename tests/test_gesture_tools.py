@@ -30,7 +30,7 @@ def test_train_then_evaluate_a_folder(rendered, tmp_path, capsys):
     assert report["images"] == 160 and report["held_out"] == 32 and 0.0 <= report["accuracy"] <= 1.0
     model = load_model(out)
     assert isinstance(model, ELMCommittee) and [m.n_hidden for m in model.members] == [300, 200, 150]
-    assert [m.n_components for m in model.members] == [None, 100, 100]  # the defaults of the groups
+    assert [m.n_components for m in model.members] == [None, 64, 64]  # the defaults of the groups
     assert model.classes_.tolist() == ["rock", "paper", "scissors", "none"]
 
     sheet = tmp_path / "errors.png"

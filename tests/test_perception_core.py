@@ -281,21 +281,25 @@ def test_hog_patch_follows_the_hand_when_it_turns(prefix, same):  # 8 px per R, 
 
 
 def test_inner_patch_is_the_middle_of_the_outer_one_at_twice_the_resolution():
-    from rps_perception.features import CROP_RADII, INNER_HALF_WIDTH, orientation, turned_patch
+    from rps_perception.features import CROP_RADII, INNER_HALF_WIDTH, orientation, turned_patch, turned_patches
 
     img = draw_hand_shape(3)
     grey = cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)
     cand = find_candidates(filtered_mask(img))[0]
     rot = orientation(*cand.centre, cand.radius, cv2.moments(cand.mask, binaryImage=True))
-    outer = turned_patch(grey, cand, rot, CROP_RADII).astype(float)
-    inner = turned_patch(grey, cand, rot, INNER_HALF_WIDTH).astype(float)
-    assert outer.shape == inner.shape == (32, 32) and INNER_HALF_WIDTH == CROP_RADII / 2
-    middle = outer[8:24, 8:24]  # [-2 R, 2 R] of the outer patch, at 16 px
-    shrunk = cv2.resize(inner, (16, 16), interpolation=cv2.INTER_AREA)
-    assert middle.std() > 10  # the hand's edge runs through it: the comparison means something
-    assert np.corrcoef(shrunk.ravel(), middle.ravel())[0, 1] > 0.9
-    assert np.abs(shrunk - middle).mean() < 0.1 * (middle.max() - middle.min())
-    # and it is not the same as the patch off-centre
+    both = turned_patches(grey, cand, rot)
+    assert both.shape == (32, 64) and INNER_HALF_WIDTH == CROP_RADII / 2
+    outer, inner = both[:, :32].astype(float), both[:, 32:]
+    # the inner patch is sampled where a warp of [-2 R, 2 R] alone would sample
+    assert np.array_equal(inner, turned_patch(grey, cand, rot, INNER_HALF_WIDTH))
+    # the outer one is the area average of the same fine warp: close to a direct coarse warp
+    direct = turned_patch(grey, cand, rot, CROP_RADII).astype(float)
+    assert direct.std() > 10  # the hand's edge runs through it: the comparison means something
+    assert np.corrcoef(outer.ravel(), direct.ravel())[0, 1] > 0.95
+    # and the inner patch is the outer one's middle, at twice the resolution
+    middle = outer[8:24, 8:24]
+    shrunk = cv2.resize(inner.astype(float), (16, 16), interpolation=cv2.INTER_AREA)
+    assert np.corrcoef(shrunk.ravel(), middle.ravel())[0, 1] > 0.95
     assert np.corrcoef(shrunk.ravel(), outer[0:16, 0:16].ravel())[0, 1] < 0.9
 
 

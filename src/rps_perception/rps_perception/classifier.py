@@ -45,11 +45,13 @@ MIN_MARGIN = -0.1  # a candidate is a hand when its best hand score beats its no
 #   -0.1 / -0.15 / -0.2 / -0.3; on seed 2 none recall went 0.992 / 0.990 / 0.990 / 0.984 /
 #   0.982 / 0.964.  -0.1 takes most of the gain while a frame without a hand is still called
 #   so 99 times in 100 (the robot sees no hand most of the time)
-SPLIT_SKIP_MARGIN = 0.4  # a region that is a hand by this margin is not split by colour: its parts
+SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split by colour: its parts
 #   are a hand merged with a wall or face only when the region itself is not clearly a hand.
-#   On 2000 rendered frames (seed 2) the answers were as accurate as with every part scored
-#   (0.8885 at 0.4, 0.8885 at 1.0, 0.887 at 0.2, 0.8835 at 0), and 37 % of frames skipped the
-#   split: 2.9 candidates described per frame instead of 3.6
+#   Chosen on 2000 rendered frames the shipped model never saw (seed 1, frames 40000-79999, every
+#   20th): accuracy 0.892 / 0.8935 / 0.894 / 0.894 at 0.4 / 0.6 / 0.8 / 1.0, and 0.894 with every
+#   part scored; at 0.8, 33 % of frames skip the split (2.9 candidates described per frame
+#   instead of 3.6).  The two-member model before tolerated 0.4: the right value moves with the
+#   model's calibration, so check it (tools in docs/perception.md) after retraining
 
 
 def default_model_path() -> Path:

@@ -49,11 +49,13 @@ _QUANTILE_INDEX = np.minimum((np.array([0.10, 0.25, 0.50, 0.75, 0.90, 1.0]) * RA
 PATCH_SIZE = 32  # grey-level patch over [-4 R, 4 R]^2, same orientation as the silhouette
 # gradient histograms of the patch: the edges of fingers show even where the skin mask has
 # merged the hand with a skin-coloured background
-INNER_HALF_WIDTH = 2.0  # in R: the inner patch covers [-2 R, 2 R]^2 (palm and finger roots) in the
-#   same 32 px, so at 8 px per R.  As a third committee member, its HOG took frame accuracy on
+INNER_HALF_WIDTH = CROP_RADII / 2  # in R: the inner patch covers [-2 R, 2 R]^2 (palm and finger
+#   roots) in the same 32 px, so at 8 px per R: the middle of one 64 px warp whose area-averaged
+#   half is the outer patch (turned_patches).  As a third committee member, its HOG took frame accuracy on
 #   rendered seed 2 from 0.866 to 0.8845 (two seeds each; 1.5 R: 0.883, 2.5 R: 0.878, 3.0 R:
 #   0.872; 48 px or full-resolution patches at 2-2.5 R: 0.882-0.885, at more cost)
 _HOG = cv2.HOGDescriptor((PATCH_SIZE, PATCH_SIZE), (16, 16), (8, 8), (8, 8), 9)
+_HOG_STRIDE = (PATCH_SIZE, PATCH_SIZE)  # both patches side by side in one call: two windows
 
 
 def _feature_names() -> list[str]:
@@ -183,27 +185,37 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     f += (-np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0).tolist()
     rot = orientation(cx, cy, r, m)
     return np.concatenate([
-        np.asarray(f, dtype=np.float32), _HOG.compute(turned_patch(grey, cand, rot, CROP_RADII)).ravel(),
-        _HOG.compute(turned_patch(grey, cand, rot, INNER_HALF_WIDTH)).ravel(),
+        np.asarray(f, dtype=np.float32), _HOG.compute(turned_patches(grey, cand, rot), _HOG_STRIDE).ravel(),
     ])  # fmt: skip
 
 
-def turned_patch(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray, half_width: float) -> np.ndarray:
+def turned_patches(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray) -> np.ndarray:
+    """The outer patch ([-4 R, 4 R]^2 at 4 px per R) and the inner one ([-2 R, 2 R]^2 at 8 px per R)
+    side by side, (PATCH_SIZE, 2 PATCH_SIZE): one warp at the inner patch's resolution, of which the
+    outer patch is the area-averaged half and the inner one the middle."""
+    fine = turned_patch(grey, cand, crop_to_frame, CROP_RADII, 2 * PATCH_SIZE)
+    q = PATCH_SIZE // 2
+    outer = cv2.resize(fine, (PATCH_SIZE, PATCH_SIZE), interpolation=cv2.INTER_AREA)
+    return np.hstack([outer, fine[q : q + PATCH_SIZE, q : q + PATCH_SIZE]])
+
+
+def turned_patch(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray, half_width: float,
+                 size: int = PATCH_SIZE) -> np.ndarray:  # fmt: skip
     """The grey frame over [-half_width R, half_width R]^2 about the palm, in the turned frame of
-    :func:`orientation` (``crop_to_frame``), sampled to PATCH_SIZE x PATCH_SIZE."""
+    :func:`orientation` (``crop_to_frame``), sampled to size x size."""
     # image px -> crop px: (p - origin) * s ; crop px -> frame units (centre FRAME_SIZE / 2):
     # crop_to_frame ; frame units -> patch px: (u - FRAME_SIZE / 2) * k + PATCH_SIZE / 2
     # (the 2x3 product written out: a dozen scalar products instead of four small numpy calls)
-    s, k = cand.scale, PATCH_SIZE / FRAME_SIZE * CROP_RADII / half_width
+    s, k = cand.scale, size / FRAME_SIZE * CROP_RADII / half_width
     ox, oy = -cand.origin[0] * s, -cand.origin[1] * s
-    shift = PATCH_SIZE / 2 - k * FRAME_SIZE / 2
+    shift = size / 2 - k * FRAME_SIZE / 2
     (a, b, c), (d, e, f) = crop_to_frame.tolist()
     to_patch = np.array([
         [k * (a * s), k * (b * s), k * (a * ox + b * oy + c) + shift],
         [k * (d * s), k * (e * s), k * (d * ox + e * oy + f) + shift],
     ])  # fmt: skip
     return cv2.warpAffine(
-        grey, to_patch, (PATCH_SIZE, PATCH_SIZE), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_REPLICATE
+        grey, to_patch, (size, size), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_REPLICATE
     )
 
 

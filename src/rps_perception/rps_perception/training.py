@@ -38,17 +38,22 @@ ROUNDS = 3
 #   shape 3000 / HOG 3000 units, HOG on 100 axes (shipped until 2026-12-16)   0.8685, 0.863
 #   shape 3000 / HOG 4000, 120 axes                                       0.864, 0.8685
 #   shape / HOG / inner HOG, 2000 units each, HOGs on 100 axes            0.8755, 0.8735
-#   the same, 2500 units each (these)                                     0.8835, 0.882
+#   the same, 2500 units each                                             0.8835, 0.882
 #   the same, 3000 units each                                             0.8845, 0.8845
 #   3000 each and a fourth member on the HOG at 3 R                       0.883, 0.8815
+# and, with the margin of -0.1 (classifier.MIN_MARGIN) and both patches from one warp
+# (features.turned_patches):
+#   2500 units each, HOGs on 100 axes                                     0.8885, 0.889
+#   2500 units each, HOGs on 64 axes (these)                              0.89, 0.89
 # Units cost training time as their square (the Gram matrix): 3 x 2500 costs what 2 x 3000 did
 # (training on 5000 unmasked images had to stay under 30 s on 2 cores), 3 x 3000 44 % more.
+# 64 instead of 100 axes cut the weights read per frame by a quarter (before the margin and the
+# one warp, 64 / 80 / 100 axes gave 0.8855-0.8885 / 0.886-0.8875 / 0.8885-0.887).
 COMMITTEE = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=2500),  # 67 inputs: no projection needed
-    MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=2500, n_components=100),  # 100 of
-    #   324 axes hold most of the HOG's variance (120 gave the same accuracy), and make the member
-    #   3x cheaper to evaluate
-    MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=100),
+    MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=2500, n_components=64),  # 64 of
+    #   324 axes hold most of the HOG's variance, and make the member 5x cheaper to evaluate
+    MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=64),
 )
 SHAPE_HOG = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),
