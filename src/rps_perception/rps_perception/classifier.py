@@ -38,19 +38,20 @@ MIN_PALM_RADIUS = 8.0  # camera px: regions whose widest inscribed circle is sma
 #   described at all; the smallest rendered palm has 9.3 (a 24 px palm), and this drops 18 %
 #   of the other candidates (speckle, thin arms, bits of clutter)
 WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
-MIN_MARGIN = -0.1  # a candidate is a hand when its best hand score beats its none score by more
-#   than this.  Below 0, because the least-squares scores lean to none, the class that holds
-#   most training regions.  Chosen on 8000 held-out frames of seed 1 (a committee fitted on the
-#   other 32000): frame accuracy 0.879 / 0.882 / 0.884 / 0.885 / 0.8865 / 0.888 at 0 / -0.05 /
-#   -0.1 / -0.15 / -0.2 / -0.3; on seed 2 none recall went 0.992 / 0.990 / 0.990 / 0.984 /
-#   0.982 / 0.964.  -0.1 takes most of the gain while a frame without a hand is still called
-#   so 99 times in 100 (the robot sees no hand most of the time)
+MIN_MARGIN = 0.0  # a candidate is a hand when its best hand score beats its none score by more
+#   than this.  Least-squares scores lean to none, the class of most training regions; the class
+#   weights (training.CLASS_BALANCE = 0.7) now correct that in the fit.  With weights of 0.5 a
+#   margin of -0.1 did the same (0.879 -> 0.884 on held-out seed-1 frames); with 0.7, on 2000
+#   seed-1 frames the model never saw, 0 / -0.1 gave 0.8995 / 0.9003 at none recall 0.979 /
+#   0.968.  0 keeps a frame without a hand called so 98 times in 100 (the robot sees no hand
+#   most of the time, and every false hand is a move that was not made)
 SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split by colour: its parts
 #   are a hand merged with a wall or face only when the region itself is not clearly a hand.
 #   Chosen on 2000 rendered frames the shipped model never saw (seed 1, frames 40000-79999, every
 #   20th): accuracy 0.892 / 0.8935 / 0.894 / 0.894 at 0.4 / 0.6 / 0.8 / 1.0, and 0.894 with every
 #   part scored; at 0.8, 33 % of frames skip the split (2.9 candidates described per frame
-#   instead of 3.6).  The two-member model before tolerated 0.4: the right value moves with the
+#   instead of 3.6); after the class weights went to 0.7, 0.8 again lost nothing there (0.8985)
+#   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
 #   model's calibration, so check it (tools in docs/perception.md) after retraining
 
 

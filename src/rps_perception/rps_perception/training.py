@@ -65,10 +65,13 @@ SINGLE = (MemberSpec("all", 0, N_FEATURES, n_hidden=4000, n_components=150),)  #
 GROUPS = {"shape+hog+inner": COMMITTEE, "shape+hog": SHAPE_HOG, "all": SINGLE}
 DEFAULT_GROUPS = "shape+hog+inner"
 ALPHA = 1e-2  # ridge penalty relative to the mean of diag(H^T H); 1e-3 was no better
-CLASS_BALANCE = 0.5  # examples are weighted by (1 / class frequency) ** this.  "none" regions
+CLASS_BALANCE = 0.7  # examples are weighted by (1 / class frequency) ** this.  "none" regions
 #   (faces, walls, arms, every region of a none image) outnumber each hand class about 4 to 1;
-#   unweighted, the least-squares fit leans to "none" and calls found hands none.  0.5 was best
-#   of 0 / 0.5 / 0.7 / 1 on rendered frames (frame accuracy 0.81 / 0.87 / 0.87 / 0.86, 4000 units)
+#   unweighted, the least-squares fit leans to "none" and calls found hands none.  With one ELM,
+#   0 / 0.5 / 0.7 / 1 gave frame accuracy 0.81 / 0.87 / 0.87 / 0.86 (4000 units).  With the
+#   three-member committee, on 2000 seed-1 frames it never saw (two seeds; none recall after
+#   the slash): 0.5 -> 0.8905 / 0.99, 0.7 -> 0.8995 / 0.979, 1.0 -> 0.895 / 0.936; seeds 2 and 3
+#   agreed (0.8821 -> 0.8908).  Heavier weights trade none recall for hands: 0.7 keeps it near 0.98
 
 
 @dataclass
