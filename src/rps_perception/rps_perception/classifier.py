@@ -174,11 +174,15 @@ class GestureClassifier:
         none = scores[:, self._none_idx] if self._none_idx is not None else 0.0
         return np.asarray(self._hand_idx)[best], hand[np.arange(len(hand)), best] - none
 
+    def scores(self, feats: np.ndarray) -> np.ndarray:
+        """ELM scores (n, n_classes) of candidate features (n, N_FEATURES); none needed for n = 0."""
+        if len(feats) == 0:
+            return np.zeros((0, len(self.model.classes_)), np.float32)
+        return self.model.decision_function(feats)
+
     def decide(self, feats: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
         """(label, chosen candidate, margin, its scores) for the features of a frame's candidates."""
-        if len(feats) == 0:
-            return NONE, None, -np.inf, None
-        return self._decide(self.model.decision_function(feats))
+        return self._decide(self.scores(feats))
 
     def _decide(self, scores: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
         if len(scores) == 0:
@@ -197,13 +201,13 @@ class GestureClassifier:
         """
         frame = frame_regions(rgb, self.skin, self.max_candidates, self.min_area)
         cands, feats = region_features(frame)
-        scores = self.model.decision_function(feats) if len(feats) else np.zeros((0, len(self.model.classes_)))
+        scores = self.scores(feats)
         confident = len(scores) > 0 and float(self.margins(scores)[1].max()) > SPLIT_SKIP_MARGIN
         if not confident and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
             parts, part_feats = part_features(frame)
             if parts:
                 cands = cands + parts
-                scores = np.concatenate([scores, self.model.decision_function(part_feats)])
+                scores = np.concatenate([scores, self.scores(part_feats)])
         label, k, margin, best = self._decide(scores)
         named = {} if best is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), best, strict=True)}
         box = None

@@ -204,7 +204,7 @@ def turned_patch(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray, h
     """The grey frame over [-half_width R, half_width R]^2 about the palm, in the turned frame of
     :func:`orientation` (``crop_to_frame``), sampled to size x size."""
     # image px -> crop px: (p - origin) * s ; crop px -> frame units (centre FRAME_SIZE / 2):
-    # crop_to_frame ; frame units -> patch px: (u - FRAME_SIZE / 2) * k + PATCH_SIZE / 2
+    # crop_to_frame ; frame units -> patch px: (u - FRAME_SIZE / 2) * k + size / 2
     # (the 2x3 product written out: a dozen scalar products instead of four small numpy calls)
     s, k = cand.scale, size / FRAME_SIZE * CROP_RADII / half_width
     ox, oy = -cand.origin[0] * s, -cand.origin[1] * s

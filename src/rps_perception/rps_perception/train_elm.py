@@ -1,7 +1,7 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
     rps-train-elm --data DIR --out MODEL [--groups shape+hog+inner] [--hidden 2500,2500,2500]
-                  [--components 0,64,64] [--alpha 1e-2] [--balance 0.5] [--seed 0] [--holdout 0.2]
+                  [--components 0,64,64] [--alpha 1e-2] [--balance 0.7] [--seed 0] [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the

@@ -41,10 +41,11 @@ ROUNDS = 3
 #   the same, 2500 units each                                             0.8835, 0.882
 #   the same, 3000 units each                                             0.8845, 0.8845
 #   3000 each and a fourth member on the HOG at 3 R                       0.883, 0.8815
-# and, with the margin of -0.1 (classifier.MIN_MARGIN) and both patches from one warp
+# and, with a hand-over-none margin of -0.1 (classifier.MIN_MARGIN before the class weights went
+# to 0.7) and both patches from one warp
 # (features.turned_patches):
 #   2500 units each, HOGs on 100 axes                                     0.8885, 0.889
-#   2500 units each, HOGs on 64 axes (these)                              0.89, 0.89
+#   2500 units each, HOGs on 64 axes (these; then class weights 0.7, below)  0.89, 0.89
 # Units cost training time as their square (the Gram matrix): 3 x 2500 costs what 2 x 3000 did
 # (training on 5000 unmasked images had to stay under 30 s on 2 cores), 3 x 3000 44 % more.
 # 64 instead of 100 axes cut the weights read per frame by a quarter (before the margin and the
