@@ -38,8 +38,9 @@ def test_clean_mask_removes_speckles_and_fills_pinholes():
     mask[20:80, 20:80] = 255
     mask[50, 50] = 0  # a nail highlight
     mask[5, 5] = 255  # a speck of noise
-    out = clean_mask(mask, SkinFilterParams())
+    out = clean_mask(mask, SkinFilterParams(open_px=3, close_px=3))
     assert out[50, 50] == 255 and out[5, 5] == 0
+    assert clean_mask(mask, SkinFilterParams(open_px=0, close_px=0)) is mask  # 0 and 0: untouched
 
 
 def test_skin_filter_params_refuse_bad_bounds():
@@ -409,6 +410,47 @@ def test_colour_split_kernels_match_brute_force():
     assert (np.delete(labels, inside) == 0).all()
     pairs = [np.linalg.norm(a - b) for i, a in enumerate(centres.astype(np.float64)) for b in centres[i + 1 :]]
     assert np.isclose(_widest_gap(centres.astype(np.float64)), max(pairs))
+
+
+def test_opened_parts_equal_opencv_opening_and_components_cluster_by_cluster():
+    from rps_perception.hand_finder import _KERNEL3, _opened_parts
+
+    rng = np.random.default_rng(11)
+    for trial in range(40):
+        h, w = rng.integers(8, 60, 2)
+        blobs = cv2.resize(rng.integers(0, 4, (max(2, h // 6), max(2, w // 6))).astype(np.uint8), (int(w), int(h)),
+                           interpolation=cv2.INTER_NEAREST)  # fmt: skip
+        cluster = np.where(rng.random((h, w)) < 0.08, rng.integers(0, 4, (h, w)), blobs).astype(np.uint8)
+        wanted = np.array([False, True, trial % 3 != 0, True])
+        s, min_area, max_px = 0.5, 6.0, 0.9 * np.count_nonzero(cluster)
+        labels, stats = _opened_parts(cluster, wanted, s, min_area, max_px)
+        expect = []  # what the hand finder did before, with OpenCV
+        for k in range(1, 4):
+            if not wanted[k]:
+                continue
+            part = cv2.morphologyEx((cluster == k).astype(np.uint8), cv2.MORPH_OPEN, _KERNEL3)
+            n, lab, st, _ = cv2.connectedComponentsWithStats(part, connectivity=8)
+            expect += [(lab == i, st[i]) for i in range(1, n) if st[i, 4] / (s * s) >= min_area and st[i, 4] < max_px]
+        assert len(expect) > 0 or trial % 3 == 0
+        # the same parts (OpenCV may number two parts of one cluster in another order)
+        got = sorted((stats[i - 1].tolist(), np.flatnonzero(labels == i).tolist()) for i in range(1, len(stats) + 1))
+        assert got == sorted((st.tolist(), np.flatnonzero(mask).tolist()) for mask, st in expect)
+        assert set(np.unique(labels).tolist()) <= set(range(len(expect) + 1))
+
+
+def test_palm_of_a_region_at_the_edge_is_the_widest_point_farthest_from_it():
+    from rps_perception.hand_finder import _farthest_from_contact
+
+    filled = np.zeros((40, 30), np.uint8)
+    filled[5:38, 10:20] = 1  # a strip from the bottom edge (row 37 = 40 - pad - 1 with pad 2) upwards
+    dist = cv2.distanceTransform(filled, cv2.DIST_L2, 3)
+    tie = 0.8 * dist.max()
+    y, x = _farthest_from_contact(filled, dist, tie, 2, False, False, False, True)
+    assert dist[y, x] >= tie and y == int(np.argmax((dist >= tie).any(axis=1)))  # the topmost wide row
+    y2, x2 = _farthest_from_contact(filled, dist, tie, 2, False, True, False, False)  # top edge: row 2, empty
+    assert (y2, x2) == (-1, -1)
+    y3, _ = _farthest_from_contact(filled, dist, tie, 2, True, False, False, True)  # left (column 2) is empty too
+    assert y3 == y
 
 
 def test_committee_averages_members_on_their_columns_and_round_trips(tmp_path):

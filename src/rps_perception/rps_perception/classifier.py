@@ -89,12 +89,18 @@ class FrameRegions:
 
 def frame_regions(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
                   min_area: int = MIN_AREA) -> FrameRegions:  # fmt: skip
-    """The skin mask of a frame (full resolution) and its largest regions (half resolution)."""
-    mask = filtered_mask(rgb, skin)
-    h, w = mask.shape
+    """A frame at half resolution, its skin mask and its largest skin regions.
+
+    The skin filter runs on the half-resolution frame: each of its pixels is the mean of 2x2
+    camera pixels, which removes the speckle and pinholes an opening and closing removed at full
+    resolution, at a fifth of the cost.  (The mask made at full resolution, cleaned and then
+    halved, gave 0.8815 / 0.8855 frame accuracy against 0.8855 / 0.8905 this way: two seeds of
+    the random layers, 10000 training frames, 2000 of seed 2.)
+    """
+    h, w = rgb.shape[:2]
     size = (max(1, round(w * WORK_SCALE)), max(1, round(h * WORK_SCALE)))
-    small_mask = (cv2.resize(mask, size, interpolation=cv2.INTER_AREA) > 127).astype(np.uint8)
     small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+    small_mask = filtered_mask(small, skin)
     min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
     return FrameRegions(small, skin_regions(small_mask, max_candidates, min_small), min_small)
 
@@ -124,9 +130,9 @@ def frame_candidates(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILT
     """Every candidate of a frame (its regions, then their colour parts) and their features
     (n, N_FEATURES); no model needed.  This is what training sees.
 
-    The skin mask is made at full resolution; regions are found and described at half
-    resolution (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature,
-    at a quarter of the cost.  Candidate coordinates are in half-resolution pixels.
+    The skin mask is made, and regions are found and described, at half resolution
+    (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature, at a quarter
+    of the cost.  Candidate coordinates are in half-resolution pixels.
     """
     frame = frame_regions(rgb, skin, max_candidates, min_area)
     cands, feats = region_features(frame)

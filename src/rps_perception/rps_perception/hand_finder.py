@@ -144,20 +144,9 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
     dist = cv2.distanceTransform(filled, cv2.DIST_L2, 3)
     _, radius, _, (cx, cy) = cv2.minMaxLoc(dist)
     if any(sides):
-        contact = np.zeros_like(filled)
-        left, top, right, bottom = sides
-        if left:
-            contact[:, pad] = filled[:, pad]
-        if right:
-            contact[:, -pad - 1] = filled[:, -pad - 1]
-        if top:
-            contact[pad, :] = filled[pad, :]
-        if bottom:
-            contact[-pad - 1, :] = filled[-pad - 1, :]
-        if contact.any():
-            from_edge = cv2.distanceTransform((contact == 0).astype(np.uint8), cv2.DIST_L2, 3)
-            score = np.where(dist >= PALM_TIE * radius, from_edge, -1.0)
-            cy, cx = np.unravel_index(int(np.argmax(score)), score.shape)
+        at = _farthest_from_contact(filled, dist, PALM_TIE * radius, pad, *sides)
+        if at[0] >= 0:
+            cy, cx = at
             radius = float(dist[cy, cx])
     return Candidate(
         mask=filled, holes=filled - padded, centre=(float(cx), float(cy)), radius=max(float(radius), 1.0),
@@ -184,18 +173,12 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
     if _widest_gap(centres.astype(np.float64)) < SPLIT_MIN_DISTANCE:
         return []
     cluster = _nearest_centre(pixels, inside, centres).reshape(region.shape)  # 0 outside, 1.. inside
-    parts = []  # (area, labels image, label) of every part large enough, not the whole region again
     counts = np.bincount(cluster.ravel(), minlength=len(centres) + 1)
-    for k in range(1, len(centres) + 1):
-        if counts[k] / (s * s) < min_area:  # an opening only shrinks: no part of it can be large enough
-            continue
-        part = cv2.morphologyEx((cluster == k).astype(np.uint8), cv2.MORPH_OPEN, _KERNEL3)
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(part, connectivity=8)
-        for lab in range(1, n):
-            parea = int(stats[lab, cv2.CC_STAT_AREA])
-            if parea / (s * s) >= min_area and parea < SPLIT_MAX_SHARE * region_area:
-                parts.append((parea, labels, lab, stats[lab]))
-    parts.sort(key=lambda p: -p[0])
+    # an opening only shrinks: a cluster with too few pixels cannot hold a part large enough
+    wanted = counts / (s * s) >= min_area
+    labels, stats = _opened_parts(cluster, wanted, s, min_area, SPLIT_MAX_SHARE * region_area)
+    parts = [(int(st[4]), labels, lab, st) for lab, st in enumerate(stats, start=1)]  # (area, labels, label, box)
+    parts.sort(key=lambda p: (-p[0], int(p[3][1]), int(p[3][0])))  # the largest first; equal ones from the top left
     out = []
     for parea, labels, lab, st in parts[:MAX_SPLIT_PARTS]:
         px, py, pw, ph = (int(v) for v in st[:4])
@@ -204,6 +187,128 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
         sides = (ox <= 0, oy <= 0, ox + pw / s >= image_size[0] - 1, oy + ph / s >= image_size[1] - 1)
         out.append((int(round(parea / (s * s))), sub, (ox, oy), sides, s))
     return out
+
+
+@njit(cache=True, nogil=True)
+def _farthest_from_contact(filled: np.ndarray, dist: np.ndarray, tie: float, pad: int, left: bool, top: bool,
+                           right: bool, bottom: bool) -> tuple[int, int]:  # fmt: skip
+    """(y, x) of the pixel whose ``dist`` is at least ``tie`` and that lies farthest (Euclidean)
+    from where the region touches the image's edges, the rows and columns ``pad`` inside the
+    padded crop on the given sides; the first such pixel in row order on a tie; (-1, -1) if the
+    region touches no edge there.
+
+    The contact pixels lie on at most four lines, so they are kept as runs on those lines and
+    each pixel's distance is the least over the runs: no distance transform of the whole crop.
+    """
+    h, w = filled.shape
+    runs = np.empty((4 * (max(h, w) // 2 + 1), 4), np.int64)  # (axis, line, first, last): axis 0 = a row
+    n = 0
+    for side in range(4):
+        if not (left, top, right, bottom)[side]:
+            continue
+        on_row = side == 1 or side == 3
+        line = pad if side < 2 else (h - pad - 1 if on_row else w - pad - 1)
+        length = w if on_row else h
+        start = -1
+        for i in range(length + 1):
+            inside = i < length and (filled[line, i] if on_row else filled[i, line]) != 0
+            if inside and start < 0:
+                start = i
+            elif not inside and start >= 0:
+                runs[n, 0], runs[n, 1], runs[n, 2], runs[n, 3] = 0 if on_row else 1, line, start, i - 1
+                n += 1
+                start = -1
+    if n == 0:
+        return -1, -1
+    best, by, bx = -1.0, -1, -1
+    for y in range(h):
+        for x in range(w):
+            if dist[y, x] < tie:
+                continue
+            near = np.inf
+            for k in range(n):
+                along, across = (x, y) if runs[k, 0] == 0 else (y, x)  # position along the line, off it
+                gap = max(runs[k, 2] - along, 0, along - runs[k, 3])
+                off = across - runs[k, 1]
+                near = min(near, float(gap * gap + off * off))
+            if near > best:
+                best, by, bx = near, y, x
+    return by, bx
+
+
+@njit(cache=True, nogil=True)
+def _opened_parts(cluster: np.ndarray, wanted: np.ndarray, s: float, min_area: float,
+                  max_px: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The parts of a cluster label image (0 = outside the region, k = cluster k): each wanted
+    cluster's pixels after an opening by the 3x3 cross, cut into 8-connected components.
+
+    Returns an int32 image of part numbers (1 .., 0 elsewhere) and each part's (x, y, w, h,
+    area), for the parts of at least ``min_area`` image pixels (``s`` crop pixels per image
+    pixel) and fewer than ``max_px`` crop pixels, numbered cluster by cluster and, within one,
+    in the order a row-by-row scan first meets them.  These are the parts OpenCV's
+    morphologyEx(MORPH_OPEN) and connectedComponentsWithStats give cluster by cluster (an
+    erosion does not erode at the image's edge; tested), without a dozen calls on small images.
+    """
+    h, w = cluster.shape
+    eroded = np.zeros((h, w), np.bool_)
+    opened = np.zeros((h, w), np.int64)
+    for y in range(h):
+        for x in range(w):
+            k = cluster[y, x]
+            if k == 0 or not wanted[k]:
+                continue
+            up = y == 0 or cluster[y - 1, x] == k  # outside the image counts as inside (OpenCV's
+            down = y == h - 1 or cluster[y + 1, x] == k  #   default border for an erosion)
+            eroded[y, x] = up and down and (x == 0 or cluster[y, x - 1] == k) and (x == w - 1 or cluster[y, x + 1] == k)
+    for y in range(h):
+        for x in range(w):
+            k = cluster[y, x]
+            if k != 0 and wanted[k] and (eroded[y, x] or (y > 0 and eroded[y - 1, x] and cluster[y - 1, x] == k)
+                                         or (y < h - 1 and eroded[y + 1, x] and cluster[y + 1, x] == k)
+                                         or (x > 0 and eroded[y, x - 1] and cluster[y, x - 1] == k)
+                                         or (x < w - 1 and eroded[y, x + 1] and cluster[y, x + 1] == k)):  # fmt: skip
+                opened[y, x] = k
+    labels = np.zeros((h, w), np.int32)
+    stats = np.zeros((h * w // 2 + 1, 5), np.int64)
+    stack = np.empty((h * w, 2), np.int64)
+    n = 0
+    for k in range(1, wanted.shape[0]):
+        if not wanted[k]:
+            continue
+        for y0 in range(h):
+            for x0 in range(w):
+                if opened[y0, x0] != k or labels[y0, x0] != 0:
+                    continue
+                n += 1  # a new component: flood it (8-connected), then keep it or clear it
+                labels[y0, x0] = n
+                top, size, x_lo, x_hi, y_lo, y_hi = 1, 0, x0, x0, y0, y0
+                stack[0, 0], stack[0, 1] = y0, x0
+                while top > 0:
+                    top -= 1
+                    y, x = stack[top, 0], stack[top, 1]
+                    size += 1
+                    x_lo, x_hi, y_lo, y_hi = min(x_lo, x), max(x_hi, x), min(y_lo, y), max(y_hi, y)
+                    for dy in range(-1, 2):
+                        for dx in range(-1, 2):
+                            yy, xx = y + dy, x + dx
+                            if 0 <= yy < h and 0 <= xx < w and opened[yy, xx] == k and labels[yy, xx] == 0:
+                                labels[yy, xx] = n
+                                stack[top, 0], stack[top, 1] = yy, xx
+                                top += 1
+                if size / (s * s) >= min_area and size < max_px:
+                    stats[n - 1, 0], stats[n - 1, 1] = x_lo, y_lo
+                    stats[n - 1, 2], stats[n - 1, 3], stats[n - 1, 4] = x_hi - x_lo + 1, y_hi - y_lo + 1, size
+                else:  # too small or the whole region again: its pixels are no part
+                    for y in range(y_lo, y_hi + 1):
+                        for x in range(x_lo, x_hi + 1):
+                            if labels[y, x] == n:
+                                labels[y, x] = -1
+                    n -= 1
+    for y in range(h):
+        for x in range(w):
+            if labels[y, x] < 0:
+                labels[y, x] = 0
+    return labels, stats[:n].copy()
 
 
 @njit(cache=True, nogil=True)
@@ -239,7 +344,9 @@ def _nearest_centre(pixels: np.ndarray, inside: np.ndarray, centres: np.ndarray)
 def compile_kernels() -> None:
     """Compile (or load from numba's cache) the colour-split kernels now, not on the first large region."""
     _widest_gap(np.zeros((2, 3)))
+    _farthest_from_contact(np.ones((3, 3), np.uint8), np.ones((3, 3), np.float32), 0.5, 0, True, False, False, False)
     _nearest_centre(np.zeros((1, 3), np.float32), np.zeros(1, np.int64), np.zeros((2, 3), np.float32))
+    _opened_parts(np.ones((3, 3), np.uint8), np.ones(2, np.bool_), 1.0, 1.0, 10.0)
 
 
 def _fill_holes(region: np.ndarray) -> np.ndarray:

@@ -24,9 +24,13 @@ class SkinFilterParams:
     cb_max: int = 130  #   rendered scenes: more hand pixels found, no more background taken).
     y_min: int = 20  # luminance floor: below it chroma is camera noise (very dark skin in dim light
     #   sits at Y 20-30, so the floor is low)
-    open_px: int = 3  # opening removes speckles (camera noise, textured backgrounds)
-    close_px: int = 3  # closing fills nail highlights and creases; larger (5) merges fingers held
-    #   a few px apart, which is most of what tells paper and scissors from rock
+    open_px: int = 0  # opening (px; 0 = none) removes speckles (camera noise, textured backgrounds),
+    close_px: int = 0  #   closing fills nail highlights and creases.  The classifier filters the
+    #   half-resolution frame, whose area-averaging (2x2 camera px per pixel) already does both:
+    #   there a 3 px opening and closing (6 camera px) changed frame accuracy by less than the
+    #   random layer's noise (0.8865 / 0.8865 against 0.8855 / 0.8905 without, two seeds, 10000
+    #   training frames) and cost a tenth of a frame's time.  On a full-resolution frame, 3 and 3
+    #   are the sizes to use; 5 merges fingers held a few px apart
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming a bound that is out of range."""
@@ -35,8 +39,8 @@ class SkinFilterParams:
                 raise ValueError(f"skin filter {name}={getattr(self, name)} must be in 0..255")
         if self.cr_min > self.cr_max or self.cb_min > self.cb_max:
             raise ValueError("skin filter bounds: need cr_min <= cr_max and cb_min <= cb_max")
-        if self.open_px < 1 or self.close_px < 1:
-            raise ValueError("skin filter open_px and close_px must be >= 1")
+        if self.open_px < 0 or self.close_px < 0:
+            raise ValueError("skin filter open_px and close_px must be >= 0 (0: no opening or closing)")
 
 
 DEFAULT_SKIN_FILTER = SkinFilterParams()
@@ -58,9 +62,13 @@ def _kernel(size: int) -> np.ndarray:  # made once per size (read-only to OpenCV
 
 
 def clean_mask(mask: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -> np.ndarray:
-    """Opening then closing of a skin mask (uint8 0/255)."""
-    out = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _kernel(params.open_px))
-    return cv2.morphologyEx(out, cv2.MORPH_CLOSE, _kernel(params.close_px))
+    """Opening then closing of a skin mask (uint8 0/255); a size of 0 skips that step."""
+    out = mask
+    if params.open_px > 0:
+        out = cv2.morphologyEx(out, cv2.MORPH_OPEN, _kernel(params.open_px))
+    if params.close_px > 0:
+        out = cv2.morphologyEx(out, cv2.MORPH_CLOSE, _kernel(params.close_px))
+    return out
 
 
 def filtered_mask(rgb: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -> np.ndarray:
