@@ -236,8 +236,8 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
 
     clf = GestureClassifier()
     calls = []
-    real = classifier.part_features
-    monkeypatch.setattr(classifier, "part_features", lambda frame: calls.append(1) or real(frame))
+    real = classifier.part_candidate_list
+    monkeypatch.setattr(classifier, "part_candidate_list", lambda frame: calls.append(1) or real(frame))
     branches = set()
     for i, c in enumerate(["rock", "paper", "scissors", "none"] * 8):
         img = render_scene(c, scene_rng(91, i)).image
@@ -245,7 +245,7 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
         result = clf.classify(img)
         frame = classifier.frame_regions(img)
         _, feats = classifier.region_features(frame)
-        region_margin = clf.margins(clf.model.decision_function(feats))[1].max() if len(feats) else -np.inf
+        region_margin = clf.margins(clf.scores(feats))[1].max() if len(feats) else -np.inf
         large = any(r.area >= classifier.SPLIT_MIN_AREA for r in frame.regions)
         split = bool(calls)
         assert split == (large and region_margin <= classifier.SPLIT_SKIP_MARGIN)
@@ -255,6 +255,29 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
             assert result.label != "none" and result.margin > classifier.SPLIT_SKIP_MARGIN
         branches.add((split, large))
     assert {(True, True), (False, True)} <= branches  # both ways were taken
+
+
+def test_shape_member_screens_out_clear_non_hands_and_classify_scores_as_the_full_path():
+    from rps_perception import classifier
+
+    clf = GestureClassifier()
+    screened_any = kept_any = False
+    for i, c in enumerate(["rock", "paper", "scissors", "none"] * 4):
+        frame = classifier.frame_regions(render_scene(c, scene_rng(93, i)).image)
+        cands = classifier.region_candidate_list(frame) + classifier.part_candidate_list(frame)
+        if not cands:
+            continue
+        feats = classifier.frame_candidates(render_scene(c, scene_rng(93, i)).image)[1]
+        full = clf.scores(feats)
+        # what classify computes, without the HOG of the screened candidates: the same scores
+        assert np.allclose(clf._candidate_scores(cands, frame), full, atol=1e-4)
+        first = clf.model.member_scores(clf._screen, feats)
+        screened = clf.margins(first)[1] < classifier.SHAPE_SCREEN_MARGIN
+        assert np.array_equal(full[screened], first[screened])  # the shape member's own scores
+        assert np.allclose(full[~screened], clf.model.decision_function(feats)[~screened], atol=1e-4)
+        screened_any |= bool(screened.any())
+        kept_any |= bool((~screened).any())
+    assert screened_any and kept_any
 
 
 @pytest.mark.parametrize(("prefix", "same"), [("hog_", 0.9), ("inner_hog_", 0.85)])  # the inner patch, at

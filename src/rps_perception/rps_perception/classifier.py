@@ -8,6 +8,7 @@ arm, or no skin at all).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -16,9 +17,15 @@ import cv2
 import numpy as np
 
 from rps_perception import features, hand_finder
-from rps_perception.committee import GestureModel, load_model
+from rps_perception.committee import ELMCommittee, GestureModel, load_model
 from rps_perception.elm import ModelFileError
-from rps_perception.features import N_FEATURES, candidate_features
+from rps_perception.features import (
+    N_FEATURES,
+    N_SHAPE_FEATURES,
+    appearance_features,
+    candidate_features,
+    shape_features,
+)
 from rps_perception.hand_finder import (
     SPLIT_MIN_AREA,
     Candidate,
@@ -53,6 +60,14 @@ SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split b
 #   instead of 3.6); after the class weights went to 0.7, 0.8 again lost nothing there (0.8985)
 #   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
 #   model's calibration, so check it (tools in docs/perception.md) after retraining
+
+SHAPE_SCREEN_MARGIN = -1.5  # a candidate whose shape member alone puts "none" ahead of every hand
+#   class by more than 1.5 is not described further: no grey patches, no HOG, and its scores are
+#   the shape member's own (it can only be chosen when the frame is none anyway).  On 2000 seed-1
+#   frames the shipped model never saw and on the 2000 of seed 2, a third of all candidates are
+#   screened out at the same frame accuracy (0.8915 and 0.895 screened and not); at -1.2, 44 % at
+#   0.8905 and 0.895; at -1.0, 51 % at 0.89 and 0.8945.  Faces, walls and arms are screened; a
+#   frame in which every candidate is spares both HOG members' weights
 
 
 def default_model_path() -> Path:
@@ -109,14 +124,24 @@ def _palm_sized(cands: list[Candidate]) -> list[Candidate]:
     return [c for c in cands if c.radius / c.scale / WORK_SCALE >= MIN_PALM_RADIUS]
 
 
+def region_candidate_list(frame: FrameRegions) -> list[Candidate]:
+    """The frame's skin regions as candidates (those with a palm large enough)."""
+    return _palm_sized(region_candidates(frame.regions))
+
+
+def part_candidate_list(frame: FrameRegions) -> list[Candidate]:
+    """The colour-split parts of the frame's large regions as candidates."""
+    return _palm_sized(colour_part_candidates(frame.regions, frame.small, frame.min_area))
+
+
 def region_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
     """The frame's skin regions as candidates, and their features."""
-    return _described(_palm_sized(region_candidates(frame.regions)), frame)
+    return _described(region_candidate_list(frame), frame)
 
 
 def part_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
     """The colour-split parts of the frame's large regions as candidates, and their features."""
-    return _described(_palm_sized(colour_part_candidates(frame.regions, frame.small, frame.min_area)), frame)
+    return _described(part_candidate_list(frame), frame)
 
 
 def _described(cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
@@ -168,6 +193,11 @@ class GestureClassifier:
         classes = model.classes_.tolist()
         self._hand_idx = [classes.index(c) for c in HAND_CLASSES if c in classes]
         self._none_idx = classes.index(NONE) if NONE in classes else None
+        # the committee member that reads the shape measures alone screens the candidates
+        self._screen: int | None = None
+        if isinstance(model, ELMCommittee) and len(model.members) > 1 and self._none_idx is not None:
+            shape_only = [i for i, sp in enumerate(model.specs) if (sp.start, sp.stop) == (0, N_SHAPE_FEATURES)]
+            self._screen = shape_only[0] if shape_only else None
 
     def candidates(self, rgb: np.ndarray) -> tuple[list[Candidate], np.ndarray]:
         """Candidates of a frame and their features (see :func:`frame_candidates`)."""
@@ -181,10 +211,46 @@ class GestureClassifier:
         return np.asarray(self._hand_idx)[best], hand[np.arange(len(hand)), best] - none
 
     def scores(self, feats: np.ndarray) -> np.ndarray:
-        """ELM scores (n, n_classes) of candidate features (n, N_FEATURES); none needed for n = 0."""
+        """ELM scores (n, n_classes) of candidate features (n, N_FEATURES); none needed for n = 0.
+
+        The same scores :meth:`classify` gives its candidates: those the shape member screens
+        out (SHAPE_SCREEN_MARGIN) have that member's scores, the others the committee's.
+        """
         if len(feats) == 0:
             return np.zeros((0, len(self.model.classes_)), np.float32)
-        return self.model.decision_function(feats)
+        if self._screen is None:
+            return self.model.decision_function(feats)
+        first = self.model.member_scores(self._screen, feats)
+        return self._screened(first, lambda keep: feats[keep])
+
+    def _screened(self, first: np.ndarray, rows: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+        """Committee scores of the candidates the shape member's scores ``first`` keep (their
+        full feature rows from ``rows(keep)``), that member's own for the others."""
+        keep = self.margins(first)[1] >= SHAPE_SCREEN_MARGIN
+        out = first.copy()
+        if keep.any():
+            x = np.ascontiguousarray(rows(keep), dtype=np.float32)
+            model = self.model
+            out[keep] = model.combine(
+                [first[keep] if i == self._screen else model.member_scores(i, x) for i in range(len(model.members))]
+            )
+        return out
+
+    def _candidate_scores(self, cands: list[Candidate], frame: FrameRegions) -> np.ndarray:
+        """Scores of a frame's candidates, describing only what the screen keeps in full."""
+        if self._screen is None or not cands:
+            return self.scores(_described(cands, frame)[1])
+        shapes = [shape_features(c, frame.grey.shape) for c in cands]
+        first = self.model.members[self._screen].decision_function(np.array([f for f, _ in shapes], np.float32))
+
+        def rows(keep: np.ndarray) -> np.ndarray:
+            x = np.empty((int(keep.sum()), N_FEATURES), np.float32)
+            for row, k in enumerate(np.flatnonzero(keep)):
+                x[row, :N_SHAPE_FEATURES] = shapes[k][0]
+                x[row, N_SHAPE_FEATURES:] = appearance_features(cands[k], frame.grey, shapes[k][1])
+            return x
+
+        return self._screened(first, rows)
 
     def decide(self, feats: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
         """(label, chosen candidate, margin, its scores) for the features of a frame's candidates."""
@@ -206,14 +272,14 @@ class GestureClassifier:
         already a hand by more than SPLIT_SKIP_MARGIN (see there).
         """
         frame = frame_regions(rgb, self.skin, self.max_candidates, self.min_area)
-        cands, feats = region_features(frame)
-        scores = self.scores(feats)
+        cands = region_candidate_list(frame)
+        scores = self._candidate_scores(cands, frame)
         confident = len(scores) > 0 and float(self.margins(scores)[1].max()) > SPLIT_SKIP_MARGIN
         if not confident and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
-            parts, part_feats = part_features(frame)
+            parts = part_candidate_list(frame)
             if parts:
                 cands = cands + parts
-                scores = np.concatenate([scores, self.scores(part_feats)])
+                scores = np.concatenate([scores, self._candidate_scores(parts, frame)])
         label, k, margin, best = self._decide(scores)
         named = {} if best is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), best, strict=True)}
         box = None

@@ -93,9 +93,18 @@ class ELMCommittee:
         x = np.atleast_2d(np.asarray(x, dtype=np.float32))
         if x.shape[1] != self._n_features:
             raise ValueError(f"expected {self._n_features} features, got {x.shape[1]}")
-        total = self.members[0].decision_function(x[:, self.specs[0].start : self.specs[0].stop])
-        for spec, member in zip(self.specs[1:], self.members[1:], strict=True):
-            total += member.decision_function(x[:, spec.start : spec.stop])
+        return self.combine([self.member_scores(i, x) for i in range(len(self.members))])
+
+    def member_scores(self, i: int, x: np.ndarray) -> np.ndarray:
+        """Member ``i``'s scores (n, n_classes) for rows ``x`` of all the committee's columns."""
+        spec = self.specs[i]
+        return self.members[i].decision_function(x[:, spec.start : spec.stop])
+
+    def combine(self, scores: Sequence[np.ndarray]) -> np.ndarray:
+        """The committee's scores from every member's (in member order): their mean."""
+        total = np.array(scores[0], dtype=np.float32)
+        for s in scores[1:]:
+            total += s
         return total / len(self.members)
 
     def predict(self, x: np.ndarray) -> np.ndarray:

@@ -128,8 +128,15 @@ def _spectrum(values: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarra
 
 
 def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
-    """The feature vector (float32, len N_FEATURES) of one candidate of the (H, W) uint8 frame ``grey``."""
-    image_shape = grey.shape
+    """The feature vector (float32, len N_FEATURES) of one candidate of the (H, W) uint8 frame ``grey``:
+    its shape measures, then the HOG of its two grey patches."""
+    shape, moments = shape_features(cand, grey.shape)
+    return np.concatenate([shape, appearance_features(cand, grey, moments)])
+
+
+def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.ndarray, dict]:
+    """The N_SHAPE_FEATURES shape measures of a candidate (float32) in a frame of ``image_shape``,
+    and the moments of its region within the crop disc (what :func:`appearance_features` turns by)."""
     mask, (cx, cy), r = cand.mask, cand.centre, cand.radius
     f: list[float] = []
     # rings: runs of skin (fingers, forearm) and coverage at each radius
@@ -183,10 +190,14 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     ]  # fmt: skip
     hu = cv2.HuMoments(m).ravel()
     f += (-np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0).tolist()
-    rot = orientation(cx, cy, r, m)
-    return np.concatenate([
-        np.asarray(f, dtype=np.float32), _HOG.compute(turned_patches(grey, cand, rot), _HOG_STRIDE).ravel(),
-    ])  # fmt: skip
+    return np.asarray(f, dtype=np.float32), m
+
+
+def appearance_features(cand: Candidate, grey: np.ndarray, moments: dict) -> np.ndarray:
+    """The HOG of the outer and the inner grey patch of a candidate (float32, N_FEATURES -
+    N_SHAPE_FEATURES values), turned by the ``moments`` :func:`shape_features` gave."""
+    rot = orientation(cand.centre[0], cand.centre[1], cand.radius, moments)
+    return _HOG.compute(turned_patches(grey, cand, rot), _HOG_STRIDE).ravel()
 
 
 def turned_patches(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray) -> np.ndarray:
