@@ -514,3 +514,26 @@ def test_committee_file_that_does_not_fit_together_is_refused(tmp_path):
     np.savez(tmp_path / "short.npz", header=np.array(json.dumps(header)), **arrays)
     with pytest.raises(ModelFileError, match="missing"):
         load_model(tmp_path / "short.npz")
+
+
+def test_threshold_check_replays_what_classify_answers():
+    import math
+
+    from rps_perception import classifier, thresholds
+
+    clf = GestureClassifier()
+    table, answers = [], []
+    for i, c in enumerate(["rock", "paper", "scissors", "none"] * 5):
+        img = render_scene(c, scene_rng(95, i)).image
+        table.append(thresholds.frame_scores(clf, img, c))
+        answers.append(clf.classify(img).label)
+    skip, screen = classifier.SPLIT_SKIP_MARGIN, classifier.SHAPE_SCREEN_MARGIN
+    shipped = [thresholds.replay(clf, f, skip, screen)[0] for f in table]
+    assert shipped == answers
+    every = [thresholds.replay(clf, f, math.inf, -math.inf) for f in table]
+    assert [e[0] for e in every] == [clf._decide(f.full)[0] for f in table]  # every candidate, none screened
+    assert all(e[3] == 0 for e in every) and any(e[1] for e in every)
+    rows = thresholds.sweep(clf, table, [skip], [screen])
+    right = [a == t.label for a, t in zip(answers, table, strict=True)]
+    assert len(rows) == 2 and rows[0]["accuracy"] == np.mean(right)
+    assert 0 < rows[0]["screened_share"] < 1 and rows[1]["screened_share"] == 0 and rows[1]["split_share"] > 0

@@ -59,7 +59,7 @@ SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split b
 #   part scored; at 0.8, 33 % of frames skip the split (2.9 candidates described per frame
 #   instead of 3.6); after the class weights went to 0.7, 0.8 again lost nothing there (0.8985)
 #   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
-#   model's calibration, so check it (tools in docs/perception.md) after retraining
+#   model's calibration, so check it after retraining: python -m rps_perception.thresholds
 
 SHAPE_SCREEN_MARGIN = -1.5  # a candidate whose shape member alone puts "none" ahead of every hand
 #   class by more than 1.5 is not described further: no grey patches, no HOG, and its scores are
@@ -67,7 +67,8 @@ SHAPE_SCREEN_MARGIN = -1.5  # a candidate whose shape member alone puts "none" a
 #   frames the shipped model never saw and on the 2000 of seed 2, a third of all candidates are
 #   screened out at the same frame accuracy (0.8915 and 0.895 screened and not); at -1.2, 44 % at
 #   0.8905 and 0.895; at -1.0, 51 % at 0.89 and 0.8945.  Faces, walls and arms are screened; a
-#   frame in which every candidate is spares both HOG members' weights
+#   frame in which every candidate is spares both HOG members' weights.  Re-check after a
+#   retrain, with SPLIT_SKIP_MARGIN: python -m rps_perception.thresholds --data DIR
 
 
 def default_model_path() -> Path:

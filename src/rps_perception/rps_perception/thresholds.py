@@ -1,0 +1,123 @@
+"""Re-check the classifier's two speed thresholds on labelled frames, after a retrain.
+
+``SPLIT_SKIP_MARGIN`` (colour-split a frame only when no region is already a hand by this
+margin) and ``SHAPE_SCREEN_MARGIN`` (describe in full only candidates the shape member does
+not call none by more than this) save time without changing answers, but where that holds
+moves with the model's calibration.  This scores every candidate of every frame once, then
+replays :meth:`GestureClassifier.classify`'s decisions for a grid of both thresholds:
+
+    .venv/bin/python -m rps_perception.thresholds --data DIR [--model MODEL] [--every N]
+
+Use frames the model never saw (e.g. ``rps-render-hands --seed 1 --start 40000``).  A setting
+is safe when its accuracy equals the last row's, which scores and describes every candidate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rps_perception import classifier as clf_module
+from rps_perception.classifier import NONE, GestureClassifier
+from rps_perception.dataset import DatasetError, fit_to_camera, list_images, read_rgb
+
+
+@dataclass
+class FrameScores:
+    """One frame's candidates scored both ways: its regions come first, then the colour parts."""
+
+    label: str  # the true class
+    n_regions: int  # candidates that are regions (the rest are colour-split parts)
+    shape: np.ndarray  # (n, n_classes) the shape member's scores (what the screen reads)
+    full: np.ndarray  # (n, n_classes) the committee's scores of every candidate, none screened
+
+
+def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameScores:
+    """Score every candidate of a frame (the classifier's model must be a screening committee)."""
+    if clf._screen is None:
+        raise ValueError("the model has no shape-only member to screen with (a single ELM): nothing to check")
+    frame = clf_module.frame_regions(rgb, clf.skin, clf.max_candidates, clf.min_area)
+    regions = clf_module.region_candidate_list(frame)
+    parts = clf_module.part_candidate_list(frame)
+    feats = clf_module._described(regions + parts, frame)[1]
+    if len(feats) == 0:
+        empty = np.zeros((0, len(clf.model.classes_)), np.float32)
+        return FrameScores(label, 0, empty, empty)
+    return FrameScores(label, len(regions), clf.model.member_scores(clf._screen, feats),
+                       clf.model.decision_function(feats))  # fmt: skip
+
+
+def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
+           screen_margin: float) -> tuple[str, bool, int, int]:  # fmt: skip
+    """(answer, whether the frame was split, candidates scored, of those screened out) as
+    ``classify`` would give them with these two thresholds."""
+    scores = np.where((clf.margins(f.shape)[1] < screen_margin)[:, None], f.shape, f.full) if len(f.full) else f.full
+    n = f.n_regions
+    confident = n > 0 and float(clf.margins(scores[:n])[1].max()) > skip_margin
+    used = n if confident else len(scores)
+    label = clf._decide(scores[:used])[0]
+    screened = int(np.count_nonzero(clf.margins(f.shape[:used])[1] < screen_margin)) if used else 0
+    return label, not confident and used > n, used, screened
+
+
+def sweep(clf: GestureClassifier, table: list[FrameScores], skip_margins: list[float],
+          screen_margins: list[float]) -> list[dict]:  # fmt: skip
+    """Accuracy, share of frames split and share of candidates screened out for each pair of
+    thresholds, and last for (inf, -inf): every candidate scored and described."""
+    rows = []
+    pairs = [(a, b) for a in skip_margins for b in screen_margins] + [(math.inf, -math.inf)]
+    for skip, screen in pairs:
+        right = split = screened = described = 0
+        for f in table:
+            label, was_split, n_used, n_screened = replay(clf, f, skip, screen)
+            right += label == f.label
+            split += was_split
+            screened += n_screened
+            described += n_used
+        n = max(len(table), 1)
+        rows.append({"skip_margin": skip, "screen_margin": screen, "accuracy": right / n, "split_share": split / n,
+                     "screened_share": screened / max(described, 1)})  # fmt: skip
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
+    ap.add_argument("--model", type=Path, default=None, help="model file (default: the one shipped)")
+    ap.add_argument("--every", type=int, default=1, help="use every n-th image (default: all)")
+    args = ap.parse_args(argv)
+    if args.every < 1:
+        ap.error("--every must be >= 1")
+    try:
+        items = list_images(args.data)[:: args.every]
+        clf = GestureClassifier(args.model)
+        table = []
+        for k, (path, label) in enumerate(items):
+            try:
+                table.append(frame_scores(clf, fit_to_camera(read_rgb(path)), label))
+            except DatasetError as exc:
+                print(f"skipped: {exc}", file=sys.stderr)
+            if (k + 1) % 500 == 0:
+                print(f"scored {k + 1} / {len(items)} images", file=sys.stderr)
+    except (DatasetError, ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    skips = sorted({0.4, 0.6, 0.8, 1.0, clf_module.SPLIT_SKIP_MARGIN})
+    screens = sorted({-2.0, -1.5, -1.2, -1.0, clf_module.SHAPE_SCREEN_MARGIN})
+    print(f"{len(table)} frames; shipped: skip margin {clf_module.SPLIT_SKIP_MARGIN}, "
+          f"screen margin {clf_module.SHAPE_SCREEN_MARGIN}, min margin {clf.min_margin}")  # fmt: skip
+    print(f"{'skip':>6} {'screen':>7} {'accuracy':>9} {'split':>7} {'screened':>9}")
+    for r in sweep(clf, table, skips, screens):
+        print(f"{r['skip_margin']:>6} {r['screen_margin']:>7} {r['accuracy']:>9.4f} "
+              f"{r['split_share']:>7.1%} {r['screened_share']:>9.1%}")  # fmt: skip
+    print(f"(last row: every candidate scored and described; '{NONE}' when no margin beats {clf.min_margin})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
