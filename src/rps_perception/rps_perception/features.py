@@ -127,6 +127,38 @@ def _spectrum(values: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarra
     return out
 
 
+@njit(cache=True, nogil=True)
+def _profile_block(mask: np.ndarray, cx: float, cy: float, r: float, ring_dx: np.ndarray, ring_dy: np.ndarray,
+                   ray_dx: np.ndarray, ray_dy: np.ndarray, ray_steps: np.ndarray, dft_cos: np.ndarray,
+                   dft_sin: np.ndarray, quantile_index: np.ndarray, ring_a: int,
+                   ring_b: int) -> np.ndarray:  # fmt: skip
+    """The ring and extent-profile features in their order (runs, cover, mean extent, Fourier
+    terms, order statistics, finger counts on two rings, widest gap): one compiled call."""
+    runs, cover, last = _mask_profile(mask, cx, cy, r, ring_dx, ring_dy, ray_dx, ray_dy)
+    extent = np.empty(last.shape[0])
+    for i in range(last.shape[0]):
+        extent[i] = ray_steps[max(last[i], 0)] * (last[i] >= 0)
+    spec = _spectrum(extent, dft_cos, dft_sin)
+    n_rings, n_terms, n_q = runs.shape[0], spec.shape[0] - 1, quantile_index.shape[0]
+    out = np.empty(2 * n_rings + 1 + n_terms + n_q + 3)
+    out[:n_rings] = runs
+    out[n_rings : 2 * n_rings] = cover
+    k = 2 * n_rings
+    out[k] = spec[0] / extent.shape[0]
+    out[k + 1 : k + 1 + n_terms] = spec[1:] / max(spec[0], 1e-6)
+    k += 1 + n_terms
+    out[k : k + n_q] = np.sort(extent)[quantile_index]
+    k += n_q
+    out[k], out[k + 1] = runs[ring_a], runs[ring_b]
+    out[k + 2] = _longest_circular_run(extent < 1.5) / extent.shape[0]
+    return out
+
+
+def _profile_features(mask: np.ndarray, cx: float, cy: float, r: float) -> np.ndarray:
+    return _profile_block(mask, cx, cy, r, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY, RAY_STEPS, _DFT_COS, _DFT_SIN,
+                          _QUANTILE_INDEX, _RING_AT_2, _RING_AT_2_6)  # fmt: skip
+
+
 def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
     """The feature vector (float32, len N_FEATURES) of one candidate of the (H, W) uint8 frame ``grey``:
     its shape measures, then the HOG of its two grey patches."""
@@ -138,20 +170,9 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     """The N_SHAPE_FEATURES shape measures of a candidate (float32) in a frame of ``image_shape``,
     and the moments of its region within the crop disc (what :func:`appearance_features` turns by)."""
     mask, (cx, cy), r = cand.mask, cand.centre, cand.radius
-    f: list[float] = []
-    # rings: runs of skin (fingers, forearm) and coverage at each radius
-    runs, cover, last = _mask_profile(mask, cx, cy, r, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY)
-    f += runs.tolist() + cover.tolist()
-    # angular extent profile: how far skin reaches, contiguously from the palm, along each ray
-    extent = RAY_STEPS[np.maximum(last, 0)] * (last >= 0)
-    spec = _spectrum(extent, _DFT_COS, _DFT_SIN)
-    f.append(spec[0] / RAY_ANGLES)
-    f += (spec[1 : FOURIER_TERMS + 1] / max(spec[0], 1e-6)).tolist()
-    f += np.sort(extent)[_QUANTILE_INDEX].tolist()
-    f.append(float(runs[_RING_AT_2]))
-    f.append(float(runs[_RING_AT_2_6]))
-    outside = extent < 1.5
-    f.append(_longest_circular_run(outside) / RAY_ANGLES)
+    # rings: runs of skin (fingers, forearm) and coverage at each radius; the angular extent
+    # profile: how far skin reaches, contiguously from the palm, along each ray
+    f: list[float] = _profile_features(mask, cx, cy, r).tolist()
     # region measures inside the crop disc
     disc = np.zeros_like(mask)
     cv2.circle(disc, (int(round(cx)), int(round(cy))), int(round(CROP_RADII * r)), 1, -1)
@@ -279,3 +300,4 @@ def compile_kernels() -> None:
     _mask_profile(mask, 4.0, 4.0, 1.0, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY)
     _longest_circular_run(np.zeros(4, np.bool_))
     _spectrum(np.zeros(RAY_ANGLES), _DFT_COS, _DFT_SIN)
+    _profile_features(mask, 4.0, 4.0, 1.0)
