@@ -436,7 +436,9 @@ def test_colour_split_kernels_match_brute_force():
 
 
 def test_opened_parts_equal_opencv_opening_and_components_cluster_by_cluster():
-    from rps_perception.hand_finder import _KERNEL3, _opened_parts
+    from rps_perception.hand_finder import _opened_parts
+
+    cross = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))  # the hand finder's opening before
 
     rng = np.random.default_rng(11)
     for trial in range(40):
@@ -451,7 +453,7 @@ def test_opened_parts_equal_opencv_opening_and_components_cluster_by_cluster():
         for k in range(1, 4):
             if not wanted[k]:
                 continue
-            part = cv2.morphologyEx((cluster == k).astype(np.uint8), cv2.MORPH_OPEN, _KERNEL3)
+            part = cv2.morphologyEx((cluster == k).astype(np.uint8), cv2.MORPH_OPEN, cross)
             n, lab, st, _ = cv2.connectedComponentsWithStats(part, connectivity=8)
             expect += [(lab == i, st[i]) for i in range(1, n) if st[i, 4] / (s * s) >= min_area and st[i, 4] < max_px]
         assert len(expect) > 0 or trial % 3 == 0

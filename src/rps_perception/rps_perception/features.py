@@ -297,7 +297,4 @@ def compile_kernels() -> None:
     """Compile (or load from numba's cache) the sampling kernels now, so that the first frame
     with a hand is not the one that pays for it."""
     mask = np.ones((8, 8), np.uint8)
-    _mask_profile(mask, 4.0, 4.0, 1.0, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY)
-    _longest_circular_run(np.zeros(4, np.bool_))
-    _spectrum(np.zeros(RAY_ANGLES), _DFT_COS, _DFT_SIN)
-    _profile_features(mask, 4.0, 4.0, 1.0)
+    _profile_features(mask, 4.0, 4.0, 1.0)  # compiles the kernels it calls with it

@@ -37,7 +37,6 @@ SPLIT_SAMPLE = 400  # pixels k-means is fitted on (every n-th of the region); th
 #   makes the split 4x cheaper on a region of several thousand pixels
 SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the farthest colour centres for a split to count
 SPLIT_MAX_SHARE = 0.9  # a part with this share of its region or more is the region again: skipped
-_KERNEL3 = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
 
 
 @dataclass
