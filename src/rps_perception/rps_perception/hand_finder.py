@@ -32,6 +32,12 @@ MAX_SPLIT_PARTS = 5  # colour-split parts kept as candidates (the largest ones);
 #   the hand as a region of its own in 89 % of rendered frames instead of 85 %
 SPLIT_CLUSTERS = 3  # a hand, the surface behind it and a third object often merge into one region
 SPLIT_LUMA_WEIGHT = 0.4  # shading changes luminance across a hand; colour tells hand from wall better
+SPLIT_MEDIAN_PX = 3  # the region's colours are median-filtered over this square before they are
+#   clustered (0 or 1: not).  Camera noise scatters single pixels into the wall's cluster and
+#   the opening then cuts the hand apart; a 3 px median keeps edges.  Hands found as a part
+#   or region of their own (IoU > 0.5): 0.8947 -> 0.9107 of 750 hand frames of seed 2, 0.9147 ->
+#   0.9227 of 750 of seed 1 (unseen); a 5 px median, a 3x3 box, a Gaussian or a bilateral
+#   filter gave 0.893-0.905, and the median applied before the skin filter too 0.904
 SPLIT_SAMPLE = 400  # pixels k-means is fitted on (every n-th of the region); the rest are assigned to
 #   the nearest centre.  Three colour centres are well fixed by a few hundred pixels, and this
 #   makes the split 4x cheaper on a region of several thousand pixels
@@ -162,7 +168,10 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
                      image_size: tuple[int, int]) -> list[tuple]:  # fmt: skip
     """The largest parts of a region after k-means clustering of its colours (YCrCb), as
     (area in image px, part mask, origin, sides it touches, scale)."""
-    ycc = cv2.cvtColor(np.ascontiguousarray(crop), cv2.COLOR_RGB2YCrCb).astype(np.float32)
+    crop = np.ascontiguousarray(crop)
+    if SPLIT_MEDIAN_PX > 1:
+        crop = cv2.medianBlur(crop, SPLIT_MEDIAN_PX)
+    ycc = cv2.cvtColor(crop, cv2.COLOR_RGB2YCrCb).astype(np.float32)
     ycc[:, :, 0] *= SPLIT_LUMA_WEIGHT
     inside = np.flatnonzero(region)
     region_area = len(inside)
