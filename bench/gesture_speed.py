@@ -5,9 +5,10 @@
 Held-out frames: ``--n`` freshly rendered 320x240 scenes (seed ``--seed``, never used for the
 shipped model), or an image folder ``--data`` (e.g. your own photos), fitted to 320x240.
 Prints, on one core: ms per frame for filter + features + ELM and the accuracy of the shipped
-model; the time to train an ELM on ``--train-n`` rendered images (feature extraction on all
-cores, and on one); and, when bench/peers/setup_mediapipe.sh has been run, MediaPipe Hands with a
-finger-counting rule on the same frames.
+model, and of the same with one look per frame (no retry skin boxes); the time to train an ELM
+on ``--train-n`` rendered images (feature extraction on all cores, and on one); and, when
+bench/peers/setup_mediapipe.sh has been run, MediaPipe Hands with a finger-counting rule on the
+same frames.
 """
 
 from __future__ import annotations
@@ -68,28 +69,40 @@ def main() -> int:
     source = f"folder {args.data}" if args.data else f"rendered, seed {args.seed}"
     print(f"held-out frames: {len(frames)} ({source})")
 
-    clf = GestureClassifier()
-    for f in frames[:20]:
-        clf.classify(f)
+    # the shipped classifier, and the same with one look per frame (no retry through the wider
+    # and narrower skin boxes), alternated pass by pass so that both see the same machine
+    variants = {
+        "ours (skin filter + ELM, shipped model)": GestureClassifier(),
+        "ours, one look per frame (--no-retry)": GestureClassifier(retry_skins=()),
+    }
+    for clf in variants.values():
+        for f in frames[:20]:
+            clf.classify(f)
     # three passes, every frame timed: the median frame is what a quiet core gives; the mean
     # of the best pass is the figure compared with the target; a shared machine's stolen
     # cycles show in the spread between passes
-    passes = []
+    passes: dict[str, list[np.ndarray]] = {name: [] for name in variants}
+    answers: dict[str, list[str]] = {}
     for _ in range(3):
-        per_frame, ours = [], []
-        for f in frames:
-            t0 = time.perf_counter()
-            ours.append(clf.classify(f).label)
-            per_frame.append(time.perf_counter() - t0)
-        passes.append(np.array(per_frame) * 1000)
-    means = [p.mean() for p in passes]
-    ms = min(means)
-    allp = np.concatenate(passes)
-    acc, per = score(ours, truth)
-    print(f"ours (skin filter + ELM, shipped model): {ms:.2f} ms/frame (best of 3 passes; passes "
-          + ", ".join(f"{m:.2f}" for m in means) + f"; median frame {np.median(allp):.2f}, "
-          f"p90 {np.percentile(allp, 90):.2f}), accuracy {acc:.4f}  "
-          + " ".join(f"{k} {v:.3f}" for k, v in per.items()))  # fmt: skip
+        for name, clf in variants.items():
+            per_frame, labels = [], []
+            for f in frames:
+                t0 = time.perf_counter()
+                labels.append(clf.classify(f).label)
+                per_frame.append(time.perf_counter() - t0)
+            passes[name].append(np.array(per_frame) * 1000)
+            answers[name] = labels
+    for name, runs in passes.items():
+        means = [p.mean() for p in runs]
+        allp = np.concatenate(runs)
+        acc_v, per_v = score(answers[name], truth)
+        print(f"{name}: {min(means):.2f} ms/frame (best of 3 passes; passes "
+              + ", ".join(f"{m:.2f}" for m in means) + f"; median frame {np.median(allp):.2f}, "
+              f"p90 {np.percentile(allp, 90):.2f}), accuracy {acc_v:.4f}  "
+              + " ".join(f"{k} {v:.3f}" for k, v in per_v.items()))  # fmt: skip
+    first = next(iter(variants))
+    ms = min(p.mean() for p in passes[first])
+    acc, _ = score(answers[first], truth)
 
     if args.train_n:
         with tempfile.TemporaryDirectory() as tmp:

@@ -113,3 +113,13 @@ def test_bad_model_path_is_refused():
     with ros_context() as (ctx, _):
         with pytest.raises(ParameterValueError, match="model_path"):
             GestureNode(context=ctx, parameter_overrides=[Parameter("model_path", value="/nonexistent/model.npz")])
+
+
+@pytest.mark.parametrize("retry", [True, False])
+def test_retry_skin_boxes_parameter_sets_the_classifier_looks(retry):
+    from rps_perception.classifier import RETRY_SKIN_FILTERS
+
+    with ros_context() as (ctx, _):
+        node = GestureNode(context=ctx, parameter_overrides=[Parameter("retry_skin_boxes", value=retry)])
+        assert node.classifier.retry_skins == (RETRY_SKIN_FILTERS if retry else ())
+        node.destroy_node()

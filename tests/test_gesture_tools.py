@@ -93,6 +93,17 @@ def test_the_hand_over_none_margin_moves_frames_between_none_and_the_hands(rende
     assert counts["-5"] < counts["-0.1"] < counts["5"]
 
 
+def test_retries_only_turn_frames_read_as_none_into_hands(rendered, capsys):
+    conf = {}
+    for flag in ([], ["--no-retry"]):
+        assert eval_gestures.main(["--data", str(rendered), "--json", *flag]) == 0
+        conf[bool(flag)] = np.array(json.loads(capsys.readouterr().out)["confusion"])
+    one, retried = conf[True], conf[False]
+    assert (retried[:, :3] >= one[:, :3]).all()  # a hand read on the first look stays that hand
+    assert (retried.sum(axis=1) == one.sum(axis=1)).all() and (retried[:, 3] <= one[:, 3]).all()
+    assert retried[:3, 3].sum() < one[:3, 3].sum()  # and some hands missed on the first look are found
+
+
 def test_a_model_of_another_feature_version_is_refused_clearly(rendered, tmp_path, capsys):
     rng = np.random.default_rng(0)
     old = ExtremeLearningMachine(20).fit(rng.normal(size=(40, 10)), rng.choice(["rock", "none"], 40))

@@ -234,7 +234,7 @@ def test_shipped_model_loads_and_classifies_rendered_frames():
 def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypatch):
     from rps_perception import classifier
 
-    clf = GestureClassifier()
+    clf = GestureClassifier(retry_skins=())  # one look per frame (the retries have a test of their own)
     calls = []
     real = classifier.part_candidate_list
     monkeypatch.setattr(classifier, "part_candidate_list", lambda frame: calls.append(1) or real(frame))
@@ -255,6 +255,51 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
             assert result.label != "none" and result.margin > classifier.SPLIT_SKIP_MARGIN
         branches.add((split, large))
     assert {(True, True), (False, True)} <= branches  # both ways were taken
+
+
+def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monkeypatch):
+    from rps_perception import classifier
+
+    blind = SkinFilterParams(cr_min=200, cr_max=255, cb_min=0, cb_max=60)  # takes no skin: finds nothing
+    one_look = GestureClassifier(retry_skins=())
+    rescued = GestureClassifier(skin=blind, retry_skins=(blind, classifier.DEFAULT_SKIN_FILTER))
+    boxes, looked = [], []
+    real_regions, real_look = classifier.regions_of, rescued._look
+    monkeypatch.setattr(classifier, "regions_of", lambda small, box, *a: boxes.append(box) or real_regions(small, box, *a))  # noqa: E501
+    monkeypatch.setattr(rescued, "_look", lambda frame: looked.append(frame) or real_look(frame))
+    outcomes = set()
+    for i, c in enumerate(["rock", "paper", "scissors", "none"] * 4):
+        img = render_scene(c, scene_rng(97, i)).image
+        reference = one_look.classify(img)  # the default box alone
+        boxes.clear()
+        looked.clear()
+        result = rescued.classify(img)
+        assert boxes == [blind, blind, classifier.DEFAULT_SKIN_FILTER]
+        # a look with an earlier look's regions is skipped: the blind box's second, and the
+        # default box's when it finds no region either
+        assert len(looked) == 1 + bool(real_regions(classifier.half_frame(img)).regions)
+        found = reference.label != "none" and reference.margin > rescued.retry_margin
+        assert result.label == (reference.label if found else "none")
+        if found:
+            assert result.box == reference.box and result.margin == pytest.approx(reference.margin)
+        outcomes.add(found)
+    assert outcomes == {True, False}
+    default = GestureClassifier()  # a hand found on the first look is the answer: no second look
+    hands = [i for i in range(8) if one_look.classify(render_scene("paper", scene_rng(97, i)).image).label == "paper"]
+    assert hands
+    boxes.clear()
+    default.classify(render_scene("paper", scene_rng(97, hands[0])).image)
+    assert boxes == [classifier.DEFAULT_SKIN_FILTER]
+
+
+def test_the_retry_boxes_widen_and_narrow_the_default_box():
+    from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, NARROW_SKIN_FILTER, WIDE_SKIN_FILTER
+
+    pale = np.full((8, 8, 3), (232, 228, 236), np.uint8)  # very light skin under a cool white balance
+    wall = np.full((8, 8, 3), (218, 206, 180), np.uint8)  # a pale beige wall (Cr 136): skin to the default box
+    assert not skin_mask(pale).any() and skin_mask(pale, WIDE_SKIN_FILTER).all()
+    assert skin_mask(wall).all() and not skin_mask(wall, NARROW_SKIN_FILTER).any()
+    assert WIDE_SKIN_FILTER.cr_min < DEFAULT_SKIN_FILTER.cr_min < NARROW_SKIN_FILTER.cr_min
 
 
 def test_shape_member_screens_out_clear_non_hands_and_classify_scores_as_the_full_path():
@@ -532,10 +577,21 @@ def test_threshold_check_replays_what_classify_answers():
     skip, screen = classifier.SPLIT_SKIP_MARGIN, classifier.SHAPE_SCREEN_MARGIN
     shipped = [thresholds.replay(clf, f, skip, screen)[0] for f in table]
     assert shipped == answers
+    assert any(len(f.looks) > 1 for f in table)  # some frames were looked at again through a retry box
+
+    def every_candidate(f):  # every candidate of every look scored and described, none screened
+        for k, look in enumerate(f.looks):
+            label, _, margin, _ = clf._decide(look.full)
+            if label != "none" and (k == 0 or margin > clf.retry_margin):
+                return label
+        return "none"
+
     every = [thresholds.replay(clf, f, math.inf, -math.inf) for f in table]
-    assert [e[0] for e in every] == [clf._decide(f.full)[0] for f in table]  # every candidate, none screened
+    assert [e[0] for e in every] == [every_candidate(f) for f in table]
     assert all(e[3] == 0 for e in every) and any(e[1] for e in every)
+    assert all(1 <= e[4] <= len(f.looks) for e, f in zip(every, table, strict=True) if f.looks)
     rows = thresholds.sweep(clf, table, [skip], [screen])
     right = [a == t.label for a, t in zip(answers, table, strict=True)]
     assert len(rows) == 2 and rows[0]["accuracy"] == np.mean(right)
-    assert 0 < rows[0]["screened_share"] < 1 and rows[1]["screened_share"] == 0 and rows[1]["split_share"] > 0
+    assert 0 < rows[0]["screened_share"] < 1 and rows[1]["screened_share"] == 0 and rows[1]["splits_per_frame"] > 0
+    assert rows[0]["looks_per_frame"] > 1

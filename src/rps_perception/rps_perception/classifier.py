@@ -34,7 +34,13 @@ from rps_perception.hand_finder import (
     region_candidates,
     skin_regions,
 )
-from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, SkinFilterParams, filtered_mask
+from rps_perception.skin_filter import (
+    DEFAULT_SKIN_FILTER,
+    NARROW_SKIN_FILTER,
+    WIDE_SKIN_FILTER,
+    SkinFilterParams,
+    filtered_mask,
+)
 
 HAND_CLASSES = ("rock", "paper", "scissors")
 NONE = "none"
@@ -69,6 +75,21 @@ SHAPE_SCREEN_MARGIN = -1.5  # a candidate whose shape member alone puts "none" a
 #   0.8905 and 0.895; at -1.0, 51 % at 0.89 and 0.8945.  Faces, walls and arms are screened; a
 #   frame in which every candidate is spares both HOG members' weights.  Re-check after a
 #   retrain, with SPLIT_SKIP_MARGIN: python -m rps_perception.thresholds --data DIR
+
+RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no
+#   hand in a frame, the frame is looked at again through these boxes in turn (skin_filter.py
+#   says what each is for), and the first hand found by more than RETRY_MIN_MARGIN is the
+#   answer.  A third of frames are looked at again (all frames without a hand among them).
+#   Frame accuracy on 2000 rendered frames of seed 2 / seed 3 / unseen seed 1 (frames
+#   40000-79999, every 20th), with the model trained on the default box alone: 0.8955 / 0.8975
+#   / 0.902 with one box; 0.928 / 0.9245 / 0.9325 with the wide box after it; 0.9375 / 0.9365 /
+#   0.9445 with the narrow one too.  A fourth box (Cr >= 145) gave +0.4 points for another
+#   0.28 looks per frame; the best of all boxes' answers instead of the first confident one,
+#   +0.03 points for 0.04 more looks per frame
+RETRY_MIN_MARGIN = 0.2  # a hand found only by a retry box must beat its none score by this much:
+#   the retries look at every frame without a hand, and each look is another chance of a false
+#   hand.  On those 6000 frames: 0 / 0.1 / 0.2 / 0.3 / 0.5 gave mean accuracy 0.9387 / 0.9387 /
+#   0.9395 / 0.9393 / ..., and 0.2 made 3 more none frames than one box into hands
 
 
 def default_model_path() -> Path:
@@ -113,12 +134,30 @@ def frame_regions(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER,
     halved, gave 0.8815 / 0.8855 frame accuracy against 0.8855 / 0.8905 this way: two seeds of
     the random layers, 10000 training frames, 2000 of seed 2.)
     """
+    return regions_of(half_frame(rgb), skin, max_candidates, min_area)
+
+
+def half_frame(rgb: np.ndarray) -> np.ndarray:
+    """The frame at WORK_SCALE, area-averaged."""
     h, w = rgb.shape[:2]
     size = (max(1, round(w * WORK_SCALE)), max(1, round(h * WORK_SCALE)))
-    small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
-    small_mask = filtered_mask(small, skin)
+    return cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+
+
+def regions_of(small: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
+               min_area: int = MIN_AREA, grey: np.ndarray | None = None) -> FrameRegions:  # fmt: skip
+    """The largest skin regions of a frame already at WORK_SCALE (``min_area`` in camera px);
+    ``grey``, its grey levels if made already."""
     min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
-    return FrameRegions(small, skin_regions(small_mask, max_candidates, min_small), min_small)
+    return FrameRegions(small, skin_regions(filtered_mask(small, skin), max_candidates, min_small), min_small, grey)
+
+
+def same_regions(a: FrameRegions, b: FrameRegions) -> bool:
+    """Whether two skin masks of one frame gave the same regions (so the same candidates)."""
+    return len(a.regions) == len(b.regions) and all(
+        p.origin == q.origin and p.area == q.area and p.mask.shape == q.mask.shape and np.array_equal(p.mask, q.mask)
+        for p, q in zip(a.regions, b.regions, strict=True)
+    )
 
 
 def _palm_sized(cands: list[Candidate]) -> list[Candidate]:
@@ -171,7 +210,9 @@ class GestureClassifier:
 
     def __init__(self, model: GestureModel | str | Path | None = None,
                  skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
-                 min_area: int = MIN_AREA, min_margin: float = MIN_MARGIN) -> None:  # fmt: skip
+                 min_area: int = MIN_AREA, min_margin: float = MIN_MARGIN,
+                 retry_skins: tuple[SkinFilterParams, ...] = RETRY_SKIN_FILTERS,
+                 retry_margin: float = RETRY_MIN_MARGIN) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = load_model(model or default_model_path())
         self.model = model
@@ -180,7 +221,8 @@ class GestureClassifier:
                 f"model expects {model.n_features_in_} features, this code makes {N_FEATURES}: "
                 "it was trained by another version; retrain it with rps-train-elm"
             )
-        skin.validate()
+        for box in (skin, *retry_skins):
+            box.validate()
         # one OpenCV thread: a 320x240 frame is too small to gain from more, and k-means and
         # reductions split over threads can round differently from run to run; with one
         # thread a frame always gets the same answer
@@ -191,6 +233,8 @@ class GestureClassifier:
         self.max_candidates = max_candidates
         self.min_area = min_area
         self.min_margin = min_margin
+        self.retry_skins = tuple(retry_skins)
+        self.retry_margin = retry_margin
         classes = model.classes_.tolist()
         self._hand_idx = [classes.index(c) for c in HAND_CLASSES if c in classes]
         self._none_idx = classes.index(NONE) if NONE in classes else None
@@ -270,9 +314,28 @@ class GestureClassifier:
         """Classify one (H, W, 3) uint8 rgb frame.
 
         The skin regions are scored first; their colour-split parts only when no region is
-        already a hand by more than SPLIT_SKIP_MARGIN (see there).
+        already a hand by more than SPLIT_SKIP_MARGIN (see there).  A frame in which no hand is
+        found is looked at again through each of ``retry_skins`` in turn (RETRY_SKIN_FILTERS):
+        the first hand found by more than ``retry_margin`` is the answer.
         """
-        frame = frame_regions(rgb, self.skin, self.max_candidates, self.min_area)
+        small = half_frame(rgb)
+        frame = regions_of(small, self.skin, self.max_candidates, self.min_area)
+        result = self._look(frame)
+        if result.label != NONE:
+            return result
+        seen = [frame]
+        for box in self.retry_skins:
+            retry = regions_of(small, box, self.max_candidates, self.min_area, frame.grey)
+            if any(same_regions(retry, f) for f in seen):
+                continue  # the same candidates: the same answer
+            seen.append(retry)
+            found = self._look(retry)
+            if found.label != NONE and found.margin > self.retry_margin:
+                return found
+        return result
+
+    def _look(self, frame: FrameRegions) -> GestureResult:
+        """The answer from one skin mask's regions (and their colour parts if needed)."""
         cands = region_candidate_list(frame)
         scores = self._candidate_scores(cands, frame)
         confident = len(scores) > 0 and float(self.margins(scores)[1].max()) > SPLIT_SKIP_MARGIN

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rps_perception.classifier import MIN_MARGIN, GestureClassifier
+from rps_perception.classifier import MIN_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
 from rps_perception.train_elm import format_confusion
@@ -98,12 +98,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--model", type=Path, default=None, help="model file (default: the one shipped)")
     ap.add_argument("--min-margin", type=float, default=MIN_MARGIN,
                     help=f"hand-over-none margin a frame must beat to show a hand (default {MIN_MARGIN})")  # fmt: skip
+    ap.add_argument("--no-retry", action="store_true",
+                    help="one look per frame, none through the retry skin boxes (faster, less accurate)")  # fmt: skip
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
     ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
     errors: list | None = [] if args.errors else None
     try:
-        clf = GestureClassifier(args.model, min_margin=args.min_margin)
+        retries = () if args.no_retry else RETRY_SKIN_FILTERS
+        clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries)
         result = evaluate_folder(clf, args.data, errors)
         if args.errors:
             error_sheet(errors, args.errors)

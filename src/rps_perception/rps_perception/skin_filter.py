@@ -44,6 +44,15 @@ class SkinFilterParams:
 
 
 DEFAULT_SKIN_FILTER = SkinFilterParams()
+# The classifier's second and third looks at a frame in which the default box finds no hand
+# (classifier.RETRY_SKIN_FILTERS).  Each was the best box to add, in that order, over 15 boxes
+# tried on 6000 rendered frames (seeds 2 and 3, and unseen seed-1 frames):
+WIDE_SKIN_FILTER = SkinFilterParams(cr_min=126, cr_max=190, cb_max=135)  # very light skin under a
+#   cool white balance or overexposed keeps only a little chroma (Cr 126-133), and skin under
+#   warm light goes over Cr 180: the default box takes a hand like that only in pieces
+NARROW_SKIN_FILTER = SkinFilterParams(cr_min=138, cb_max=125)  # a hand in front of a skin-coloured
+#   wall, wood or a face of the same tone merges with it in the default box; a box that drops
+#   the wall's paler or yellower shades leaves the hand as a region of its own
 
 
 def skin_mask(rgb: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -> np.ndarray:

@@ -4,7 +4,8 @@
 margin) and ``SHAPE_SCREEN_MARGIN`` (describe in full only candidates the shape member does
 not call none by more than this) save time without changing answers, but where that holds
 moves with the model's calibration.  This scores every candidate of every frame once, then
-replays :meth:`GestureClassifier.classify`'s decisions for a grid of both thresholds:
+replays :meth:`GestureClassifier.classify`'s decisions (its retries through the other skin boxes
+included) for a grid of both thresholds:
 
     .venv/bin/python -m rps_perception.thresholds --data DIR [--model MODEL] [--every N]
 
@@ -28,60 +29,92 @@ from rps_perception.dataset import DatasetError, fit_to_camera, list_images, rea
 
 
 @dataclass
-class FrameScores:
-    """One frame's candidates scored both ways: its regions come first, then the colour parts."""
+class LookScores:
+    """The candidates of one skin mask scored both ways: its regions come first, then the colour parts."""
 
-    label: str  # the true class
     n_regions: int  # candidates that are regions (the rest are colour-split parts)
     shape: np.ndarray  # (n, n_classes) the shape member's scores (what the screen reads)
     full: np.ndarray  # (n, n_classes) the committee's scores of every candidate, none screened
 
 
-def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameScores:
-    """Score every candidate of a frame (the classifier's model must be a screening committee)."""
-    if clf._screen is None:
-        raise ValueError("the model has no shape-only member to screen with (a single ELM): nothing to check")
-    frame = clf_module.frame_regions(rgb, clf.skin, clf.max_candidates, clf.min_area)
+@dataclass
+class FrameScores:
+    """One frame's looks: through the classifier's skin box, then through each retry box whose
+    regions differ from every earlier look's (``classify`` skips the others)."""
+
+    label: str  # the true class
+    looks: list[LookScores]
+
+
+def look_scores(clf: GestureClassifier, frame: clf_module.FrameRegions) -> LookScores:
+    """Every candidate of one skin mask's regions, scored by the shape member and by the committee."""
     regions = clf_module.region_candidate_list(frame)
     parts = clf_module.part_candidate_list(frame)
     feats = clf_module._described(regions + parts, frame)[1]
     if len(feats) == 0:
         empty = np.zeros((0, len(clf.model.classes_)), np.float32)
-        return FrameScores(label, 0, empty, empty)
-    return FrameScores(label, len(regions), clf.model.member_scores(clf._screen, feats),
-                       clf.model.decision_function(feats))  # fmt: skip
+        return LookScores(0, empty, empty)
+    return LookScores(len(regions), clf.model.member_scores(clf._screen, feats), clf.model.decision_function(feats))
+
+
+def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameScores:
+    """Score every candidate of every look at a frame (the model must be a screening committee)."""
+    if clf._screen is None:
+        raise ValueError("the model has no shape-only member to screen with (a single ELM): nothing to check")
+    small = clf_module.half_frame(rgb)
+    seen: list[clf_module.FrameRegions] = []
+    for box in (clf.skin, *clf.retry_skins):
+        frame = clf_module.regions_of(small, box, clf.max_candidates, clf.min_area)
+        if not any(clf_module.same_regions(frame, f) for f in seen):
+            seen.append(frame)
+    return FrameScores(label, [look_scores(clf, f) for f in seen])
+
+
+def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
+                 screen_margin: float) -> tuple[str, float, bool, int, int]:  # fmt: skip
+    """(answer, its margin, split, candidates scored, of those screened out) of one look."""
+    full, shape = look.full, look.shape
+    scores = np.where((clf.margins(shape)[1] < screen_margin)[:, None], shape, full) if len(full) else full
+    n = look.n_regions
+    confident = n > 0 and float(clf.margins(scores[:n])[1].max()) > skip_margin
+    used = n if confident else len(scores)
+    label, _, margin, _ = clf._decide(scores[:used])
+    screened = int(np.count_nonzero(clf.margins(shape[:used])[1] < screen_margin)) if used else 0
+    return label, margin, not confident and used > n, used, screened
 
 
 def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
-           screen_margin: float) -> tuple[str, bool, int, int]:  # fmt: skip
-    """(answer, whether the frame was split, candidates scored, of those screened out) as
+           screen_margin: float) -> tuple[str, int, int, int, int]:  # fmt: skip
+    """(answer, looks split, candidates scored, of those screened out, looks taken) as
     ``classify`` would give them with these two thresholds."""
-    scores = np.where((clf.margins(f.shape)[1] < screen_margin)[:, None], f.shape, f.full) if len(f.full) else f.full
-    n = f.n_regions
-    confident = n > 0 and float(clf.margins(scores[:n])[1].max()) > skip_margin
-    used = n if confident else len(scores)
-    label = clf._decide(scores[:used])[0]
-    screened = int(np.count_nonzero(clf.margins(f.shape[:used])[1] < screen_margin)) if used else 0
-    return label, not confident and used > n, used, screened
+    answer, splits, used, screened = NONE, 0, 0, 0
+    for k, look in enumerate(f.looks):
+        label, margin, was_split, n_used, n_screened = _replay_look(clf, look, skip_margin, screen_margin)
+        splits, used, screened = splits + was_split, used + n_used, screened + n_screened
+        if label != NONE and (k == 0 or margin > clf.retry_margin):
+            answer = label
+            break
+    return answer, splits, used, screened, k + 1 if f.looks else 0
 
 
 def sweep(clf: GestureClassifier, table: list[FrameScores], skip_margins: list[float],
           screen_margins: list[float]) -> list[dict]:  # fmt: skip
-    """Accuracy, share of frames split and share of candidates screened out for each pair of
+    """Accuracy, looks split per frame and share of candidates screened out for each pair of
     thresholds, and last for (inf, -inf): every candidate scored and described."""
     rows = []
     pairs = [(a, b) for a in skip_margins for b in screen_margins] + [(math.inf, -math.inf)]
     for skip, screen in pairs:
-        right = split = screened = described = 0
+        right = split = screened = described = looks = 0
         for f in table:
-            label, was_split, n_used, n_screened = replay(clf, f, skip, screen)
+            label, n_split, n_used, n_screened, n_looks = replay(clf, f, skip, screen)
             right += label == f.label
-            split += was_split
+            split += n_split
+            looks += n_looks
             screened += n_screened
             described += n_used
         n = max(len(table), 1)
-        rows.append({"skip_margin": skip, "screen_margin": screen, "accuracy": right / n, "split_share": split / n,
-                     "screened_share": screened / max(described, 1)})  # fmt: skip
+        rows.append({"skip_margin": skip, "screen_margin": screen, "accuracy": right / n, "splits_per_frame": split / n,
+                     "looks_per_frame": looks / n, "screened_share": screened / max(described, 1)})  # fmt: skip
     return rows
 
 
@@ -111,10 +144,10 @@ def main(argv: list[str] | None = None) -> int:
     screens = sorted({-2.0, -1.5, -1.2, -1.0, clf_module.SHAPE_SCREEN_MARGIN})
     print(f"{len(table)} frames; shipped: skip margin {clf_module.SPLIT_SKIP_MARGIN}, "
           f"screen margin {clf_module.SHAPE_SCREEN_MARGIN}, min margin {clf.min_margin}")  # fmt: skip
-    print(f"{'skip':>6} {'screen':>7} {'accuracy':>9} {'split':>7} {'screened':>9}")
+    print(f"{'skip':>6} {'screen':>7} {'accuracy':>9} {'looks':>6} {'splits':>7} {'screened':>9}  (per frame)")
     for r in sweep(clf, table, skips, screens):
-        print(f"{r['skip_margin']:>6} {r['screen_margin']:>7} {r['accuracy']:>9.4f} "
-              f"{r['split_share']:>7.1%} {r['screened_share']:>9.1%}")  # fmt: skip
+        print(f"{r['skip_margin']:>6} {r['screen_margin']:>7} {r['accuracy']:>9.4f} {r['looks_per_frame']:>6.2f} "
+              f"{r['splits_per_frame']:>7.2f} {r['screened_share']:>9.1%}")  # fmt: skip
     print(f"(last row: every candidate scored and described; '{NONE}' when no margin beats {clf.min_margin})")
     return 0
 
