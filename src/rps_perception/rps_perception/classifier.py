@@ -39,6 +39,8 @@ from rps_perception.skin_filter import (
     NARROW_SKIN_FILTER,
     WIDE_SKIN_FILTER,
     SkinFilterParams,
+    box_mask,
+    clean_mask,
     filtered_mask,
 )
 
@@ -145,11 +147,13 @@ def half_frame(rgb: np.ndarray) -> np.ndarray:
 
 
 def regions_of(small: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
-               min_area: int = MIN_AREA, grey: np.ndarray | None = None) -> FrameRegions:  # fmt: skip
+               min_area: int = MIN_AREA, grey: np.ndarray | None = None,
+               ycrcb: np.ndarray | None = None) -> FrameRegions:  # fmt: skip
     """The largest skin regions of a frame already at WORK_SCALE (``min_area`` in camera px);
-    ``grey``, its grey levels if made already."""
+    ``grey`` and ``ycrcb``, the frame in grey levels and in YCrCb if made already."""
     min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
-    return FrameRegions(small, skin_regions(filtered_mask(small, skin), max_candidates, min_small), min_small, grey)
+    mask = filtered_mask(small, skin) if ycrcb is None else clean_mask(box_mask(ycrcb, skin), skin)
+    return FrameRegions(small, skin_regions(mask, max_candidates, min_small), min_small, grey)
 
 
 def same_regions(a: FrameRegions, b: FrameRegions) -> bool:
@@ -319,13 +323,14 @@ class GestureClassifier:
         the first hand found by more than ``retry_margin`` is the answer.
         """
         small = half_frame(rgb)
-        frame = regions_of(small, self.skin, self.max_candidates, self.min_area)
+        ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb) if self.retry_skins else None
+        frame = regions_of(small, self.skin, self.max_candidates, self.min_area, None, ycrcb)
         result = self._look(frame)
         if result.label != NONE:
             return result
         seen = [frame]
         for box in self.retry_skins:
-            retry = regions_of(small, box, self.max_candidates, self.min_area, frame.grey)
+            retry = regions_of(small, box, self.max_candidates, self.min_area, frame.grey, ycrcb)
             if any(same_regions(retry, f) for f in seen):
                 continue  # the same candidates: the same answer
             seen.append(retry)

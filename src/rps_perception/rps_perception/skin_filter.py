@@ -59,7 +59,12 @@ def skin_mask(rgb: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -
     """Raw skin mask of an (H, W, 3) uint8 rgb image: uint8, 255 = skin."""
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise ValueError(f"skin_mask needs an (H, W, 3) uint8 rgb image, got {rgb.shape} {rgb.dtype}")
-    ycrcb = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb)
+    return box_mask(cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb), params)
+
+
+def box_mask(ycrcb: np.ndarray, params: SkinFilterParams = DEFAULT_SKIN_FILTER) -> np.ndarray:
+    """Raw skin mask of an image already in YCrCb (OpenCV's 8-bit scaling): uint8, 255 = skin.
+    One conversion then serves several boxes."""
     lo = np.array([params.y_min, params.cr_min, params.cb_min], np.uint8)
     hi = np.array([255, params.cr_max, params.cb_max], np.uint8)
     return cv2.inRange(ycrcb, lo, hi)
