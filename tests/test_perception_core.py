@@ -465,6 +465,39 @@ def test_profile_spectrum_matches_numpy_fft():
         assert np.allclose(F._spectrum(extent, F._DFT_COS, F._DFT_SIN), expected, rtol=1e-10, atol=1e-10)
 
 
+def test_hull_measures_and_shape_vector_match_opencv_and_numpy():
+    from rps_perception import features as F
+
+    checked = 0
+    for i, c in enumerate(["rock", "paper", "scissors"] * 3):
+        img = render_scene(c, scene_rng(99, i)).image
+        for cand in find_candidates(filtered_mask(img)):
+            contours, _ = cv2.findContours(cand.mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+            contour = max(contours, key=cv2.contourArea)
+            hull = cv2.convexHull(contour, returnPoints=False)
+            try:
+                defects = cv2.convexityDefects(contour, hull)
+            except cv2.error:  # a self-intersecting contour (shape_features leaves its defects out)
+                continue
+            if defects is None:
+                continue
+            depth = defects[:, 0, 3] / 256.0 / cand.radius
+            got = F._hull_measures(contour[:, 0, :], hull[:, 0], defects[:, 0, 3], cand.radius)
+            expected = (cv2.contourArea(contour[hull[:, 0]]), np.count_nonzero(depth > 0.5),
+                        np.count_nonzero(depth > 1.0), depth.max())  # fmt: skip
+            assert got == pytest.approx(expected, rel=0, abs=0)  # bit for bit
+            m = cv2.moments(cand.mask, binaryImage=True)
+            hu = cv2.HuMoments(m).ravel()
+            profile, region = np.linspace(0, 3, 5), np.array([0.5, 2.0])
+            vec = F._shape_vector(profile, region, hu)
+            log_hu = -np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0
+            assert np.array_equal(vec, np.concatenate([profile, region, log_hu]).astype(np.float32))
+            checked += 1
+    assert checked >= 9
+    assert F._hull_measures(np.zeros((4, 2), np.int32), np.arange(4, dtype=np.int32), F._NO_DEFECTS, 1.0) == (
+        0.0, 0.0, 0.0, 0.0)  # fmt: skip
+
+
 def test_colour_split_kernels_match_brute_force():
     from rps_perception.hand_finder import _nearest_centre, _widest_gap
 

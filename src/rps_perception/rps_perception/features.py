@@ -172,7 +172,7 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     mask, (cx, cy), r = cand.mask, cand.centre, cand.radius
     # rings: runs of skin (fingers, forearm) and coverage at each radius; the angular extent
     # profile: how far skin reaches, contiguously from the palm, along each ray
-    f: list[float] = _profile_features(mask, cx, cy, r).tolist()
+    profile = _profile_features(mask, cx, cy, r)
     # region measures inside the crop disc
     disc = np.zeros_like(mask)
     cv2.circle(disc, (int(round(cx)), int(round(cy))), int(round(CROP_RADII * r)), 1, -1)
@@ -184,16 +184,14 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     hull_area, perimeter, d05, d10, dmax = 1.0, 1.0, 0.0, 0.0, 0.0
     if contour is not None and len(contour) >= 5:
         hull_idx = cv2.convexHull(contour, returnPoints=False)
-        hull_area = max(cv2.contourArea(contour[hull_idx[:, 0]]), 1.0)
         perimeter = cv2.arcLength(contour, True)
         try:
             defects = cv2.convexityDefects(contour, hull_idx)
         except cv2.error:  # self-intersecting hull order on odd contours
             defects = None
-        if defects is not None:
-            depth = defects[:, 0, 3] / 256.0 / r
-            d05, d10 = float(np.count_nonzero(depth > 0.5)), float(np.count_nonzero(depth > 1.0))
-            dmax = float(depth.max())
+        depths = _NO_DEFECTS if defects is None else defects[:, 0, 3]
+        hull_area, d05, d10, dmax = _hull_measures(contour[:, 0, :], hull_idx[:, 0], depths, r)
+        hull_area = max(hull_area, 1.0)
     holes = cand.holes
     hole_px = int(np.count_nonzero(holes))  # numpy's count: a tenth of cv2's call cost on a small crop
     n_holes = cv2.connectedComponents(holes, connectivity=8)[0] - 1 if hole_px else 0
@@ -203,15 +201,53 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
         common = math.sqrt(max((mu20 - mu02) ** 2 + 4 * mu11**2, 0.0))
         lam1, lam2 = (mu20 + mu02 + common) / 2, (mu20 + mu02 - common) / 2
         elong = math.sqrt(max(lam2, 1e-9) / max(lam1, 1e-9))
-    f += [
+    region = (
         area / (math.pi * r * r), area / hull_area, perimeter**2 / (4 * math.pi * max(area, 1.0)), d05, d10, dmax,
         hole_px / max(int(np.count_nonzero(mask)), 1), float(min(n_holes, 5)),
         float(cand.touches_border), elong, float(cand.area) * cand.scale**2 / max(area, 1.0),
         r / cand.scale / max(image_shape),
-    ]  # fmt: skip
-    hu = cv2.HuMoments(m).ravel()
-    f += (-np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0).tolist()
-    return np.asarray(f, dtype=np.float32), m
+    )  # fmt: skip
+    return _shape_vector(profile, np.array(region), cv2.HuMoments(m).ravel()), m
+
+
+_NO_DEFECTS = np.zeros(0, np.int32)
+
+
+@njit(cache=True, nogil=True)
+def _hull_measures(points: np.ndarray, hull_idx: np.ndarray, depths: np.ndarray,
+                   r: float) -> tuple[float, float, float, float]:  # fmt: skip
+    """(hull area, defects deeper than 0.5 R, than 1 R, the deepest in R) of a contour's
+    (n, 2) int ``points``, its hull's indices and its convexity defects' fixed-point depths
+    (1/256 px), as cv2.contourArea and numpy gave them (integer vertices: the area is exact)."""
+    area = 0.0
+    px, py = float(points[hull_idx[-1], 0]), float(points[hull_idx[-1], 1])
+    for i in hull_idx:
+        x, y = float(points[i, 0]), float(points[i, 1])
+        area += px * y - py * x
+        px, py = x, y
+    d05 = d10 = 0.0
+    dmax = 0.0
+    for k in range(depths.shape[0]):
+        d = depths[k] / 256.0 / r
+        d05 += d > 0.5
+        d10 += d > 1.0
+        dmax = d if k == 0 else max(dmax, d)
+    return abs(area * 0.5), d05, d10, dmax
+
+
+@njit(cache=True, nogil=True)
+def _shape_vector(profile: np.ndarray, region: np.ndarray, hu: np.ndarray) -> np.ndarray:
+    """The shape measures in their order, float32: the profile block, the region measures and
+    the Hu moments on a log scale (-sign * log10 |hu| / 10)."""
+    out = np.empty(profile.shape[0] + region.shape[0] + hu.shape[0], np.float32)
+    out[: profile.shape[0]] = profile
+    k = profile.shape[0]
+    out[k : k + region.shape[0]] = region
+    k += region.shape[0]
+    for i in range(hu.shape[0]):
+        sign = 1.0 if hu[i] > 0 else (-1.0 if hu[i] < 0 else 0.0)
+        out[k + i] = -sign * math.log10(abs(hu[i]) + 1e-30) / 10.0
+    return out
 
 
 def appearance_features(cand: Candidate, grey: np.ndarray, moments: dict) -> np.ndarray:
@@ -298,3 +334,6 @@ def compile_kernels() -> None:
     with a hand is not the one that pays for it."""
     mask = np.ones((8, 8), np.uint8)
     _profile_features(mask, 4.0, 4.0, 1.0)  # compiles the kernels it calls with it
+    square = np.array([[0, 0], [0, 4], [4, 4], [4, 0]], np.int32)
+    _hull_measures(square, np.arange(4, dtype=np.int32), np.array([256], np.int32), 1.0)
+    _shape_vector(np.zeros(3), np.zeros(2), np.ones(7))
