@@ -498,6 +498,21 @@ def test_hull_measures_and_shape_vector_match_opencv_and_numpy():
         0.0, 0.0, 0.0, 0.0)  # fmt: skip
 
 
+def test_hole_filling_matches_opencv_flood_fill():
+    from rps_perception.hand_finder import _fill_holes
+
+    rng = np.random.default_rng(11)
+    for density in (0.2, 0.5, 0.7):
+        for _ in range(10):
+            region = np.pad((rng.random((30, 40)) < density).astype(np.uint8), 2)
+            flood = region.copy()
+            cv2.floodFill(flood, np.zeros((region.shape[0] + 2, region.shape[1] + 2), np.uint8), (0, 0), 2)
+            assert np.array_equal(_fill_holes(region), (flood != 2).astype(np.uint8))
+    ring = np.zeros((9, 9), np.uint8)
+    cv2.circle(ring, (4, 4), 3, 1, 1)  # a ring: its inside is a hole, filled
+    assert _fill_holes(ring)[4, 4] == 1 and _fill_holes(ring)[0, 0] == 0
+
+
 def test_colour_split_kernels_match_brute_force():
     from rps_perception.hand_finder import _nearest_centre, _widest_gap
 

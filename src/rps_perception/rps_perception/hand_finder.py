@@ -151,7 +151,9 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
     padded = cv2.copyMakeBorder(region, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)
     filled = _fill_holes(padded)
     dist = cv2.distanceTransform(filled, cv2.DIST_L2, 3)
-    _, radius, _, (cx, cy) = cv2.minMaxLoc(dist)
+    at = int(dist.argmax())  # the first maximum in row order, as cv2.minMaxLoc gives it
+    cy, cx = divmod(at, dist.shape[1])
+    radius = float(dist.flat[at])
     if any(sides):
         at = _farthest_from_contact(filled, dist, PALM_TIE * radius, pad, *sides)
         if at[0] >= 0:
@@ -359,11 +361,28 @@ def compile_kernels() -> None:
     _farthest_from_contact(np.ones((3, 3), np.uint8), np.ones((3, 3), np.float32), 0.5, 0, True, False, False, False)
     _nearest_centre(np.zeros((1, 3), np.float32), np.zeros(1, np.int64), np.zeros((2, 3), np.float32))
     _opened_parts(np.ones((3, 3), np.uint8), np.ones(2, np.bool_), 1.0, 1.0, 10.0)
+    _fill_holes(np.zeros((3, 3), np.uint8))
 
 
+@njit(cache=True, nogil=True)
 def _fill_holes(region: np.ndarray) -> np.ndarray:
-    """Region with its interior holes filled (flood fill of the background from the border)."""
-    flood = region.copy()
-    ff_mask = np.zeros((region.shape[0] + 2, region.shape[1] + 2), np.uint8)
-    cv2.floodFill(flood, ff_mask, (0, 0), 2)
-    return (flood != 2).astype(np.uint8)
+    """Region with its interior holes filled: 0 where the pixels 4-connected to the corner
+    (0, 0) and of its value are, 1 elsewhere (cv2.floodFill's fill, without its call cost)."""
+    h, w = region.shape
+    out = np.ones((h, w), np.uint8)
+    seed = region[0, 0]
+    stack = np.empty((h * w, 2), np.int32)
+    out[0, 0] = 0
+    stack[0, 0], stack[0, 1] = 0, 0
+    top = 1
+    while top > 0:
+        top -= 1
+        y, x = int(stack[top, 0]), int(stack[top, 1])
+        for k in range(4):
+            yy = y + (k == 1) - (k == 0)
+            xx = x + (k == 3) - (k == 2)
+            if 0 <= yy < h and 0 <= xx < w and out[yy, xx] == 1 and region[yy, xx] == seed:
+                out[yy, xx] = 0
+                stack[top, 0], stack[top, 1] = yy, xx
+                top += 1
+    return out
