@@ -87,7 +87,7 @@ RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin fil
 #   / 0.902 with one box; 0.928 / 0.9245 / 0.9325 with the wide box after it; 0.9375 / 0.9365 /
 #   0.9445 with the narrow one too.  A fourth box (Cr >= 145) gave +0.4 points for another
 #   0.28 looks per frame; the best of all boxes' answers instead of the first confident one,
-#   +0.03 points for 0.04 more looks per frame.  The cost: 2.61 against 1.65 ms a frame in the
+#   +0.03 points for 0.04 more looks per frame.  The cost: 2.46 against 1.56 ms a frame in the
 #   bench (a retry look costs as much as a first one on a frame with a large skin region)
 RETRY_MIN_MARGIN = 0.2  # a hand found only by a retry box must beat its none score by this much:
 #   the retries look at every frame without a hand, and each look is another chance of a false
