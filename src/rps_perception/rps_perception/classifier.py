@@ -161,7 +161,7 @@ def regions_of(small: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, 
 def same_regions(a: FrameRegions, b: FrameRegions) -> bool:
     """Whether two skin masks of one frame gave the same regions (so the same candidates)."""
     return len(a.regions) == len(b.regions) and all(
-        p.origin == q.origin and p.area == q.area and p.mask.shape == q.mask.shape and np.array_equal(p.mask, q.mask)
+        p.origin == q.origin and p.box_size == q.box_size and p.area == q.area and np.array_equal(p.mask, q.mask)
         for p, q in zip(a.regions, b.regions, strict=True)
     )
 
