@@ -1,8 +1,9 @@
 """Re-running perception on a recording: fresh gesture and skin_reader nodes fed the recorded
-camera and skin topics reproduce the recorded /rps/reward sequence exactly and the /rps/tutor_move
-sequence up to one sighting (camera frames are best effort)."""
+camera and skin topics reproduce the recorded /rps/reward sequence of each forearm exactly and the
+/rps/tutor_move sequence up to one sighting (camera frames are best effort)."""
 
 import difflib
+import math
 import os
 import subprocess
 from pathlib import Path
@@ -81,11 +82,19 @@ def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session
         match = difflib.SequenceMatcher(a=recorded_moves, b=moves, autojunk=False)
         same = sum(b.size for b in match.get_matching_blocks())
         assert same >= len(recorded_moves) - 1 and abs(len(moves) - len(recorded_moves)) <= 1, (moves, recorded_moves)
-        # rewards message for message (the recorder keeps every skin sample and every reward:
-        # reliable, depth 1000).
+        # rewards message for message on each forearm (the recorder keeps every skin sample and
+        # every reward: reliable, depth 1000).  Each forearm's samples keep their order in the
+        # bag, but the two forearms' topics need not keep theirs to each other: a recorder whose
+        # subscription to one forearm matches late gets that forearm's first samples (its
+        # publisher's history) after the other's, so the replay, which follows the bag's order,
+        # can interleave the two sides' rewards differently from the live reader.  The sign
+        # says the side: left is reward, right punishment (-0.0 for a right touch too light).
         # At the very end the live skin_reader can be stopped before it turns the last recorded
         # samples into rewards, so the replay may give a few more, after the recorded ones.
-        assert rewards[: len(recorded_rewards)] == recorded_rewards
-        assert len(rewards) - len(recorded_rewards) <= 5
+        for side in (1.0, -1.0):
+            recorded = [r for r in recorded_rewards if math.copysign(1.0, r) == side]
+            replayed = [r for r in rewards if math.copysign(1.0, r) == side]
+            assert replayed[: len(recorded)] == recorded, side
+        assert 0 <= len(rewards) - len(recorded_rewards) <= 5
         for n in (gesture, skin, probe):
             n.destroy_node()
