@@ -316,7 +316,7 @@ def test_shape_member_screens_out_clear_non_hands_and_classify_scores_as_the_ful
         full = clf.scores(feats)
         # what classify computes, without the HOG of the screened candidates: the same scores
         assert np.allclose(clf._candidate_scores(cands, frame), full, atol=1e-4)
-        first = clf.model.member_scores(clf._screen, feats)
+        first = clf.model.member_scores(clf.screen_member, feats)
         screened = clf.margins(first)[1] < classifier.SHAPE_SCREEN_MARGIN
         assert np.array_equal(full[screened], first[screened])  # the shape member's own scores
         assert np.allclose(full[~screened], clf.model.decision_function(feats)[~screened], atol=1e-4)
@@ -629,7 +629,7 @@ def test_threshold_check_replays_what_classify_answers():
 
     def every_candidate(f):  # every candidate of every look scored and described, none screened
         for k, look in enumerate(f.looks):
-            label, _, margin, _ = clf._decide(look.full)
+            label, _, margin, _ = clf.decide_scores(look.full)
             if label != "none" and (k == 0 or margin > clf.retry_margin):
                 return label
         return "none"

@@ -182,15 +182,16 @@ def part_candidate_list(frame: FrameRegions) -> list[Candidate]:
 
 def region_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
     """The frame's skin regions as candidates, and their features."""
-    return _described(region_candidate_list(frame), frame)
+    return described_candidates(region_candidate_list(frame), frame)
 
 
 def part_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
     """The colour-split parts of the frame's large regions as candidates, and their features."""
-    return _described(part_candidate_list(frame), frame)
+    return described_candidates(part_candidate_list(frame), frame)
 
 
-def _described(cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
+def described_candidates(cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
+    """Candidates and their full feature rows (n, N_FEATURES), every one described (no screen)."""
     if not cands:
         return cands, np.zeros((0, N_FEATURES), np.float32)
     return cands, np.array([candidate_features(c, frame.grey) for c in cands], np.float32)
@@ -244,11 +245,12 @@ class GestureClassifier:
         classes = model.classes_.tolist()
         self._hand_idx = [classes.index(c) for c in HAND_CLASSES if c in classes]
         self._none_idx = classes.index(NONE) if NONE in classes else None
-        # the committee member that reads the shape measures alone screens the candidates
-        self._screen: int | None = None
+        # the committee member that reads the shape measures alone screens the candidates (its
+        # index; None for a single ELM or a committee without one)
+        self.screen_member: int | None = None
         if isinstance(model, ELMCommittee) and len(model.members) > 1 and self._none_idx is not None:
             shape_only = [i for i, sp in enumerate(model.specs) if (sp.start, sp.stop) == (0, N_SHAPE_FEATURES)]
-            self._screen = shape_only[0] if shape_only else None
+            self.screen_member = shape_only[0] if shape_only else None
 
     def candidates(self, rgb: np.ndarray) -> tuple[list[Candidate], np.ndarray]:
         """Candidates of a frame and their features (see :func:`frame_candidates`)."""
@@ -269,9 +271,9 @@ class GestureClassifier:
         """
         if len(feats) == 0:
             return np.zeros((0, len(self.model.classes_)), np.float32)
-        if self._screen is None:
+        if self.screen_member is None:
             return self.model.decision_function(feats)
-        first = self.model.member_scores(self._screen, feats)
+        first = self.model.member_scores(self.screen_member, feats)
         return self._screened(first, lambda keep: feats[keep])
 
     def _screened(self, first: np.ndarray, rows: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
@@ -281,18 +283,18 @@ class GestureClassifier:
         out = first.copy()
         if keep.any():
             x = np.ascontiguousarray(rows(keep), dtype=np.float32)
-            model = self.model
+            model, screen = self.model, self.screen_member
             out[keep] = model.combine(
-                [first[keep] if i == self._screen else model.member_scores(i, x) for i in range(len(model.members))]
+                [first[keep] if i == screen else model.member_scores(i, x) for i in range(len(model.members))]
             )
         return out
 
     def _candidate_scores(self, cands: list[Candidate], frame: FrameRegions) -> np.ndarray:
         """Scores of a frame's candidates, describing only what the screen keeps in full."""
-        if self._screen is None or not cands:
-            return self.scores(_described(cands, frame)[1])
+        if self.screen_member is None or not cands:
+            return self.scores(described_candidates(cands, frame)[1])
         shapes = [shape_features(c, frame.grey.shape) for c in cands]
-        first = self.model.members[self._screen].decision_function(np.array([f for f, _ in shapes], np.float32))
+        first = self.model.members[self.screen_member].decision_function(np.array([f for f, _ in shapes], np.float32))
 
         def rows(keep: np.ndarray) -> np.ndarray:
             x = np.empty((int(keep.sum()), N_FEATURES), np.float32)
@@ -305,9 +307,10 @@ class GestureClassifier:
 
     def decide(self, feats: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
         """(label, chosen candidate, margin, its scores) for the features of a frame's candidates."""
-        return self._decide(self.scores(feats))
+        return self.decide_scores(self.scores(feats))
 
-    def _decide(self, scores: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
+    def decide_scores(self, scores: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
+        """(label, chosen candidate, margin, its scores) for a frame's candidates' ELM scores."""
         if len(scores) == 0:
             return NONE, None, -np.inf, None
         cls, margin = self.margins(scores)
@@ -351,7 +354,7 @@ class GestureClassifier:
             if parts:
                 cands = cands + parts
                 scores = np.concatenate([scores, self._candidate_scores(parts, frame)])
-        label, k, margin, best = self._decide(scores)
+        label, k, margin, best = self.decide_scores(scores)
         named = {} if best is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), best, strict=True)}
         box = None
         if label != NONE and k is not None:

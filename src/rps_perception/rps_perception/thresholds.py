@@ -50,16 +50,17 @@ def look_scores(clf: GestureClassifier, frame: clf_module.FrameRegions) -> LookS
     """Every candidate of one skin mask's regions, scored by the shape member and by the committee."""
     regions = clf_module.region_candidate_list(frame)
     parts = clf_module.part_candidate_list(frame)
-    feats = clf_module._described(regions + parts, frame)[1]
+    feats = clf_module.described_candidates(regions + parts, frame)[1]
     if len(feats) == 0:
         empty = np.zeros((0, len(clf.model.classes_)), np.float32)
         return LookScores(0, empty, empty)
-    return LookScores(len(regions), clf.model.member_scores(clf._screen, feats), clf.model.decision_function(feats))
+    shape = clf.model.member_scores(clf.screen_member, feats)
+    return LookScores(len(regions), shape, clf.model.decision_function(feats))
 
 
 def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameScores:
     """Score every candidate of every look at a frame (the model must be a screening committee)."""
-    if clf._screen is None:
+    if clf.screen_member is None:
         raise ValueError("the model has no shape-only member to screen with (a single ELM): nothing to check")
     small = clf_module.half_frame(rgb)
     seen: list[clf_module.FrameRegions] = []
@@ -78,7 +79,7 @@ def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
     n = look.n_regions
     confident = n > 0 and float(clf.margins(scores[:n])[1].max()) > skip_margin
     used = n if confident else len(scores)
-    label, _, margin, _ = clf._decide(scores[:used])
+    label, _, margin, _ = clf.decide_scores(scores[:used])
     screened = int(np.count_nonzero(clf.margins(shape[:used])[1] < screen_margin)) if used else 0
     return label, margin, not confident and used > n, used, screened
 
