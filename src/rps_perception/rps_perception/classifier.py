@@ -8,7 +8,7 @@ arm, or no skin at all).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -327,22 +327,35 @@ class GestureClassifier:
         found is looked at again through each of ``retry_skins`` in turn (RETRY_SKIN_FILTERS):
         the first hand found by more than ``retry_margin`` is the answer.
         """
+        looks = self.looks(rgb)
+        first = self._look(next(looks))
+        if self.takes(0, first.label, first.margin):
+            return first
+        for k, frame in enumerate(looks, start=1):
+            found = self._look(frame)
+            if self.takes(k, found.label, found.margin):
+                return found
+        return first  # no hand in any look: the first look's answer
+
+    def looks(self, rgb: np.ndarray) -> Iterator[FrameRegions]:
+        """The frame's regions through the skin box, then (made as they are asked for) through
+        each retry box whose regions differ from every earlier look's: the same regions would
+        give the same candidates, and the same answer."""
         small = half_frame(rgb)
         ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb) if self.retry_skins else None
         frame = regions_of(small, self.skin, self.max_candidates, self.min_area, None, ycrcb)
-        result = self._look(frame)
-        if result.label != NONE:
-            return result
+        yield frame
         seen = [frame]
         for box in self.retry_skins:
             retry = regions_of(small, box, self.max_candidates, self.min_area, frame.grey, ycrcb)
-            if any(same_regions(retry, f) for f in seen):
-                continue  # the same candidates: the same answer
-            seen.append(retry)
-            found = self._look(retry)
-            if found.label != NONE and found.margin > self.retry_margin:
-                return found
-        return result
+            if not any(same_regions(retry, f) for f in seen):
+                seen.append(retry)
+                yield retry
+
+    def takes(self, look: int, label: str, margin: float) -> bool:
+        """Whether look number ``look``'s answer is the frame's: a hand on the first look, or a
+        hand by more than ``retry_margin`` on a retry."""
+        return label != NONE and (look == 0 or margin > self.retry_margin)
 
     def _look(self, frame: FrameRegions) -> GestureResult:
         """The answer from one skin mask's regions (and their colour parts if needed)."""

@@ -62,13 +62,7 @@ def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameSc
     """Score every candidate of every look at a frame (the model must be a screening committee)."""
     if clf.screen_member is None:
         raise ValueError("the model has no shape-only member to screen with (a single ELM): nothing to check")
-    small = clf_module.half_frame(rgb)
-    seen: list[clf_module.FrameRegions] = []
-    for box in (clf.skin, *clf.retry_skins):
-        frame = clf_module.regions_of(small, box, clf.max_candidates, clf.min_area)
-        if not any(clf_module.same_regions(frame, f) for f in seen):
-            seen.append(frame)
-    return FrameScores(label, [look_scores(clf, f) for f in seen])
+    return FrameScores(label, [look_scores(clf, f) for f in clf.looks(rgb)])
 
 
 def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
@@ -92,7 +86,7 @@ def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
     for k, look in enumerate(f.looks):
         label, margin, was_split, n_used, n_screened = _replay_look(clf, look, skip_margin, screen_margin)
         splits, used, screened = splits + was_split, used + n_used, screened + n_screened
-        if label != NONE and (k == 0 or margin > clf.retry_margin):
+        if clf.takes(k, label, margin):
             answer = label
             break
     return answer, splits, used, screened, k + 1 if f.looks else 0
