@@ -592,22 +592,76 @@ def test_committee_averages_members_on_their_columns_and_round_trips(tmp_path):
         MemberSpec("empty", 3, 3, 10)
 
 
-def test_committee_file_that_does_not_fit_together_is_refused(tmp_path):
+def test_joint_output_layer_is_the_least_squares_optimum_over_all_members_units(tmp_path):
+    from rps_perception.committee import ELMCommittee, MemberSpec, load_model
+    from rps_perception.elm import ExtremeLearningMachine
+
+    rng = np.random.default_rng(21)
+    x = rng.normal(size=(400, 6)).astype(np.float32)
+    y = np.where(x[:, 0] + x[:, 4] > 0.5, "r", np.where(x[:, 1] * x[:, 3] > 0, "p", "s"))  # needs both groups
+    sw = rng.uniform(0.5, 2.0, 400)
+    specs = [MemberSpec("a", 0, 3, 40), MemberSpec("b", 3, 6, 30)]
+    joint = ELMCommittee(specs, alpha=1e-2, random_state=4, joint_output=True).fit(x, y, sample_weight=sw)
+    mean = ELMCommittee(specs, alpha=1e-2, random_state=4).fit(x, y, sample_weight=sw)
+    # each member keeps its own output layer: the one a separate fit of it gives
+    for i, spec in enumerate(specs):
+        alone = ExtremeLearningMachine(spec.n_hidden, 1e-2, random_state=4 + i).fit(x[:, spec.start : spec.stop], y,
+                                                                                   sample_weight=sw)  # fmt: skip
+        assert np.allclose(joint.members[i].output_weights_, alone.output_weights_, rtol=1e-3, atol=1e-4)
+        assert np.allclose(joint.member_scores(i, x), mean.member_scores(i, x), rtol=1e-3, atol=1e-3)
+    # the joint layer's scores are the sum over members of hidden units times their joint weights
+    hidden = [joint.member_hidden(i, x) for i in range(2)]
+    expect = hidden[0] @ joint.joint_weights_[0] + hidden[1] @ joint.joint_weights_[1]
+    assert np.allclose(joint.decision_function(x), expect, atol=1e-5)
+    # and it is the ridge optimum: the mean of the members' layers scores worse on the same objective
+    h = np.concatenate(hidden, axis=1).astype(np.float64)
+    targets = np.where(y[:, None] == joint.classes_[None, :], 1.0, -1.0)
+    w = sw / sw.mean()
+    ridge = 1e-2 * np.mean(np.sum(w[:, None] * h * h, axis=0))
+
+    def objective(beta):
+        return float(np.sum(w[:, None] * (h @ beta - targets) ** 2) + ridge * np.sum(beta**2))
+
+    beta_joint = np.concatenate(joint.joint_weights_).astype(np.float64)
+    beta_mean = np.concatenate([m.output_weights_ for m in joint.members]).astype(np.float64) / 2
+    assert objective(beta_joint) < 0.98 * objective(beta_mean)
+    assert (joint.predict(x) == y).mean() > (mean.predict(x) == y).mean()
+    # saved and loaded: the same scores; a file without the joint layer is the mean again
+    loaded = load_model(joint.save(tmp_path / "joint.npz"))
+    assert loaded.joint_weights_ is not None and np.array_equal(loaded.decision_function(x), joint.decision_function(x))
+    assert load_model(mean.save(tmp_path / "mean.npz")).joint_weights_ is None
+
+
+def _claim_four_columns(header: dict, arrays: dict) -> None:
+    header["members"][1]["spec"]["start"] = 2  # member b now claims 4 columns but was fitted on 3
+
+
+def _cut_joint_layer(header: dict, arrays: dict) -> None:
+    arrays["joint1"] = arrays["joint1"][:10]  # member b's rows of the joint layer, cut short
+
+
+@pytest.mark.parametrize(
+    "joint, spoil, spoiled, drop, dropped",
+    [(False, _claim_four_columns, "does not fit columns", "m1.output_weights_", "missing"),
+     (True, _cut_joint_layer, "joint output layer", "joint1", "joint1")],
+)  # fmt: skip
+def test_committee_file_that_does_not_fit_together_is_refused(tmp_path, joint, spoil, spoiled, drop, dropped):
     from rps_perception.committee import ELMCommittee, MemberSpec, load_model
 
     rng = np.random.default_rng(12)
     x, y = rng.normal(size=(60, 6)), rng.choice(["r", "p"], 60)
-    path = ELMCommittee([MemberSpec("a", 0, 3, 20), MemberSpec("b", 3, 6, 20)]).fit(x, y).save(tmp_path / "c.npz")
-    with np.load(path) as data:
+    com = ELMCommittee([MemberSpec("a", 0, 3, 20), MemberSpec("b", 3, 6, 20)], joint_output=joint)
+    with np.load(com.fit(x, y).save(tmp_path / "c.npz")) as data:
         header = json.loads(str(data["header"]))
         arrays = {k: data[k] for k in data.files if k != "header"}
-    header["members"][1]["spec"]["start"] = 2  # member b now claims 4 columns but was fitted on 3
+    good_header, good = json.loads(json.dumps(header)), dict(arrays)
+    spoil(header, arrays)
     np.savez(tmp_path / "bad.npz", header=np.array(json.dumps(header)), **arrays)
-    with pytest.raises(ModelFileError, match="does not fit columns"):
+    with pytest.raises(ModelFileError, match=spoiled):
         load_model(tmp_path / "bad.npz")
-    del arrays["m1.output_weights_"]
-    np.savez(tmp_path / "short.npz", header=np.array(json.dumps(header)), **arrays)
-    with pytest.raises(ModelFileError, match="missing"):
+    del good[drop]
+    np.savez(tmp_path / "short.npz", header=np.array(json.dumps(good_header)), **good)
+    with pytest.raises(ModelFileError, match=dropped):
         load_model(tmp_path / "short.npz")
 
 
@@ -643,3 +697,18 @@ def test_threshold_check_replays_what_classify_answers():
     assert len(rows) == 2 and rows[0]["accuracy"] == np.mean(right)
     assert 0 < rows[0]["screened_share"] < 1 and rows[1]["screened_share"] == 0 and rows[1]["splits_per_frame"] > 0
     assert rows[0]["looks_per_frame"] > 1
+
+
+def test_hand_margins_kernel_matches_numpy_with_ties_and_without_a_none_class():
+    from rps_perception.classifier import _hand_margins
+
+    rng = np.random.default_rng(23)
+    for n in (0, 1, 4, 30):
+        scores = rng.normal(size=(n, 4)).astype(np.float32)
+        if n:
+            scores[::2, 2] = scores[::2, 0]  # ties: the first hand column wins
+        for hand, none in (([0, 1, 2], 3), ([1, 3], 0), ([0, 1, 2], -1)):
+            cls, margin = _hand_margins(scores, np.array(hand, np.int64), none)
+            best = np.asarray(hand)[np.argmax(scores[:, hand], axis=1)]
+            expect = scores[np.arange(n), best] - (scores[:, none] if none >= 0 else 0)
+            assert np.array_equal(cls, best) and np.array_equal(margin, expect) and margin.dtype == np.float32

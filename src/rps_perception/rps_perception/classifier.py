@@ -15,6 +15,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+from numba import njit
 
 from rps_perception import features, hand_finder
 from rps_perception.committee import ELMCommittee, GestureModel, load_model
@@ -53,13 +54,16 @@ MIN_PALM_RADIUS = 8.0  # camera px: regions whose widest inscribed circle is sma
 #   described at all; the smallest rendered palm has 9.3 (a 24 px palm), and this drops 18 %
 #   of the other candidates (speckle, thin arms, bits of clutter)
 WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
-MIN_MARGIN = 0.0  # a candidate is a hand when its best hand score beats its none score by more
+MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its none score by more
 #   than this.  Least-squares scores lean to none, the class of most training regions; the class
-#   weights (training.CLASS_BALANCE = 0.7) now correct that in the fit.  With weights of 0.5 a
-#   margin of -0.1 did the same (0.879 -> 0.884 on held-out seed-1 frames); with 0.7, on 2000
-#   seed-1 frames the model never saw, 0 / -0.1 gave 0.8995 / 0.9003 at none recall 0.979 /
-#   0.968.  0 keeps a frame without a hand called so 98 times in 100 (the robot sees no hand
-#   most of the time, and every false hand is a move that was not made)
+#   weights (training.CLASS_BALANCE = 0.7) correct that in the fit.  With the joint output layer
+#   (training.JOINT_OUTPUT), on 2000 seed-1 frames the model never saw (frames 40000-79999, every
+#   20th), with the retries: 0 / 0.1 / 0.2 gave 0.9410 / 0.9430 / 0.9435 at the retry margin 0.4,
+#   and seeds 2, 3 and 4 agreed within a frame or two (0.9410 / 0.9420 / 0.9418 on average).
+#   0.1 keeps a frame without a hand called so about 98 times in 100 (the robot sees no hand
+#   most of the time, and every false hand is a move that was not made).  (With the mean of the
+#   members' scores, 0 / -0.1 gave 0.8995 / 0.9003 at none recall 0.979 / 0.968.)  Re-check after
+#   a retrain, with RETRY_MIN_MARGIN
 SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split by colour: its parts
 #   are a hand merged with a wall or face only when the region itself is not clearly a hand.
 #   Chosen on 2000 rendered frames the shipped model never saw (seed 1, frames 40000-79999, every
@@ -89,11 +93,31 @@ RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin fil
 #   0.28 looks per frame; the best of all boxes' answers instead of the first confident one,
 #   +0.03 points for 0.04 more looks per frame.  The cost: 2.46 against 1.56 ms a frame in the
 #   bench (a retry look costs as much as a first one on a frame with a large skin region)
-RETRY_MIN_MARGIN = 0.2  # a hand found only by a retry box must beat its none score by this much:
+RETRY_MIN_MARGIN = 0.4  # a hand found only by a retry box must beat its none score by this much:
 #   the retries look at every frame without a hand, and each look is another chance of a false
-#   hand.  On those 6000 frames: 0 / 0.1 / 0.2 / 0.3 / 0.5 gave mean accuracy 0.9363 / 0.9387 /
-#   0.9395 / 0.9393 / 0.9383; on seed 2, the retries made 4 of its 500 frames without a hand
-#   into hands (10 in all, against 6 with one look)
+#   hand.  With the joint output layer, on the unseen seed-1 frames (MIN_MARGIN 0.1): 0.2 / 0.3 /
+#   0.4 / 0.6 gave 0.9420 / 0.9420 / 0.9430 / 0.9425; seeds 2, 3, 4 the same within 0.05 points.
+#   (With the mean of the members: 0 / 0.1 / 0.2 / 0.3 / 0.5 gave 0.9363 / 0.9387 / 0.9395 /
+#   0.9393 / 0.9383 on those sets, margin 0.)
+
+
+@njit(cache=True, nogil=True)
+def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.ndarray, np.ndarray]:
+    """For each row of ``scores``: the column among ``hand`` with the highest score (the first on
+    a tie) and that score minus the score in column ``none`` (minus 0 when ``none`` < 0).  One
+    compiled pass: the classifier asks this of every look's candidates several times, and
+    numpy's five calls for it cost 20 us."""
+    n = scores.shape[0]
+    cls = np.empty(n, np.int64)
+    margin = np.empty(n, scores.dtype)
+    for i in range(n):
+        best = hand[0]
+        for c in hand[1:]:
+            if scores[i, c] > scores[i, best]:
+                best = c
+        cls[i] = best
+        margin[i] = scores[i, best] - scores[i, none] if none >= 0 else scores[i, best]
+    return cls, margin
 
 
 def default_model_path() -> Path:
@@ -245,6 +269,9 @@ class GestureClassifier:
         classes = model.classes_.tolist()
         self._hand_idx = [classes.index(c) for c in HAND_CLASSES if c in classes]
         self._none_idx = classes.index(NONE) if NONE in classes else None
+        self._hand_arr = np.asarray(self._hand_idx, np.int64)  # what the margins kernel reads
+        self._none_col = -1 if self._none_idx is None else self._none_idx
+        self.margins(np.zeros((1, len(classes)), np.float32))  # compiled (or loaded) now
         # the committee member that reads the shape measures alone screens the candidates (its
         # index; None for a single ELM or a committee without one)
         self.screen_member: int | None = None
@@ -258,10 +285,7 @@ class GestureClassifier:
 
     def margins(self, scores: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Best hand class index and its margin over "none" for rows of ELM scores."""
-        hand = scores[:, self._hand_idx]
-        best = np.argmax(hand, axis=1)
-        none = scores[:, self._none_idx] if self._none_idx is not None else 0.0
-        return np.asarray(self._hand_idx)[best], hand[np.arange(len(hand)), best] - none
+        return _hand_margins(np.ascontiguousarray(scores), self._hand_arr, self._none_col)
 
     def scores(self, feats: np.ndarray) -> np.ndarray:
         """ELM scores (n, n_classes) of candidate features (n, N_FEATURES); none needed for n = 0.
@@ -273,19 +297,22 @@ class GestureClassifier:
             return np.zeros((0, len(self.model.classes_)), np.float32)
         if self.screen_member is None:
             return self.model.decision_function(feats)
-        first = self.model.member_scores(self.screen_member, feats)
-        return self._screened(first, lambda keep: feats[keep])
+        hidden = self.model.member_hidden(self.screen_member, feats)
+        return self._screened(hidden, lambda keep: feats[keep])
 
-    def _screened(self, first: np.ndarray, rows: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
-        """Committee scores of the candidates the shape member's scores ``first`` keep (their
-        full feature rows from ``rows(keep)``), that member's own for the others."""
+    def _screened(self, hidden: np.ndarray, rows: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+        """Scores of candidates from the shape member's hidden activations ``hidden``: the
+        committee's for those the shape member's own scores keep (their full feature rows from
+        ``rows(keep)``), that member's own for the others."""
+        model, screen = self.model, self.screen_member
+        first = model.member_output(screen, hidden)
         keep = self.margins(first)[1] >= SHAPE_SCREEN_MARGIN
-        out = first.copy()
+        out = first
         if keep.any():
+            out = first.copy()
             x = np.ascontiguousarray(rows(keep), dtype=np.float32)
-            model, screen = self.model, self.screen_member
-            out[keep] = model.combine(
-                [first[keep] if i == screen else model.member_scores(i, x) for i in range(len(model.members))]
+            out[keep] = model.scores_from_hidden(
+                [hidden[keep] if i == screen else model.member_hidden(i, x) for i in range(len(model.members))]
             )
         return out
 
@@ -294,7 +321,7 @@ class GestureClassifier:
         if self.screen_member is None or not cands:
             return self.scores(described_candidates(cands, frame)[1])
         shapes = [shape_features(c, frame.grey.shape) for c in cands]
-        first = self.model.members[self.screen_member].decision_function(np.array([f for f, _ in shapes], np.float32))
+        hidden = self.model.member_hidden(self.screen_member, np.array([f for f, _ in shapes], np.float32))
 
         def rows(keep: np.ndarray) -> np.ndarray:
             x = np.empty((int(keep.sum()), N_FEATURES), np.float32)
@@ -303,7 +330,7 @@ class GestureClassifier:
                 x[row, N_SHAPE_FEATURES:] = appearance_features(cands[k], frame.grey, shapes[k][1])
             return x
 
-        return self._screened(first, rows)
+        return self._screened(hidden, rows)
 
     def decide(self, feats: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
         """(label, chosen candidate, margin, its scores) for the features of a frame's candidates."""

@@ -1,4 +1,4 @@
-"""A committee of ELMs, each on its own group of feature columns, whose scores are averaged.
+"""A committee of ELMs, each on its own group of feature columns, whose scores are combined.
 
 One ELM's random layer mixes all of its inputs.  Among the gesture features, 324 HOG values
 and 67 shape measures (rings, extent profile, region measures), the shape measures carry a
@@ -7,6 +7,13 @@ each see their own group whole.  The mean of their scores is more accurate than 
 everything, at about the same cost per frame: 0.852-0.871 against 0.847 on rendered frames,
 over seeds and sizes (docs/perception.md).  It is still an ELM: every member has a random hidden
 layer and output weights from regularised least squares.
+
+With ``joint_output`` the committee's scores are not the mean of the members' own: one output
+layer over all the members' hidden units together is fitted by the same ridge least squares
+(one ELM whose hidden units each read one feature group).  Each member keeps its own output
+weights as well, from the diagonal block of the same Gram matrix, for the classifier's screen,
+which reads the shape member alone.  On rendered frames this was worth a point over the mean
+of the members (docs/perception.md), at the same cost per frame.
 """
 
 from __future__ import annotations
@@ -18,10 +25,17 @@ from pathlib import Path
 
 import numpy as np
 
-from rps_perception.elm import ExtremeLearningMachine, ModelFileError, read_model_file, write_model_file
+from rps_perception.elm import (
+    ExtremeLearningMachine,
+    ModelFileError,
+    read_model_file,
+    ridge_solve,
+    weighted_gram,
+    write_model_file,
+)
 
 COMMITTEE_FORMAT = "rps-elm-committee"
-COMMITTEE_VERSION = 1
+COMMITTEE_VERSION = 2  # 2 added the joint output layer; version 1 files (the mean of the members) still load
 
 
 @dataclass(frozen=True)
@@ -49,18 +63,22 @@ class ELMCommittee:
     :class:`~rps_perception.elm.ExtremeLearningMachine`.
     """
 
-    def __init__(self, members: Sequence[MemberSpec], alpha: float = 1e-3, random_state: int = 0):
+    def __init__(self, members: Sequence[MemberSpec], alpha: float = 1e-3, random_state: int = 0,
+                 joint_output: bool = False):  # fmt: skip
         if not members:
             raise ValueError("a committee needs at least one member")
         self.specs = tuple(members)
         self.alpha = float(alpha)
         self.random_state = int(random_state)
+        self.joint_output = bool(joint_output)
         self.members: list[ExtremeLearningMachine] = []
+        self.joint_weights_: list[np.ndarray] | None = None  # per member: its rows of the joint output layer
         self.meta: dict = {}
 
     def fit(self, x: np.ndarray, y: np.ndarray, classes: list[str] | None = None,
             sample_weight: np.ndarray | None = None) -> ELMCommittee:  # fmt: skip
-        """Fit every member on its columns of ``x`` with the same labels and weights."""
+        """Fit every member on its columns of ``x`` with the same labels and weights (and, with
+        ``joint_output``, the output layer over all their hidden units)."""
         x = np.asarray(x, dtype=np.float32)
         if x.ndim != 2:
             raise ValueError(f"fit needs x of shape (n, d), got {x.shape}")
@@ -69,11 +87,29 @@ class ELMCommittee:
             raise ValueError(f"fit: members read columns up to {widest}, x has {x.shape[1]}")
         self.members = [
             ExtremeLearningMachine(s.n_hidden, self.alpha, random_state=self.random_state + i,
-                                   n_components=s.n_components).fit(x[:, s.start : s.stop], y, classes, sample_weight)
+                                   n_components=s.n_components)
             for i, s in enumerate(self.specs)
         ]  # fmt: skip
         self._n_features = int(x.shape[1])
+        self.joint_weights_ = None
+        if not self.joint_output:
+            for member, spec in zip(self.members, self.specs, strict=True):
+                member.fit(x[:, spec.start : spec.stop], y, classes, sample_weight)
+            return self
+        targets = sw = None
+        for member, spec in zip(self.members, self.specs, strict=True):
+            _, targets, sw = member.init_layer(x[:, spec.start : spec.stop], y, classes, sample_weight)
+        units = np.cumsum([0] + [s.n_hidden for s in self.specs])
+        gram, rhs = weighted_gram(self._all_hidden, x, targets, sw, int(units[-1]))
+        for i, member in enumerate(self.members):  # each member's own layer: its block of the Gram matrix
+            a, b = units[i], units[i + 1]
+            member.output_weights_ = ridge_solve(gram[a:b, a:b], rhs[a:b], self.alpha)
+        joint = ridge_solve(gram, rhs, self.alpha)
+        self.joint_weights_ = [joint[units[i] : units[i + 1]] for i in range(len(self.members))]
         return self
+
+    def _all_hidden(self, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([self.member_hidden(i, x) for i in range(len(self.members))], axis=1)
 
     @property
     def classes_(self) -> np.ndarray:
@@ -88,23 +124,38 @@ class ELMCommittee:
         return self._n_features
 
     def decision_function(self, x: np.ndarray) -> np.ndarray:
-        """Mean of the members' scores (n, n_classes)."""
+        """The committee's scores (n, n_classes): see :meth:`scores_from_hidden`."""
         self._check_fitted()
         x = np.atleast_2d(np.asarray(x, dtype=np.float32))
         if x.shape[1] != self._n_features:
             raise ValueError(f"expected {self._n_features} features, got {x.shape[1]}")
-        return self.combine([self.member_scores(i, x) for i in range(len(self.members))])
+        return self.scores_from_hidden([self.member_hidden(i, x) for i in range(len(self.members))])
+
+    def member_hidden(self, i: int, x: np.ndarray) -> np.ndarray:
+        """Member ``i``'s hidden activations (n, its units) for rows ``x`` of the committee's columns
+        (or of the first columns up to the member's last)."""
+        spec = self.specs[i]
+        return self.members[i].hidden(x[:, spec.start : spec.stop])
 
     def member_scores(self, i: int, x: np.ndarray) -> np.ndarray:
-        """Member ``i``'s scores (n, n_classes) for rows ``x`` of all the committee's columns."""
-        spec = self.specs[i]
-        return self.members[i].decision_function(x[:, spec.start : spec.stop])
+        """Member ``i``'s own scores (n, n_classes) for rows ``x`` of all the committee's columns."""
+        return self.member_output(i, self.member_hidden(i, x))
 
-    def combine(self, scores: Sequence[np.ndarray]) -> np.ndarray:
-        """The committee's scores from every member's (in member order): their mean."""
-        total = np.array(scores[0], dtype=np.float32)
-        for s in scores[1:]:
-            total += s
+    def member_output(self, i: int, hidden: np.ndarray) -> np.ndarray:
+        """Member ``i``'s own scores from its hidden activations."""
+        return hidden @ self.members[i].output_weights_
+
+    def scores_from_hidden(self, hidden: Sequence[np.ndarray]) -> np.ndarray:
+        """The committee's scores from every member's hidden activations (in member order): the
+        joint output layer's, or without one the mean of the members' own scores."""
+        if self.joint_weights_ is not None:
+            total = hidden[0] @ self.joint_weights_[0]
+            for h, w in zip(hidden[1:], self.joint_weights_[1:], strict=True):
+                total += h @ w
+            return total
+        total = self.member_output(0, hidden[0])
+        for i, h in enumerate(hidden[1:], start=1):
+            total += self.member_output(i, h)
         return total / len(self.members)
 
     def predict(self, x: np.ndarray) -> np.ndarray:
@@ -120,8 +171,10 @@ class ELMCommittee:
         self._check_fitted()
         header = {"format": COMMITTEE_FORMAT, "version": COMMITTEE_VERSION, "alpha": self.alpha,
                   "random_state": self.random_state, "n_features": self._n_features,
-                  "members": [], "meta": self.meta}  # fmt: skip
+                  "joint_output": self.joint_weights_ is not None, "members": [], "meta": self.meta}  # fmt: skip
         arrays = {}
+        for i, w in enumerate(self.joint_weights_ or []):
+            arrays[f"joint{i}"] = w
         for i, (spec, member) in enumerate(zip(self.specs, self.members, strict=True)):
             m_header, m_arrays = member.state()
             header["members"].append({"spec": asdict(spec), "elm": m_header})
@@ -131,16 +184,19 @@ class ELMCommittee:
     @classmethod
     def from_file_state(cls, header: dict, arrays: dict[str, np.ndarray], where: str) -> ELMCommittee:
         """The committee of a file's header and arrays; :class:`ModelFileError` if inconsistent."""
-        if header.get("version") != COMMITTEE_VERSION:
+        if header.get("version") not in (1, COMMITTEE_VERSION):
             raise ModelFileError(f"{where}: committee v{header.get('version')}, expected v{COMMITTEE_VERSION}")
         try:
             specs = [MemberSpec(**m["spec"]) for m in header["members"]]
-            model = cls(specs, header["alpha"], header["random_state"])
+            joint = bool(header.get("joint_output", False))
+            model = cls(specs, header["alpha"], header["random_state"], joint)
             n_features = int(header["n_features"])
             for i, m in enumerate(header["members"]):
                 prefix = f"m{i}."
                 own = {k[len(prefix) :]: v for k, v in arrays.items() if k.startswith(prefix)}
                 model.members.append(ExtremeLearningMachine.from_state(m["elm"], own, f"{where} member {i}"))
+            if joint:
+                model.joint_weights_ = [arrays[f"joint{i}"].astype(np.float32) for i in range(len(specs))]
         except ModelFileError:
             raise
         except (KeyError, TypeError, ValueError) as exc:
@@ -150,6 +206,9 @@ class ELMCommittee:
                 raise ModelFileError(f"{where}: member {spec.name!r} does not fit columns {spec.start}:{spec.stop}")
         if any(member.classes_.tolist() != model.members[0].classes_.tolist() for member in model.members):
             raise ModelFileError(f"{where}: members disagree on the classes")
+        for member, w in zip(model.members, model.joint_weights_ or [], strict=False):
+            if w.shape != member.output_weights_.shape or not np.all(np.isfinite(w)):
+                raise ModelFileError(f"{where}: the joint output layer does not fit the members")
         model._n_features = n_features
         model.meta = header.get("meta", {})
         return model

@@ -18,6 +18,7 @@ from __future__ import annotations
 import io
 import json
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -97,6 +98,16 @@ class ExtremeLearningMachine:
         ``sample_weight`` (n,) weights each example's squared error (a weighted ELM, Zong et al.
         2013): weights of 1 / class frequency let a rare class count as much as a common one.
         """
+        x, targets, sw = self.init_layer(x, y, classes, sample_weight)
+        gram, rhs = weighted_gram(self._hidden, x, targets, sw, self.n_hidden)
+        self.output_weights_ = ridge_solve(gram, rhs, self.alpha)
+        return self
+
+    def init_layer(self, x: np.ndarray, y: np.ndarray, classes: list[str] | None = None,
+                   sample_weight: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+        """Everything :meth:`fit` sets before the output weights: the classes, the inputs'
+        standardisation and projection, and the random layer.  Returns ``x`` as float32, the
+        one-hot targets (+1 / -1) and the weights (mean 1) the output layer is fitted with."""
         x = np.asarray(x, dtype=np.float32)
         y = np.asarray(y)
         if x.ndim != 2 or len(x) != len(y) or len(x) == 0:
@@ -130,35 +141,25 @@ class ExtremeLearningMachine:
             if sw.shape != (len(y),) or not np.all(np.isfinite(sw)) or np.any(sw < 0) or sw.sum() <= 0:
                 raise ValueError(f"fit: sample_weight must be (n,) finite, >= 0 and not all 0, got {sw.shape}")
             sw = sw * (len(sw) / sw.sum())
-        # H^T W H and H^T W T summed over row blocks: the hidden matrix of a large training set
-        # (150k regions x 4000 units) would not fit in memory at once
-        gram = np.zeros((self.n_hidden, self.n_hidden))
-        rhs = np.zeros((self.n_hidden, len(self.classes_)))
-        # (each block's products in float32, twice as fast, summed in float64: a block's sum
-        # of 16k products loses nothing the ridge penalty would not swamp)
-        for i in range(0, len(x), FIT_BLOCK):
-            h = self._hidden(x[i : i + FIT_BLOCK])
-            hw = h * sw[i : i + FIT_BLOCK, None].astype(np.float32)
-            gram += hw.T @ h
-            rhs += hw.T @ targets[i : i + FIT_BLOCK]
-        ridge = self.alpha * float(np.mean(np.diag(gram))) + 1e-10
-        gram[np.diag_indices_from(gram)] += ridge
-        # H^T W H + ridge I is symmetric positive definite: a Cholesky solve, twice as fast as LU;
-        # with almost no ridge it can be singular in floating point, then least squares
-        try:
-            beta = scipy.linalg.solve(gram, rhs, assume_a="pos")
-        except np.linalg.LinAlgError:
-            beta = np.linalg.lstsq(gram, rhs, rcond=None)[0]
-        self.output_weights_ = beta.astype(np.float32)
-        return self
+        return x, targets, sw
+
+    def hidden(self, x: np.ndarray) -> np.ndarray:
+        """Hidden-layer activations (n, n_hidden) of inputs ``x`` (n, d), float32 (available once
+        :meth:`init_layer` has run, before the output layer is fitted)."""
+        if not hasattr(self, "input_weights_"):
+            raise RuntimeError("ExtremeLearningMachine has no hidden layer yet; call fit() or load()")
+        x = np.atleast_2d(np.asarray(x, dtype=np.float32))
+        if x.shape[1] != self.mean_.shape[0]:
+            raise ValueError(f"expected {self.mean_.shape[0]} features, got {x.shape[1]}")
+        return self._hidden(x)
 
     # ------------------------------------------------------------------ prediction
     def decision_function(self, x: np.ndarray) -> np.ndarray:
         """Output scores (n, n_classes); the larger, the more likely the class."""
         self._check_fitted()
         x = np.atleast_2d(np.asarray(x, dtype=np.float32))
-        if x.shape[1] != self.n_features_in_:
-            raise ValueError(f"expected {self.n_features_in_} features, got {x.shape[1]}")
+        if x.shape[1] != self.mean_.shape[0]:
+            raise ValueError(f"expected {self.mean_.shape[0]} features, got {x.shape[1]}")
         return self._hidden(x) @ self.output_weights_
 
     def predict(self, x: np.ndarray) -> np.ndarray:
@@ -257,6 +258,43 @@ def read_model_file(path: str | os.PathLike[str]) -> tuple[dict, dict[str, np.nd
     if not isinstance(header, dict):
         raise ModelFileError(f"{path}: not a readable rps ELM model (header is not a mapping)")
     return header, arrays
+
+
+def weighted_gram(hidden: Callable[[np.ndarray], np.ndarray], x: np.ndarray, targets: np.ndarray,
+                  sw: np.ndarray, n_hidden: int) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """H^T W H and H^T W T for the hidden activations H = ``hidden(x)``, targets T and row weights
+    W = ``sw``, summed over blocks of FIT_BLOCK rows: the hidden matrix of a large training set
+    (150k regions x 7500 units) would not fit in memory at once.
+
+    Each block's Gram matrix is (sqrt(W) H)^T (sqrt(W) H), the product of one matrix with its
+    own transpose, which BLAS forms as a symmetric rank-k update in about 0.6 of a general
+    product's time; the products are in float32 and summed in float64 (a block's sum of 16k
+    products loses nothing the ridge penalty would not swamp).
+    """
+    gram = np.zeros((n_hidden, n_hidden))
+    rhs = np.zeros((n_hidden, targets.shape[1]))
+    for i in range(0, len(x), FIT_BLOCK):
+        h = hidden(x[i : i + FIT_BLOCK])
+        w = sw[i : i + FIT_BLOCK, None]
+        root = h * np.sqrt(w).astype(np.float32)
+        gram += root.T @ root
+        rhs += (h * w.astype(np.float32)).T @ targets[i : i + FIT_BLOCK]
+    return gram, rhs
+
+
+def ridge_solve(gram: np.ndarray, rhs: np.ndarray, alpha: float) -> np.ndarray:
+    """Output weights (float32) solving (G + alpha * mean(diag G) * I) beta = rhs.
+
+    G + ridge I is symmetric positive definite: a Cholesky solve, twice as fast as LU; with
+    almost no ridge it can be singular in floating point, then least squares.
+    """
+    gram = gram.copy()
+    gram[np.diag_indices_from(gram)] += alpha * float(np.mean(np.diag(gram))) + 1e-10
+    try:
+        beta = scipy.linalg.solve(gram, rhs, assume_a="pos")
+    except np.linalg.LinAlgError:
+        beta = np.linalg.lstsq(gram, rhs, rcond=None)[0]
+    return beta.astype(np.float32)
 
 
 def _principal_axes(x: np.ndarray, mean: np.ndarray, scale: np.ndarray, n_components: int | None) -> np.ndarray:

@@ -1,7 +1,8 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
     rps-train-elm --data DIR --out MODEL [--groups shape+hog+inner] [--hidden 2500,2500,2500]
-                  [--components 0,64,64] [--alpha 1e-2] [--balance 0.7] [--seed 0] [--holdout 0.2]
+                  [--components 0,64,64] [--alpha 1e-2] [--balance 0.7] [--separate-outputs] [--seed 0]
+                  [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
@@ -105,6 +106,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
     ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
                     help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")
+    ap.add_argument("--separate-outputs", action="store_true",
+                    help="the committee's scores as the mean of its members' own (no joint output layer)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the hidden layer and the split")
     ap.add_argument("--holdout", type=float, default=0.2, help="share held out for the accuracy (default 0.2)")
     ap.add_argument("--workers", type=int, default=0, help="processes for feature extraction (default: all cores)")
@@ -132,8 +135,9 @@ def main(argv: list[str] | None = None) -> int:
     train_items, test_items = training.split(items, args.holdout, args.seed)
     train = [by_path[str(p)] for p, _ in train_items]
     test = [by_path[str(p)] for p, _ in test_items]
+    joint = not args.separate_outputs
     try:
-        model = training.fit(train, members, args.alpha, args.seed, balance=args.balance)
+        model = training.fit(train, members, args.alpha, args.seed, balance=args.balance, joint=joint)
     except ValueError as exc:
         print(f"rps-train-elm: {exc}", file=sys.stderr)
         return 2
@@ -147,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
         png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {args.data.name}")
         print(f"confusion matrix: {png}")
     if args.refit_all:
-        model = training.fit(samples, members, args.alpha, args.seed, balance=args.balance)
+        model = training.fit(samples, members, args.alpha, args.seed, balance=args.balance, joint=joint)
     model.meta.update(data=str(args.data), report=report)
     model.save(args.out)
     print(json.dumps(report))

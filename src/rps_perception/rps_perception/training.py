@@ -86,6 +86,12 @@ class Sample:
     ious: np.ndarray | None = None  # (k,) overlap of each candidate with the image's hand mask, if it has one
 
 
+JOINT_OUTPUT = True  # the committee's scores from one output layer fitted over all the members'
+#   hidden units (committee.py), not the mean of the members' own.  On 2000 rendered frames of
+#   each of seeds 2, 3, 4 and unseen seed-1 frames, one look per frame, every candidate scored:
+#   0.896 / 0.898 / 0.898 / 0.901 with the mean, 0.908 / 0.911 / 0.915 / 0.907 with the joint layer.  The
+#   ridge penalty is the same ALPHA (3e-3 and 3e-2 were no better on seed 2: 0.9065, 0.9045
+#   against 0.908).  Fitting it costs a Gram matrix of 7500 units instead of three of 2500
 MASK_HAND_IOU = 0.5  # with a mask: the candidate overlapping the hand most, if by this much, is the hand
 MASK_NONE_IOU = 0.05  # candidates overlapping the hand less than this are examples of "none"; those
 #   between are parts of the hand or the hand merged with something, and are left out
@@ -160,16 +166,20 @@ def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE) -> np.ndarray:
 
 
 def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, alpha: float = ALPHA, seed: int = 0,
-        rounds: int = ROUNDS, balance: float = CLASS_BALANCE) -> ELMCommittee:  # fmt: skip
+        rounds: int = ROUNDS, balance: float = CLASS_BALANCE, joint: bool = JOINT_OUTPUT) -> ELMCommittee:  # fmt: skip
     """Fit the committee of ELMs ``members`` with the multiple-instance rounds described in the
-    module docstring."""
+    module docstring; with ``joint``, the last round also fits the joint output layer."""
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
         raise ValueError("training needs examples of 'none' (a none/ folder)")
     # the hand region of each image without a mask: the largest region to start with
     choice = [0 if len(s.feats) else None for s in samples]
     model = ELMCommittee(members, alpha=alpha, random_state=seed)
+    rechosen = any(s.label != NONE and len(s.feats) > 1 and s.ious is None for s in samples)
+    last = rounds - 1 if rechosen else 0  # with every hand region fixed, one round is all
     for rnd in range(rounds):
+        # the rounds before the last only re-choose hand regions: the members' own layers do that
+        model.joint_output = joint and len(members) > 1 and rnd == last
         xs, ys = [], []
         for s, ch in zip(samples, choice, strict=True):
             if s.label == NONE:
@@ -197,7 +207,7 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
                 ys += [NONE] * len(others)
         y = np.array(ys)
         model.fit(np.concatenate(xs), y, classes=classes, sample_weight=class_weights(y, balance))
-        if rnd == rounds - 1:
+        if rnd == last:
             break
         idx = {c: i for i, c in enumerate(classes)}
         redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1 and s.ious is None]
