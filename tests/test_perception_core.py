@@ -498,19 +498,38 @@ def test_hull_measures_and_shape_vector_match_opencv_and_numpy():
         0.0, 0.0, 0.0, 0.0)  # fmt: skip
 
 
-def test_hole_filling_matches_opencv_flood_fill():
-    from rps_perception.hand_finder import _fill_holes
+def test_filled_crop_matches_opencv_padding_and_flood_fill():
+    from rps_perception.hand_finder import _filled_crop
 
     rng = np.random.default_rng(11)
-    for density in (0.2, 0.5, 0.7):
+    for density in (0.0, 0.2, 0.5, 0.7):
         for _ in range(10):
-            region = np.pad((rng.random((30, 40)) < density).astype(np.uint8), 2)
-            flood = region.copy()
-            cv2.floodFill(flood, np.zeros((region.shape[0] + 2, region.shape[1] + 2), np.uint8), (0, 0), 2)
-            assert np.array_equal(_fill_holes(region), (flood != 2).astype(np.uint8))
+            region = (rng.random((30, 40)) < density).astype(np.uint8)
+            padded = cv2.copyMakeBorder(region, 2, 2, 2, 2, cv2.BORDER_CONSTANT, value=0)
+            flood = padded.copy()
+            cv2.floodFill(flood, np.zeros((padded.shape[0] + 2, padded.shape[1] + 2), np.uint8), (0, 0), 2)
+            filled, holes, filled_px, hole_px = _filled_crop(region, 2)
+            assert np.array_equal(filled, (flood != 2).astype(np.uint8))
+            assert np.array_equal(holes, filled - padded)
+            assert (filled_px, hole_px) == (np.count_nonzero(filled), np.count_nonzero(holes))
     ring = np.zeros((9, 9), np.uint8)
     cv2.circle(ring, (4, 4), 3, 1, 1)  # a ring: its inside is a hole, filled
-    assert _fill_holes(ring)[4, 4] == 1 and _fill_holes(ring)[0, 0] == 0
+    filled, holes, _, hole_px = _filled_crop(ring, 1)
+    assert filled[5, 5] == 1 and holes[5, 5] == 1 and filled[0, 0] == 0 and hole_px == np.count_nonzero(holes) > 0
+
+
+def test_disc_laid_over_a_mask_is_the_circle_opencv_draws_there():
+    from rps_perception.features import _within_disc
+
+    rng = np.random.default_rng(13)
+    for _ in range(200):
+        h, w = (int(v) for v in rng.integers(5, 80, 2))
+        mask = (rng.random((h, w)) < 0.6).astype(np.uint8)
+        cx, cy = int(rng.integers(-10, w + 10)), int(rng.integers(-10, h + 10))
+        radius = int(rng.integers(0, 60))
+        disc = np.zeros_like(mask)
+        cv2.circle(disc, (cx, cy), radius, 1, -1)
+        assert np.array_equal(_within_disc(mask, cx, cy, radius), mask & disc)
 
 
 def test_colour_split_kernels_match_brute_force():

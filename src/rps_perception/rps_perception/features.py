@@ -18,6 +18,7 @@ numpy's FFT to rounding).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import cv2
@@ -174,9 +175,7 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     # profile: how far skin reaches, contiguously from the palm, along each ray
     profile = _profile_features(mask, cx, cy, r)
     # region measures inside the crop disc
-    disc = np.zeros_like(mask)
-    cv2.circle(disc, (int(round(cx)), int(round(cy))), int(round(CROP_RADII * r)), 1, -1)
-    clipped = mask & disc
+    clipped = _within_disc(mask, int(round(cx)), int(round(cy)), int(round(CROP_RADII * r)))
     m = cv2.moments(clipped, binaryImage=True)
     area = m["m00"]  # the pixel count of a binary image
     contours, _ = cv2.findContours(clipped, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
@@ -192,9 +191,8 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
         depths = _NO_DEFECTS if defects is None else defects[:, 0, 3]
         hull_area, d05, d10, dmax = _hull_measures(contour[:, 0, :], hull_idx[:, 0], depths, r)
         hull_area = max(hull_area, 1.0)
-    holes = cand.holes
-    hole_px = int(np.count_nonzero(holes))  # numpy's count: a tenth of cv2's call cost on a small crop
-    n_holes = cv2.connectedComponents(holes, connectivity=8)[0] - 1 if hole_px else 0
+    hole_px = cand.hole_px
+    n_holes = cv2.connectedComponents(cand.holes, connectivity=8)[0] - 1 if hole_px else 0
     elong = 1.0
     if m["m00"] > 0:
         mu20, mu02, mu11 = m["mu20"] / m["m00"], m["mu02"] / m["m00"], m["mu11"] / m["m00"]
@@ -203,7 +201,7 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
         elong = math.sqrt(max(lam2, 1e-9) / max(lam1, 1e-9))
     region = (
         area / (math.pi * r * r), area / hull_area, perimeter**2 / (4 * math.pi * max(area, 1.0)), d05, d10, dmax,
-        hole_px / max(int(np.count_nonzero(mask)), 1), float(min(n_holes, 5)),
+        hole_px / max(cand.mask_px, 1), float(min(n_holes, 5)),
         float(cand.touches_border), elong, float(cand.area) * cand.scale**2 / max(area, 1.0),
         r / cand.scale / max(image_shape),
     )  # fmt: skip
@@ -211,6 +209,30 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
 
 
 _NO_DEFECTS = np.zeros(0, np.int32)
+
+
+@functools.lru_cache(maxsize=128)
+def _disc(radius: int) -> np.ndarray:
+    """The filled circle cv2.circle draws of ``radius`` about the centre of a (2 radius + 1)^2 uint8 patch."""
+    disc = np.zeros((2 * radius + 1, 2 * radius + 1), np.uint8)
+    cv2.circle(disc, (radius, radius), radius, 1, -1)
+    disc.setflags(write=False)
+    return disc
+
+
+def _within_disc(mask: np.ndarray, cx: int, cy: int, radius: int) -> np.ndarray:
+    """``mask`` where cv2.circle's filled circle about (cx, cy) of ``radius`` covers it, 0 elsewhere:
+    the circle is drawn once per radius and laid over the mask (a circle at integer coordinates is
+    the same wherever it is drawn), not drawn into a new frame-sized image for each candidate."""
+    h, w = mask.shape
+    out = np.zeros_like(mask)
+    y0, y1 = max(cy - radius, 0), min(cy + radius + 1, h)
+    x0, x1 = max(cx - radius, 0), min(cx + radius + 1, w)
+    if y0 < y1 and x0 < x1:
+        disc = _disc(radius)
+        out[y0:y1, x0:x1] = mask[y0:y1, x0:x1] & disc[y0 - cy + radius : y1 - cy + radius,
+                                                      x0 - cx + radius : x1 - cx + radius]  # fmt: skip
+    return out
 
 
 @njit(cache=True, nogil=True)

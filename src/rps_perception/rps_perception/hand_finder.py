@@ -57,6 +57,8 @@ class Candidate:
     scale: float  # crop pixels per image pixel (<= 1)
     area: int  # pixels of the region in the image
     touches_border: bool  # reaches the edge of the image
+    mask_px: int  # pixels of ``mask``
+    hole_px: int  # pixels of ``holes``
 
     @property
     def box(self) -> tuple[int, int, int, int]:
@@ -82,7 +84,7 @@ def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) ->
     # Grana's block-based labelling: the same labels and statistics as the default (Bolelli's
     # Spaghetti) on every frame tried, in two thirds of the time on a 160x120 skin mask
     n, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
-        (mask > 0).astype(np.uint8), 8, cv2.CV_32S, cv2.CCL_GRANA
+        mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8), 8, cv2.CV_32S, cv2.CCL_GRANA
     )
     if n <= 1:
         return []
@@ -145,11 +147,10 @@ PALM_TIE = 0.8  # inscribed circles at least this share of the largest count as 
 def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
                sides: tuple[bool, bool, bool, bool]) -> Candidate | None:  # fmt: skip
     """Normalise one region; ``sides`` = it reaches the image's left, top, right, bottom edge."""
-    if not region.any():
-        return None
     pad = 2
-    padded = cv2.copyMakeBorder(region, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)
-    filled = _fill_holes(padded)
+    filled, holes, filled_px, hole_px = _filled_crop(region, pad)
+    if filled_px == 0:  # an empty region (a shrunk one can be)
+        return None
     dist = cv2.distanceTransform(filled, cv2.DIST_L2, 3)
     at = int(dist.argmax())  # the first maximum in row order, as cv2.minMaxLoc gives it
     cy, cx = divmod(at, dist.shape[1])
@@ -160,9 +161,9 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
             cy, cx = at
             radius = float(dist[cy, cx])
     return Candidate(
-        mask=filled, holes=filled - padded, centre=(float(cx), float(cy)), radius=max(float(radius), 1.0),
+        mask=filled, holes=holes, centre=(float(cx), float(cy)), radius=max(float(radius), 1.0),
         origin=(origin[0] - int(round(pad / s)), origin[1] - int(round(pad / s))), scale=s, area=area,
-        touches_border=any(sides),
+        touches_border=any(sides), mask_px=filled_px, hole_px=hole_px,
     )  # fmt: skip
 
 
@@ -361,17 +362,20 @@ def compile_kernels() -> None:
     _farthest_from_contact(np.ones((3, 3), np.uint8), np.ones((3, 3), np.float32), 0.5, 0, True, False, False, False)
     _nearest_centre(np.zeros((1, 3), np.float32), np.zeros(1, np.int64), np.zeros((2, 3), np.float32))
     _opened_parts(np.ones((3, 3), np.uint8), np.ones(2, np.bool_), 1.0, 1.0, 10.0)
-    _fill_holes(np.zeros((3, 3), np.uint8))
+    _filled_crop(np.zeros((3, 3), np.uint8), 2)
 
 
 @njit(cache=True, nogil=True)
-def _fill_holes(region: np.ndarray) -> np.ndarray:
-    """Region with its interior holes filled: 0 where the pixels 4-connected to the corner
-    (0, 0) and of its value are, 1 elsewhere (cv2.floodFill's fill, without its call cost)."""
+def _filled_crop(region: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """The region (non-zero pixels) padded by ``pad`` zero pixels on every side with its interior
+    holes filled, uint8 0/1; its holes alone; and the pixel counts of both.  A pixel is outside
+    when it is 4-connected to the padded corner through zero pixels (cv2.copyMakeBorder and
+    cv2.floodFill's fill from (0, 0), without their call costs); every other pixel is the
+    filled region, and those of them that are zero in ``region`` are its holes."""
     h, w = region.shape
-    out = np.ones((h, w), np.uint8)
-    seed = region[0, 0]
-    stack = np.empty((h * w, 2), np.int32)
+    hp, wp = h + 2 * pad, w + 2 * pad
+    out = np.ones((hp, wp), np.uint8)
+    stack = np.empty((hp * wp, 2), np.int32)
     out[0, 0] = 0
     stack[0, 0], stack[0, 1] = 0, 0
     top = 1
@@ -381,8 +385,21 @@ def _fill_holes(region: np.ndarray) -> np.ndarray:
         for k in range(4):
             yy = y + (k == 1) - (k == 0)
             xx = x + (k == 3) - (k == 2)
-            if 0 <= yy < h and 0 <= xx < w and out[yy, xx] == 1 and region[yy, xx] == seed:
+            if 0 <= yy < hp and 0 <= xx < wp and out[yy, xx] == 1:
+                ry, rx = yy - pad, xx - pad
+                if 0 <= ry < h and 0 <= rx < w and region[ry, rx] != 0:
+                    continue
                 out[yy, xx] = 0
                 stack[top, 0], stack[top, 1] = yy, xx
                 top += 1
-    return out
+    holes = np.zeros((hp, wp), np.uint8)
+    filled_px = hole_px = 0
+    for y in range(hp):
+        for x in range(wp):
+            if out[y, x]:
+                filled_px += 1
+                ry, rx = y - pad, x - pad
+                if not (0 <= ry < h and 0 <= rx < w and region[ry, rx] != 0):
+                    holes[y, x] = 1
+                    hole_px += 1
+    return out, holes, filled_px, hole_px
