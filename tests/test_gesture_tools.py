@@ -156,3 +156,6 @@ def test_masks_label_the_regions_of_rendered_frames(tmp_path):
     assert not np.allclose(model.decision_function(x), plain.decision_function(x))
     # every hand image here has its mask: nothing to re-choose, so one round is all it takes
     assert model.meta["rounds"] == 1 and plain.meta["rounds"] == training.ROUNDS
+    # the rounds before the last chose with fewer units; the model is the full committee, joint
+    for m in (model, plain):
+        assert [e.n_hidden for e in m.members] == [100, 100, 100] and m.joint_weights_ is not None

@@ -731,3 +731,32 @@ def test_hand_margins_kernel_matches_numpy_with_ties_and_without_a_none_class():
             best = np.asarray(hand)[np.argmax(scores[:, hand], axis=1)]
             expect = scores[np.arange(n), best] - (scores[:, none] if none >= 0 else 0)
             assert np.array_equal(cls, best) and np.array_equal(margin, expect) and margin.dtype == np.float32
+
+
+def test_ridge_solve_in_float32_with_refinement_equals_the_float64_solve(monkeypatch):
+    import scipy.linalg
+    from rps_perception.elm import ridge_solve
+
+    from rps_perception import elm
+
+    exact_solve = scipy.linalg.solve
+
+    def no_fallback(*args, **kwargs):
+        raise AssertionError("the float64 fallback was used on a well-posed system")
+
+    rng = np.random.default_rng(24)
+    h = np.tanh(rng.normal(size=(600, 150)) + 0.5 * rng.normal(size=(600, 1)))  # correlated units
+    gram, rhs = h.T @ h, h.T @ np.sign(rng.normal(size=(600, 4)))
+    for alpha in (1e-2, 1e-5):
+        a = gram + (alpha * np.mean(np.diag(gram)) + 1e-10) * np.eye(150)
+        exact = exact_solve(a, rhs, assume_a="pos")
+        monkeypatch.setattr(elm.scipy.linalg, "solve", no_fallback)
+        got = ridge_solve(gram, rhs, alpha)
+        monkeypatch.undo()
+        assert got.dtype == np.float32 and np.allclose(got, exact, rtol=1e-5, atol=1e-6 * np.abs(exact).max())
+    # not positive definite (an indefinite "Gram" matrix): the float64 fallback still solves it
+    sym = rng.normal(size=(20, 20))
+    sym = sym + sym.T
+    b = rng.normal(size=(20, 2))
+    solved = ridge_solve(sym, b, 0.0).astype(np.float64)
+    assert np.allclose((sym + 1e-10 * np.eye(20)) @ solved, b, atol=1e-4)

@@ -57,7 +57,11 @@ def test_round_trip_same_messages_and_spacing(tmp_path):
     for topic in (topics.ANSWER, topics.REWARD):
         t_a = np.diff([m.t for m in original if m.topic == topic])
         t_b = np.diff([m.t for m in again if m.topic == topic])
-        assert np.allclose(t_b, t_a / 2.0, atol=0.02)  # the spacing, halved by --rate 2
+        # the spacing, halved by --rate 2, as the recorder received it: one late wake-up on a busy
+        # machine can delay a message by tens of ms (two intervals change), the others keep time
+        assert abs(t_b.sum() - t_a.sum() / 2.0) < 0.03  # the whole span: 0.725 s, 1.45 s at rate 1
+        err = np.abs(t_b - t_a / 2.0)  # each interval is 25 ms at rate 2, 50 ms at rate 1
+        assert np.median(err) < 0.005 and np.quantile(err, 0.75) < 0.01, err
 
 
 def test_plan_filters_offsets_and_remaps(tmp_path):

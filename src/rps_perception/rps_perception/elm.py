@@ -28,6 +28,8 @@ from rps_interfaces.files import atomic_write_bytes
 MODEL_FORMAT = "rps-elm"
 MODEL_VERSION = 2  # 2 added the input projection; version 1 files (none) still load
 FIT_BLOCK = 16384  # rows of the hidden matrix formed at a time while fitting (memory, not results)
+REFINE_STEPS = 4  # iterative refinement of the float32 Cholesky solve (ridge_solve): one step brings
+REFINE_TOLERANCE = 1e-8  # the residual to 4e-10 of the right-hand side on a 7500-unit system
 _ARRAYS = ("mean_", "scale_", "projection_", "input_weights_", "biases_", "output_weights_")
 
 
@@ -285,15 +287,34 @@ def weighted_gram(hidden: Callable[[np.ndarray], np.ndarray], x: np.ndarray, tar
 def ridge_solve(gram: np.ndarray, rhs: np.ndarray, alpha: float) -> np.ndarray:
     """Output weights (float32) solving (G + alpha * mean(diag G) * I) beta = rhs.
 
-    G + ridge I is symmetric positive definite: a Cholesky solve, twice as fast as LU; with
-    almost no ridge it can be singular in floating point, then least squares.
+    G + ridge I is symmetric positive definite, so a Cholesky factorisation serves.  It is made
+    in float32, at half the time of float64 (a 7500-unit system: 2.0 against 3.5 s on one core),
+    and REFINE_STEPS rounds of iterative refinement with float64 residuals bring the solution to
+    float64 accuracy: the weights are kept as float32 anyway.  If refinement does not get the
+    residual down (an ill-conditioned system), the float64 Cholesky solve is used; with almost no
+    ridge G can be singular in floating point, then least squares.
     """
-    gram = gram.copy()
-    gram[np.diag_indices_from(gram)] += alpha * float(np.mean(np.diag(gram))) + 1e-10
+    ridge = alpha * float(np.mean(np.diag(gram))) + 1e-10
+    diagonal = np.diag_indices_from(gram)
+    scale = float(np.linalg.norm(rhs)) or 1.0
     try:
-        beta = scipy.linalg.solve(gram, rhs, assume_a="pos")
+        low = gram.astype(np.float32)
+        low[diagonal] += ridge
+        factor = scipy.linalg.cho_factor(low, overwrite_a=True)
+        beta = scipy.linalg.cho_solve(factor, rhs.astype(np.float32)).astype(np.float64)
+        for _ in range(REFINE_STEPS):
+            residual = rhs - (gram @ beta + ridge * beta)  # in float64, without a copy of G + ridge I
+            if np.linalg.norm(residual) <= REFINE_TOLERANCE * scale:
+                return beta.astype(np.float32)
+            beta += scipy.linalg.cho_solve(factor, residual.astype(np.float32))
     except np.linalg.LinAlgError:
-        beta = np.linalg.lstsq(gram, rhs, rcond=None)[0]
+        pass  # not positive definite in float32: the float64 solve below decides
+    a = gram.copy()
+    a[diagonal] += ridge
+    try:
+        beta = scipy.linalg.solve(a, rhs, assume_a="pos")
+    except np.linalg.LinAlgError:
+        beta = np.linalg.lstsq(a, rhs, rcond=None)[0]
     return beta.astype(np.float32)
 
 

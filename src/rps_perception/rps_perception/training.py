@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -92,6 +92,11 @@ JOINT_OUTPUT = True  # the committee's scores from one output layer fitted over 
 #   0.896 / 0.898 / 0.898 / 0.901 with the mean, 0.908 / 0.911 / 0.915 / 0.907 with the joint layer.  The
 #   ridge penalty is the same ALPHA (3e-3 and 3e-2 were no better on seed 2: 0.9065, 0.9045
 #   against 0.908).  Fitting it costs a Gram matrix of 7500 units instead of three of 2500
+RECHOICE_UNITS = 0.5  # share of each member's hidden units in the multiple-instance rounds before the
+#   last (images without masks), which only choose each image's hand region for the next round.
+#   Trained on 5000 rendered images without masks, frame accuracy on four sets of 2000 (one look,
+#   every candidate scored) and the fit's time on one core: all units 0.8700 in 16.4 s, half
+#   0.8734 in 10.8 s, 0.3 0.8744 in 9.6 s.  The training target is 30 s on 5000 images
 MASK_HAND_IOU = 0.5  # with a mask: the candidate overlapping the hand most, if by this much, is the hand
 MASK_NONE_IOU = 0.05  # candidates overlapping the hand less than this are examples of "none"; those
 #   between are parts of the hand or the hand merged with something, and are left out
@@ -174,12 +179,15 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
         raise ValueError("training needs examples of 'none' (a none/ folder)")
     # the hand region of each image without a mask: the largest region to start with
     choice = [0 if len(s.feats) else None for s in samples]
-    model = ELMCommittee(members, alpha=alpha, random_state=seed)
     rechosen = any(s.label != NONE and len(s.feats) > 1 and s.ious is None for s in samples)
     last = rounds - 1 if rechosen else 0  # with every hand region fixed, one round is all
+    # the rounds before the last only re-choose hand regions: a committee with a share of the
+    # units (RECHOICE_UNITS) and no joint layer does that
+    chooser = [replace(m, n_hidden=max(1, round(m.n_hidden * RECHOICE_UNITS))) for m in members]
     for rnd in range(rounds):
-        # the rounds before the last only re-choose hand regions: the members' own layers do that
-        model.joint_output = joint and len(members) > 1 and rnd == last
+        final = rnd == last
+        model = ELMCommittee(members if final else chooser, alpha=alpha, random_state=seed,
+                             joint_output=joint and len(members) > 1 and final)  # fmt: skip
         xs, ys = [], []
         for s, ch in zip(samples, choice, strict=True):
             if s.label == NONE:
