@@ -106,7 +106,7 @@ def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.n
     """For each row of ``scores``: the column among ``hand`` with the highest score (the first on
     a tie) and that score minus the score in column ``none`` (minus 0 when ``none`` < 0).  One
     compiled pass: the classifier asks this of every look's candidates several times, and
-    numpy's five calls for it cost 20 us."""
+    numpy's five calls for it cost 9 us (this, 1 us)."""
     n = scores.shape[0]
     cls = np.empty(n, np.int64)
     margin = np.empty(n, scores.dtype)
