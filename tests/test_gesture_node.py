@@ -117,9 +117,12 @@ def test_bad_model_path_is_refused():
 
 @pytest.mark.parametrize("retry", [True, False])
 def test_retry_skin_boxes_parameter_sets_the_classifier_looks(retry):
-    from rps_perception.classifier import RETRY_SKIN_FILTERS
+    from rps_perception.classifier import RELOOK_MARGIN, RETRY_SKIN_FILTERS
 
     with ros_context() as (ctx, _):
-        node = GestureNode(context=ctx, parameter_overrides=[Parameter("retry_skin_boxes", value=retry)])
+        relook = 1.2 if retry else 0.0
+        overrides = [Parameter("retry_skin_boxes", value=retry), Parameter("relook_margin", value=relook)]
+        node = GestureNode(context=ctx, parameter_overrides=overrides)
         assert node.classifier.retry_skins == (RETRY_SKIN_FILTERS if retry else ())
+        assert node.classifier.relook_margin == relook and RELOOK_MARGIN == 0.0
         node.destroy_node()

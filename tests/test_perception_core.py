@@ -292,6 +292,34 @@ def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monke
     assert boxes == [classifier.DEFAULT_SKIN_FILTER]
 
 
+def test_which_look_answers_a_frame_with_and_without_a_relook():
+    from types import SimpleNamespace as A
+
+    plain, relook = GestureClassifier(), GestureClassifier(relook_margin=1.0)
+    taken = []
+
+    def later(*answers):  # the later looks' answers, noting which were asked for
+        for a in answers:
+            taken.append(a)
+            yield a
+
+    weak, clear, clearer = A(label="rock", margin=0.5), A(label="paper", margin=1.5), A(label="scissors", margin=2.5)
+    # a hand at the first look is the answer; its later looks are not even made
+    assert plain.choose(weak, later(clear)) is weak and taken == []
+    # a frame without a hand: the first retry hand by more than retry_margin, with or without a relook
+    none = A(label="none", margin=-1.0)
+    faint = A(label="rock", margin=plain.retry_margin / 2)
+    for clf in (plain, relook):
+        taken.clear()
+        assert clf.choose(none, later(faint, clear, clearer)) is clear and taken == [faint, clear]
+        assert clf.choose(none, later(faint)) is none
+    # a weak first-look hand under relook: the clearest hand over every look, the first if none is clearer
+    taken.clear()
+    assert relook.choose(weak, later(clear, faint, clearer)) is clearer and len(taken) == 3
+    assert relook.choose(weak, later(faint, A(label="none", margin=-3.0))) is weak
+    assert relook.choose(clear, later(clearer)) is clear  # not weak: answered at once
+
+
 def test_the_retry_boxes_widen_and_narrow_the_default_box():
     from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, NARROW_SKIN_FILTER, WIDE_SKIN_FILTER
 
@@ -684,12 +712,13 @@ def test_committee_file_that_does_not_fit_together_is_refused(tmp_path, joint, s
         load_model(tmp_path / "short.npz")
 
 
-def test_threshold_check_replays_what_classify_answers():
+@pytest.mark.parametrize("relook", [0.0, 1.2])
+def test_threshold_check_replays_what_classify_answers(relook):
     import math
 
     from rps_perception import classifier, thresholds
 
-    clf = GestureClassifier()
+    clf = GestureClassifier(relook_margin=relook)
     table, answers = [], []
     for i, c in enumerate(["rock", "paper", "scissors", "none"] * 5):
         img = render_scene(c, scene_rng(95, i)).image
@@ -701,11 +730,10 @@ def test_threshold_check_replays_what_classify_answers():
     assert any(len(f.looks) > 1 for f in table)  # some frames were looked at again through a retry box
 
     def every_candidate(f):  # every candidate of every look scored and described, none screened
-        for k, look in enumerate(f.looks):
-            label, _, margin, _ = clf.decide_scores(look.full)
-            if label != "none" and (k == 0 or margin > clf.retry_margin):
-                return label
-        return "none"
+        from types import SimpleNamespace
+
+        answers = [SimpleNamespace(label=d[0], margin=d[2]) for d in map(clf.decide_scores, (k.full for k in f.looks))]
+        return clf.choose(answers[0], answers[1:]).label if answers else "none"
 
     every = [thresholds.replay(clf, f, math.inf, -math.inf) for f in table]
     assert [e[0] for e in every] == [every_candidate(f) for f in table]

@@ -8,10 +8,11 @@ arm, or no skin at all).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Protocol
 
 import cv2
 import numpy as np
@@ -101,6 +102,14 @@ RETRY_MIN_MARGIN = 0.4  # a hand found only by a retry box must beat its none sc
 #   0.9393 / 0.9383 on those sets, margin 0.)
 
 
+RELOOK_MARGIN = 0.0  # a hand found at the first look by a margin under this is looked at again
+#   through the retry boxes too, and the clearest hand over all looks (a retry's by more than
+#   RETRY_MIN_MARGIN) is the answer; 0 or less (the default): never, a first-look hand is the answer.  An
+#   option for accuracy over speed: on 2000 rendered frames each of seeds 2, 3, 4 and unseen seed
+#   1, 0 / 0.4 / 0.8 / 1.2 / 1.6 gave 0.9423 / 0.9436 / 0.9469 / 0.9506 / 0.9516 at 1.51 / 1.55 /
+#   1.63 / 1.78 / 2.03 looks per frame (each look about as costly as the first)
+
+
 @njit(cache=True, nogil=True)
 def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.ndarray, np.ndarray]:
     """For each row of ``scores``: the column among ``hand`` with the highest score (the first on
@@ -123,6 +132,11 @@ def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.n
 def default_model_path() -> Path:
     """The model shipped inside the package (trained on rendered scenes)."""
     return Path(str(resources.files("rps_perception") / "models" / DEFAULT_MODEL))
+
+
+class _Answer(Protocol):
+    label: str
+    margin: float
 
 
 @dataclass
@@ -243,7 +257,7 @@ class GestureClassifier:
                  skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
                  min_area: int = MIN_AREA, min_margin: float = MIN_MARGIN,
                  retry_skins: tuple[SkinFilterParams, ...] = RETRY_SKIN_FILTERS,
-                 retry_margin: float = RETRY_MIN_MARGIN) -> None:  # fmt: skip
+                 retry_margin: float = RETRY_MIN_MARGIN, relook_margin: float = RELOOK_MARGIN) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = load_model(model or default_model_path())
         self.model = model
@@ -266,6 +280,7 @@ class GestureClassifier:
         self.min_margin = min_margin
         self.retry_skins = tuple(retry_skins)
         self.retry_margin = retry_margin
+        self.relook_margin = relook_margin
         classes = model.classes_.tolist()
         self._hand_idx = [classes.index(c) for c in HAND_CLASSES if c in classes]
         self._none_idx = classes.index(NONE) if NONE in classes else None
@@ -352,17 +367,28 @@ class GestureClassifier:
         The skin regions are scored first; their colour-split parts only when no region is
         already a hand by more than SPLIT_SKIP_MARGIN (see there).  A frame in which no hand is
         found is looked at again through each of ``retry_skins`` in turn (RETRY_SKIN_FILTERS):
-        the first hand found by more than ``retry_margin`` is the answer.
+        the first hand found by more than ``retry_margin`` is the answer (see :meth:`choose`).
         """
         looks = self.looks(rgb)
         first = self._look(next(looks))
-        if self.takes(0, first.label, first.margin):
+        return self.choose(first, (self._look(frame) for frame in looks))
+
+    def choose(self, first: _Answer, later: Iterable[_Answer]) -> _Answer:
+        """The frame's answer from its first look's and (taken only as needed) its later looks'
+        answers (anything with ``label`` and ``margin``).  A hand at the first look is the answer,
+        unless its margin is under ``relook_margin``: then the clearest hand over all looks is.
+        Otherwise the first hand a retry finds by more than ``retry_margin`` is; none without."""
+        weak = first.label != NONE and self.relook_margin > 0 and first.margin < self.relook_margin
+        if first.label != NONE and not weak:
             return first
-        for k, frame in enumerate(looks, start=1):
-            found = self._look(frame)
+        best = first
+        for k, found in enumerate(later, start=1):
             if self.takes(k, found.label, found.margin):
-                return found
-        return first  # no hand in any look: the first look's answer
+                if not weak:
+                    return found  # a frame without a first-look hand: the first clear one
+                if found.margin > best.margin:
+                    best = found
+        return best
 
     def looks(self, rgb: np.ndarray) -> Iterator[FrameRegions]:
         """The frame's regions through the skin box, then (made as they are asked for) through

@@ -1,6 +1,7 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
-    rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--json] [--errors PNG]
+    rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--relook-margin R]
+                      [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
 Prints accuracy, per-class recall, the confusion matrix (rows true, columns predicted, in the
@@ -9,7 +10,9 @@ ELM, image decoding excluded).  ``--errors PNG`` draws the misread images (up to
 contact sheet, each with its true and read class and the region the answer came from: the
 quickest way to see why a model fails on your own photos.  ``--min-margin`` is the hand-over-none
 margin a frame must beat to show a hand (the gesture node's ``min_margin``): lower finds more
-hands and calls more empty frames hands.
+hands and calls more empty frames hands.  ``--no-retry`` gives one look per frame (the node's
+``retry_skin_boxes:=false``); ``--relook-margin R`` looks again at hands found by a margin under R
+and takes the clearest (the node's ``relook_margin``: more accurate, slower).
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rps_perception.classifier import MIN_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
+from rps_perception.classifier import MIN_MARGIN, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
 from rps_perception.train_elm import format_confusion
@@ -100,13 +103,17 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"hand-over-none margin a frame must beat to show a hand (default {MIN_MARGIN})")  # fmt: skip
     ap.add_argument("--no-retry", action="store_true",
                     help="one look per frame, none through the retry skin boxes (faster, less accurate)")  # fmt: skip
+    ap.add_argument("--relook-margin", type=float, default=RELOOK_MARGIN,
+                    help="look again through the retry boxes at hands found by a margin under this and take "
+                         f"the clearest (default {RELOOK_MARGIN}: never)")  # fmt: skip
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
     ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
     errors: list | None = [] if args.errors else None
     try:
         retries = () if args.no_retry else RETRY_SKIN_FILTERS
-        clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries)
+        clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries,
+                                relook_margin=args.relook_margin)
         result = evaluate_folder(clf, args.data, errors)
         if args.errors:
             error_sheet(errors, args.errors)

@@ -26,7 +26,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from rps_interfaces import topics
-from rps_perception.classifier import MIN_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
+from rps_perception.classifier import MIN_MARGIN, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
 from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
 from rps_perception.stability import GestureDebouncer
@@ -50,12 +50,19 @@ class GestureNode(Node):
             self, "retry_skin_boxes", True,
             "look again through a wider and a narrower skin box at a frame without a hand (more accurate, slower)",
         )
+        relook = declare(
+            self, "relook_margin", RELOOK_MARGIN,
+            "look again through the retry boxes at a hand found by a margin under this, and take the clearest"
+            " (0: never; more accurate, slower)",
+            lo=0.0, hi=5.0,
+        )
         self.fit_other_sizes = declare(
             self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
         )
         try:
             self.classifier = GestureClassifier(
-                model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else ()
+                model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
+                relook_margin=relook,
             )
         except (ModelFileError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None

@@ -78,18 +78,29 @@ def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
     return label, margin, not confident and used > n, used, screened
 
 
+@dataclass
+class _LookAnswer:
+    label: str
+    margin: float
+
+
 def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
            screen_margin: float) -> tuple[str, int, int, int, int]:  # fmt: skip
     """(answer, looks split, candidates scored, of those screened out, looks taken) as
-    ``classify`` would give them with these two thresholds."""
-    answer, splits, used, screened = NONE, 0, 0, 0
-    for k, look in enumerate(f.looks):
+    ``classify`` would give them with these two thresholds (its rule for which look's answer is
+    taken: :meth:`GestureClassifier.choose`)."""
+    if not f.looks:
+        return NONE, 0, 0, 0, 0
+    tally = [0, 0, 0, 0]  # looks split, candidates scored, screened out, looks taken
+
+    def answer(look: LookScores) -> _LookAnswer:
         label, margin, was_split, n_used, n_screened = _replay_look(clf, look, skip_margin, screen_margin)
-        splits, used, screened = splits + was_split, used + n_used, screened + n_screened
-        if clf.takes(k, label, margin):
-            answer = label
-            break
-    return answer, splits, used, screened, k + 1 if f.looks else 0
+        for i, v in enumerate((was_split, n_used, n_screened, 1)):
+            tally[i] += v
+        return _LookAnswer(label, margin)
+
+    chosen = clf.choose(answer(f.looks[0]), (answer(look) for look in f.looks[1:]))
+    return chosen.label, tally[0], tally[1], tally[2], tally[3]
 
 
 def sweep(clf: GestureClassifier, table: list[FrameScores], skip_margins: list[float],
