@@ -5,7 +5,8 @@
 Held-out frames: ``--n`` freshly rendered 320x240 scenes (seed ``--seed``, never used for the
 shipped model), or an image folder ``--data`` (e.g. your own photos), fitted to 320x240.
 Prints, on one core: ms per frame for filter + features + ELM and the accuracy of the shipped
-model, and of the same with one look per frame (no retry skin boxes); the time to train an ELM
+model, of the same with one look per frame (no retry skin boxes) and with a second look at weak
+hands (``relook_margin``); the time to train an ELM
 on ``--train-n`` rendered images (feature extraction on all cores, and on one); and, when
 bench/peers/setup_mediapipe.sh has been run, MediaPipe Hands with a finger-counting rule on the
 same frames.
@@ -34,6 +35,9 @@ from rps_tutor_sim.hand_renderer import render_scene, scene_rng  # noqa: E402
 from rps_tutor_sim.render_hands import render_dataset  # noqa: E402
 
 from rps_perception import training  # noqa: E402
+
+BENCH_RELOOK = 1.2  # the relook margin timed beside the default: the knee of accuracy against looks
+#   (docs/perception.md, "an option for accuracy over speed")
 
 HERE = Path(__file__).resolve().parent
 PEER_PY = HERE / "peers" / ".venv-mediapipe" / "bin" / "python"
@@ -69,11 +73,15 @@ def main() -> int:
     source = f"folder {args.data}" if args.data else f"rendered, seed {args.seed}"
     print(f"held-out frames: {len(frames)} ({source})")
 
-    # the shipped classifier, and the same with one look per frame (no retry through the wider
-    # and narrower skin boxes), alternated pass by pass so that both see the same machine
+    # the shipped classifier, the same with one look per frame (no retry through the wider and
+    # narrower skin boxes) and with a second look at weak hands, alternated pass by pass so that
+    # all see the same machine
     variants = {
         "ours (skin filter + ELM, shipped model)": GestureClassifier(),
         "ours, one look per frame (--no-retry)": GestureClassifier(retry_skins=()),
+        f"ours, weak hands looked at again (--relook-margin {BENCH_RELOOK})": GestureClassifier(
+            relook_margin=BENCH_RELOOK
+        ),
     }
     for clf in variants.values():
         for f in frames[:20]:
