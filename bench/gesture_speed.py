@@ -6,10 +6,9 @@ Held-out frames: ``--n`` freshly rendered 320x240 scenes (seed ``--seed``, never
 shipped model), or an image folder ``--data`` (e.g. your own photos), fitted to 320x240.
 Prints, on one core: ms per frame for filter + features + ELM and the accuracy of the shipped
 model, of the same with one look per frame (no retry skin boxes) and with a second look at weak
-hands (``relook_margin``); the time to train an ELM
-on ``--train-n`` rendered images (feature extraction on all cores, and on one); and, when
-bench/peers/setup_mediapipe.sh has been run, MediaPipe Hands with a finger-counting rule on the
-same frames.
+hands (``relook_margin``); the time to train an ELM on ``--train-n`` rendered images (feature
+extraction on all cores, and on one); and, when bench/peers/setup_mediapipe.sh has been run,
+MediaPipe Hands with a finger-counting rule on the same frames.
 """
 
 from __future__ import annotations

@@ -293,7 +293,7 @@ def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monke
 
 
 def test_which_look_answers_a_frame_with_and_without_a_relook():
-    from types import SimpleNamespace as A
+    from rps_perception.classifier import GestureResult as A
 
     plain, relook = GestureClassifier(), GestureClassifier(relook_margin=1.0)
     taken = []
@@ -730,9 +730,7 @@ def test_threshold_check_replays_what_classify_answers(relook):
     assert any(len(f.looks) > 1 for f in table)  # some frames were looked at again through a retry box
 
     def every_candidate(f):  # every candidate of every look scored and described, none screened
-        from types import SimpleNamespace
-
-        answers = [SimpleNamespace(label=d[0], margin=d[2]) for d in map(clf.decide_scores, (k.full for k in f.looks))]
+        answers = [classifier.GestureResult(d[0], d[2]) for d in map(clf.decide_scores, (k.full for k in f.looks))]
         return clf.choose(answers[0], answers[1:]).label if answers else "none"
 
     every = [thresholds.replay(clf, f, math.inf, -math.inf) for f in table]

@@ -12,7 +12,6 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Protocol
 
 import cv2
 import numpy as np
@@ -132,11 +131,6 @@ def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.n
 def default_model_path() -> Path:
     """The model shipped inside the package (trained on rendered scenes)."""
     return Path(str(resources.files("rps_perception") / "models" / DEFAULT_MODEL))
-
-
-class _Answer(Protocol):
-    label: str
-    margin: float
 
 
 @dataclass
@@ -282,15 +276,14 @@ class GestureClassifier:
         self.retry_margin = retry_margin
         self.relook_margin = relook_margin
         classes = model.classes_.tolist()
-        self._hand_idx = [classes.index(c) for c in HAND_CLASSES if c in classes]
-        self._none_idx = classes.index(NONE) if NONE in classes else None
-        self._hand_arr = np.asarray(self._hand_idx, np.int64)  # what the margins kernel reads
-        self._none_col = -1 if self._none_idx is None else self._none_idx
+        # the columns the margins kernel reads: the hand classes', and none's (-1 without one)
+        self._hand_cols = np.array([classes.index(c) for c in HAND_CLASSES if c in classes], np.int64)
+        self._none_col = classes.index(NONE) if NONE in classes else -1
         self.margins(np.zeros((1, len(classes)), np.float32))  # compiled (or loaded) now
         # the committee member that reads the shape measures alone screens the candidates (its
         # index; None for a single ELM or a committee without one)
         self.screen_member: int | None = None
-        if isinstance(model, ELMCommittee) and len(model.members) > 1 and self._none_idx is not None:
+        if isinstance(model, ELMCommittee) and len(model.members) > 1 and self._none_col >= 0:
             shape_only = [i for i, sp in enumerate(model.specs) if (sp.start, sp.stop) == (0, N_SHAPE_FEATURES)]
             self.screen_member = shape_only[0] if shape_only else None
 
@@ -300,7 +293,7 @@ class GestureClassifier:
 
     def margins(self, scores: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Best hand class index and its margin over "none" for rows of ELM scores."""
-        return _hand_margins(np.ascontiguousarray(scores), self._hand_arr, self._none_col)
+        return _hand_margins(np.ascontiguousarray(scores), self._hand_cols, self._none_col)
 
     def scores(self, feats: np.ndarray) -> np.ndarray:
         """ELM scores (n, n_classes) of candidate features (n, N_FEATURES); none needed for n = 0.
@@ -373,9 +366,9 @@ class GestureClassifier:
         first = self._look(next(looks))
         return self.choose(first, (self._look(frame) for frame in looks))
 
-    def choose(self, first: _Answer, later: Iterable[_Answer]) -> _Answer:
+    def choose(self, first: GestureResult, later: Iterable[GestureResult]) -> GestureResult:
         """The frame's answer from its first look's and (taken only as needed) its later looks'
-        answers (anything with ``label`` and ``margin``).  A hand at the first look is the answer,
+        answers (only their ``label`` and ``margin`` are read).  A hand at the first look is the answer,
         unless its margin is under ``relook_margin``: then the clearest hand over all looks is.
         Otherwise the first hand a retry finds by more than ``retry_margin`` is; none without."""
         weak = first.label != NONE and self.relook_margin > 0 and first.margin < self.relook_margin

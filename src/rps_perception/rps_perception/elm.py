@@ -159,10 +159,7 @@ class ExtremeLearningMachine:
     def decision_function(self, x: np.ndarray) -> np.ndarray:
         """Output scores (n, n_classes); the larger, the more likely the class."""
         self._check_fitted()
-        x = np.atleast_2d(np.asarray(x, dtype=np.float32))
-        if x.shape[1] != self.mean_.shape[0]:
-            raise ValueError(f"expected {self.mean_.shape[0]} features, got {x.shape[1]}")
-        return self._hidden(x) @ self.output_weights_
+        return self.hidden(x) @ self.output_weights_
 
     def predict(self, x: np.ndarray) -> np.ndarray:
         """Class labels (n,)."""

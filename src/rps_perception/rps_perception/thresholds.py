@@ -78,12 +78,6 @@ def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
     return label, margin, not confident and used > n, used, screened
 
 
-@dataclass
-class _LookAnswer:
-    label: str
-    margin: float
-
-
 def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
            screen_margin: float) -> tuple[str, int, int, int, int]:  # fmt: skip
     """(answer, looks split, candidates scored, of those screened out, looks taken) as
@@ -93,11 +87,11 @@ def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
         return NONE, 0, 0, 0, 0
     tally = [0, 0, 0, 0]  # looks split, candidates scored, screened out, looks taken
 
-    def answer(look: LookScores) -> _LookAnswer:
+    def answer(look: LookScores) -> clf_module.GestureResult:
         label, margin, was_split, n_used, n_screened = _replay_look(clf, look, skip_margin, screen_margin)
         for i, v in enumerate((was_split, n_used, n_screened, 1)):
             tally[i] += v
-        return _LookAnswer(label, margin)
+        return clf_module.GestureResult(label, margin)
 
     chosen = clf.choose(answer(f.looks[0]), (answer(look) for look in f.looks[1:]))
     return chosen.label, tally[0], tally[1], tally[2], tally[3]

@@ -179,8 +179,9 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
         raise ValueError("training needs examples of 'none' (a none/ folder)")
     # the hand region of each image without a mask: the largest region to start with
     choice = [0 if len(s.feats) else None for s in samples]
-    rechosen = any(s.label != NONE and len(s.feats) > 1 and s.ious is None for s in samples)
-    last = rounds - 1 if rechosen else 0  # with every hand region fixed, one round is all
+    # the hand images whose hand region is re-chosen between rounds: without a mask, more than one region
+    redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1 and s.ious is None]
+    last = rounds - 1 if redo else 0  # with every hand region fixed, one round is all
     # the rounds before the last only re-choose hand regions: a committee with a share of the
     # units (RECHOICE_UNITS) and no joint layer does that
     chooser = [replace(m, n_hidden=max(1, round(m.n_hidden * RECHOICE_UNITS))) for m in members]
@@ -218,9 +219,6 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
         if rnd == last:
             break
         idx = {c: i for i, c in enumerate(classes)}
-        redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1 and s.ious is None]
-        if not redo:  # every hand region is fixed (by a mask, or it is the image's only region): the
-            break  #   next rounds would fit the same examples again
         # all candidates scored in one pass: the hidden layer's weights are read once
         scores = model.decision_function(np.concatenate([samples[i].feats for i in redo]))
         start = 0
