@@ -786,3 +786,115 @@ def test_ridge_solve_in_float32_with_refinement_equals_the_float64_solve(monkeyp
     b = rng.normal(size=(20, 2))
     solved = ridge_solve(sym, b, 0.0).astype(np.float64)
     assert np.allclose((sym + 1e-10 * np.eye(20)) @ solved, b, atol=1e-4)
+
+
+def test_elm_mirror_makes_the_hidden_layer_blind_to_the_mirror_image(tmp_path):
+    rng = np.random.default_rng(31)
+    mirror = (1, 0, 3, 2, 4)  # inputs 0 <-> 1 and 2 <-> 3 swap in the mirror image; 4 stays
+    x = rng.normal(size=(300, 5)).astype(np.float32)
+    twin = x[:, list(mirror)]
+    symmetric = np.where(x[:, 0] + x[:, 1] > 0, "a", "b")  # the same for a sample and its mirror image
+    chiral = np.where(x[:, 0] > x[:, 1], "a", "b")  # flips with the mirror image
+    for n_components in (None, 3):
+        elm = ExtremeLearningMachine(80, 1e-3, random_state=2, n_components=n_components, mirror=mirror)
+        elm.fit(x, symmetric)
+        assert np.allclose(elm.hidden(x), elm.hidden(twin), atol=1e-6)
+        assert (elm.predict(x) == symmetric).mean() > 0.95
+        loaded = ExtremeLearningMachine.load(elm.save(tmp_path / "m.npz"))
+        assert loaded.mirror == mirror and np.array_equal(loaded.decision_function(x), elm.decision_function(x))
+    # what tells a sample from its mirror image cannot be learnt with the mirror, and can without
+    # (on fresh samples: with as many units as this, a fit can learn some of any labels by heart)
+    blind = ExtremeLearningMachine(80, 1e-3, random_state=2, mirror=mirror).fit(x, chiral)
+    sees = ExtremeLearningMachine(80, 1e-3, random_state=2).fit(x, chiral)
+    fresh = rng.normal(size=(1000, 5)).astype(np.float32)
+    truth = np.where(fresh[:, 0] > fresh[:, 1], "a", "b")
+    assert (blind.predict(fresh) == truth).mean() < 0.6 < 0.9 < (sees.predict(fresh) == truth).mean()
+
+
+def test_elm_mirror_in_blocks_of_rows_equals_all_rows_at_once(monkeypatch):
+    from rps_perception import elm as elm_module
+
+    rng = np.random.default_rng(32)
+    x, y = rng.normal(size=(50, 4)).astype(np.float32), rng.choice(["a", "b"], 50)
+    model = ExtremeLearningMachine(30, random_state=1, n_components=3, mirror=(3, 2, 1, 0)).fit(x, y)
+    whole = model.hidden(x)
+    monkeypatch.setattr(elm_module, "MIRROR_BLOCK", 7)  # 50 rows: 7 full blocks and one of 1
+    assert np.allclose(model.hidden(x), whole, atol=1e-6)
+    manual = [np.tanh((r @ model._in_map + model._in_offset) @ model.input_weights_ + model.biases_) for r in
+              (x, x[:, [3, 2, 1, 0]])]  # fmt: skip
+    assert np.allclose(whole, (manual[0] + manual[1]) / 2, atol=1e-5)
+
+
+@pytest.mark.parametrize(
+    "mirror, fault",
+    [((0, 0, 1), "permutation"), ((1, 2, 0), "own inverse"), ((), "non-empty"), ((0.0, 1.0), "ints")],
+)
+def test_elm_refuses_a_mirror_that_is_not_one(mirror, fault):
+    with pytest.raises(ValueError, match=fault):
+        ExtremeLearningMachine(10, mirror=mirror)
+
+
+def test_elm_refuses_a_mirror_of_the_wrong_length(tmp_path):
+    x, y = np.random.default_rng(1).normal(size=(40, 4)), np.array(["a", "b"] * 20)
+    with pytest.raises(ValueError, match="mirror maps 2 inputs, x has 4"):
+        ExtremeLearningMachine(10, mirror=(1, 0)).fit(x, y)
+    model = ExtremeLearningMachine(10, mirror=(1, 0, 2, 3)).fit(x, y)
+    with np.load(model.save(tmp_path / "m.npz")) as data:
+        header = json.loads(str(data["header"]))
+        arrays = {k: data[k] for k in data.files if k != "header"}
+    header["mirror"] = [1, 0]
+    np.savez(tmp_path / "bad.npz", header=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(ModelFileError, match="mirror maps 2 inputs"):
+        ExtremeLearningMachine.load(tmp_path / "bad.npz")
+    header["mirror"] = [1, 2, 0, 3]
+    np.savez(tmp_path / "bad.npz", header=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(ModelFileError, match="own inverse"):
+        ExtremeLearningMachine.load(tmp_path / "bad.npz")
+
+
+def test_committee_members_keep_their_mirror_and_older_files_load(tmp_path):
+    from rps_perception.committee import ELMCommittee, MemberSpec, load_model
+
+    rng = np.random.default_rng(13)
+    x, y = rng.normal(size=(120, 6)).astype(np.float32), rng.choice(["r", "p", "s"], 120)
+    specs = [MemberSpec("a", 0, 2, 20), MemberSpec("b", 2, 6, 30, mirror=[1, 0, 3, 2])]
+    assert specs[1].mirror == (1, 0, 3, 2)  # a list (as from a file) is kept as a tuple
+    com = ELMCommittee(specs, random_state=3, joint_output=True).fit(x, y)
+    assert com.members[1].mirror == (1, 0, 3, 2) and com.members[0].mirror is None
+    twin = x.copy()
+    twin[:, 2:] = x[:, [3, 2, 5, 4]]  # member b's columns mirrored: the scores do not change
+    assert np.allclose(com.decision_function(twin), com.decision_function(x), atol=1e-5)
+    back = load_model(com.save(tmp_path / "c.npz"))
+    assert back.specs == com.specs and np.array_equal(back.decision_function(x), com.decision_function(x))
+    with pytest.raises(ValueError, match="the mirror maps 2 of its 4 columns"):
+        MemberSpec("c", 2, 6, 30, mirror=(1, 0))
+    # a committee file from before the mirror (version 2: no mirror anywhere) still loads
+    plain = ELMCommittee([MemberSpec("a", 0, 2, 20), MemberSpec("b", 2, 6, 30)], joint_output=True).fit(x, y)
+    with np.load(plain.save(tmp_path / "p.npz")) as data:
+        header = json.loads(str(data["header"]))
+        arrays = {k: data[k] for k in data.files if k != "header"}
+    header["version"] = 2
+    for m in header["members"]:
+        del m["spec"]["mirror"], m["elm"]["mirror"]
+        m["elm"]["version"] = 2
+    np.savez(tmp_path / "v2.npz", header=np.array(json.dumps(header)), **arrays)
+    old = load_model(tmp_path / "v2.npz")
+    assert old.specs == plain.specs and np.array_equal(old.decision_function(x), plain.decision_function(x))
+
+
+def test_hog_mirror_is_the_hog_of_the_mirrored_patch():
+    from rps_perception import features
+
+    rng = np.random.default_rng(5)
+    patch = cv2.GaussianBlur(rng.integers(0, 256, (32, 32), np.uint8), (7, 7), 0)
+    mirror = np.array(features.HOG_MIRROR)
+    assert np.array_equal(mirror[mirror], np.arange(len(mirror)))
+    hog = features._HOG
+    # exact for the same descriptor without its Gaussian block window (a flat one)
+    flat = cv2.HOGDescriptor(hog.winSize, hog.blockSize, hog.blockStride, hog.cellSize, hog.nbins, 1, 1e4)
+    assert features.hog_mirror(flat) == features.HOG_MIRROR
+    ours, theirs = flat.compute(patch).ravel(), flat.compute(np.ascontiguousarray(patch[:, ::-1])).ravel()
+    assert np.allclose(ours[mirror], theirs, atol=1e-5) and not np.allclose(ours, theirs, atol=1e-2)
+    # close with OpenCV's window, which sits half a pixel off the block's centre
+    ours, theirs = hog.compute(patch).ravel(), hog.compute(np.ascontiguousarray(patch[:, ::-1])).ravel()
+    assert np.median(np.abs(ours[mirror] - theirs)) < 0.3 * np.median(np.abs(ours - theirs))

@@ -73,14 +73,15 @@ SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split b
 #   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
 #   model's calibration, so check it after retraining: python -m rps_perception.thresholds
 
-SHAPE_SCREEN_MARGIN = -1.5  # a candidate whose shape member alone puts "none" ahead of every hand
-#   class by more than 1.5 is not described further: no grey patches, no HOG, and its scores are
-#   the shape member's own (it can only be chosen when the frame is none anyway).  On 2000 seed-1
-#   frames the shipped model never saw and on the 2000 of seed 2, a third of all candidates are
-#   screened out at the same frame accuracy (0.8915 and 0.895 screened and not); at -1.2, 44 % at
-#   0.8905 and 0.895; at -1.0, 51 % at 0.89 and 0.8945.  Faces, walls and arms are screened; a
-#   frame in which every candidate is spares both HOG members' weights.  Re-check after a
-#   retrain, with SPLIT_SKIP_MARGIN: python -m rps_perception.thresholds --data DIR
+SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" ahead of every hand
+#   class by more than 1.0 is not described further: no grey patches, no HOG, and its scores are
+#   the shape member's own (it can only be chosen when the frame is none anyway).  Faces, walls and
+#   arms are screened; a frame in which every candidate is spares both HOG members' weights.  With
+#   the mirrored HOG members (2026-12-17), on 5715 seed-1 frames the model never saw (every 7th of
+#   frames 40000-79999): 0.9444 at -1.0 with 58 % of candidates screened, 0.9442 at -1.5 (37 %),
+#   0.9435 at -0.8 (64 %), 0.9451 with none screened.  (With the first three-member model, -1.5 was
+#   the lossless one: 0.8915 against 0.89 at -1.0.)  Re-check after a retrain, with
+#   SPLIT_SKIP_MARGIN: python -m rps_perception.thresholds --data DIR
 
 RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no
 #   hand in a frame, the frame is looked at again through these boxes in turn (skin_filter.py

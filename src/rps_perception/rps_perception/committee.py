@@ -14,6 +14,9 @@ layer over all the members' hidden units together is fitted by the same ridge le
 weights as well, from the diagonal block of the same Gram matrix, for the classifier's screen,
 which reads the shape member alone.  On rendered frames this was worth a point over the mean
 of the members (docs/perception.md), at the same cost per frame.
+
+A member whose columns have a mirror map (``MemberSpec.mirror``: the HOG of a patch and of its
+left-right mirror image) has a hidden layer blind to it (see ExtremeLearningMachine).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import numpy as np
 from rps_perception.elm import (
     ExtremeLearningMachine,
     ModelFileError,
+    check_mirror,
     read_model_file,
     ridge_solve,
     weighted_gram,
@@ -35,25 +39,35 @@ from rps_perception.elm import (
 )
 
 COMMITTEE_FORMAT = "rps-elm-committee"
-COMMITTEE_VERSION = 2  # 2 added the joint output layer; version 1 files (the mean of the members) still load
+COMMITTEE_VERSION = 3  # 2 added the joint output layer, 3 the members' mirror; older files still load
 
 
 @dataclass(frozen=True)
 class MemberSpec:
-    """One member: the feature columns ``start:stop`` it reads, its hidden units, and the principal
-    axes its inputs are projected onto (None: no projection)."""
+    """One member: the feature columns ``start:stop`` it reads, its hidden units, the principal
+    axes its inputs are projected onto (None: no projection), and the mirror map of its columns
+    that its hidden layer is made invariant to (None: none; see ExtremeLearningMachine)."""
 
     name: str
     start: int
     stop: int
     n_hidden: int
     n_components: int | None = None
+    mirror: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         if not 0 <= self.start < self.stop:
             raise ValueError(f"member {self.name!r}: columns {self.start}:{self.stop} are empty or negative")
         if self.n_hidden < 1 or (self.n_components is not None and self.n_components < 1):
             raise ValueError(f"member {self.name!r}: n_hidden and n_components must be >= 1")
+        if self.mirror is not None:
+            try:
+                object.__setattr__(self, "mirror", check_mirror(self.mirror))  # a list from a file -> tuple
+            except ValueError as exc:
+                raise ValueError(f"member {self.name!r}: {exc}") from None
+            if len(self.mirror) != self.stop - self.start:
+                raise ValueError(f"member {self.name!r}: the mirror maps {len(self.mirror)} of its "
+                                 f"{self.stop - self.start} columns")  # fmt: skip
 
 
 class ELMCommittee:
@@ -87,7 +101,7 @@ class ELMCommittee:
             raise ValueError(f"fit: members read columns up to {widest}, x has {x.shape[1]}")
         self.members = [
             ExtremeLearningMachine(s.n_hidden, self.alpha, random_state=self.random_state + i,
-                                   n_components=s.n_components)
+                                   n_components=s.n_components, mirror=s.mirror)
             for i, s in enumerate(self.specs)
         ]  # fmt: skip
         self._n_features = int(x.shape[1])
@@ -184,7 +198,7 @@ class ELMCommittee:
     @classmethod
     def from_file_state(cls, header: dict, arrays: dict[str, np.ndarray], where: str) -> ELMCommittee:
         """The committee of a file's header and arrays; :class:`ModelFileError` if inconsistent."""
-        if header.get("version") not in (1, COMMITTEE_VERSION):
+        if header.get("version") not in (1, 2, COMMITTEE_VERSION):
             raise ModelFileError(f"{where}: committee v{header.get('version')}, expected v{COMMITTEE_VERSION}")
         try:
             specs = [MemberSpec(**m["spec"]) for m in header["members"]]
@@ -204,6 +218,8 @@ class ELMCommittee:
         for spec, member in zip(specs, model.members, strict=True):
             if member.n_features_in_ != spec.stop - spec.start or spec.stop > n_features:
                 raise ModelFileError(f"{where}: member {spec.name!r} does not fit columns {spec.start}:{spec.stop}")
+            if member.mirror != spec.mirror:
+                raise ModelFileError(f"{where}: member {spec.name!r} and its ELM disagree on the mirror")
         if any(member.classes_.tolist() != model.members[0].classes_.tolist() for member in model.members):
             raise ModelFileError(f"{where}: members disagree on the classes")
         for member, w in zip(model.members, model.joint_weights_ or [], strict=False):

@@ -8,7 +8,12 @@ principal axes (not whitened).  Random Gaussian input weights are rotation invar
 the same random layer restricted to the subspace that holds most of the inputs' variance: on the
 gesture features 150 of 391 axes keep 93 % of it and the frame accuracy, and the hidden layer
 reads a 2.4 MB weight matrix per frame instead of 6.3 MB (its time is that of streaming the
-weights through the cache: 0.9 -> 0.35 ms cold).  The interface
+weights through the cache: 0.9 -> 0.35 ms cold).
+
+With ``mirror`` set (a permutation of the inputs that maps each to its value in the mirror image,
+and back), the hidden layer is made invariant to the mirror: each unit's activation is the mean of
+its activations for the input and for its mirror image.  A left hand and a right hand, or a palm
+and a back, then light the same units (docs/perception.md).  The interface
 follows scikit-learn: hyper-parameters in ``__init__``, ``fit`` / ``predict``, learnt state in
 attributes ending in ``_``, ``random_state`` for reproducibility.
 """
@@ -18,7 +23,7 @@ from __future__ import annotations
 import io
 import json
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -26,8 +31,9 @@ import scipy.linalg
 from rps_interfaces.files import atomic_write_bytes
 
 MODEL_FORMAT = "rps-elm"
-MODEL_VERSION = 2  # 2 added the input projection; version 1 files (none) still load
+MODEL_VERSION = 3  # 2 added the input projection, 3 the mirror; older files (neither) still load
 FIT_BLOCK = 16384  # rows of the hidden matrix formed at a time while fitting (memory, not results)
+MIRROR_BLOCK = 2048  # rows taken with their mirror images at a time (memory, not results)
 REFINE_STEPS = 4  # iterative refinement of the float32 Cholesky solve (ridge_solve): one step brings
 REFINE_TOLERANCE = 1e-8  # the residual to 4e-10 of the right-hand side on a 7500-unit system
 _ARRAYS = ("mean_", "scale_", "projection_", "input_weights_", "biases_", "output_weights_")
@@ -53,10 +59,14 @@ class ExtremeLearningMachine:
     n_components : int or None
         Principal axes the standardised inputs are projected onto before the random layer
         (None: all inputs, no projection).
+    mirror : sequence of int or None
+        The inputs' mirror map: input ``i`` of the mirror image is input ``mirror[i]``.  It must be
+        a permutation that is its own inverse.  With it, every hidden activation is the mean over
+        the input and its mirror image (None: no mirror).
     """
 
     def __init__(self, n_hidden: int = 1500, alpha: float = 1e-3, activation: str = "tanh", random_state: int = 0,
-                 n_components: int | None = None):  # fmt: skip
+                 n_components: int | None = None, mirror: Sequence[int] | None = None):  # fmt: skip
         if n_hidden < 1:
             raise ValueError(f"n_hidden={n_hidden} must be >= 1")
         if alpha < 0:
@@ -67,6 +77,7 @@ class ExtremeLearningMachine:
             raise ValueError(f"n_components={n_components} must be >= 1 or None")
         self.n_hidden = int(n_hidden)
         self.n_components = None if n_components is None else int(n_components)
+        self.mirror = None if mirror is None else check_mirror(mirror)
         self.alpha = float(alpha)
         self.activation = activation
         self.random_state = int(random_state)
@@ -76,6 +87,7 @@ class ExtremeLearningMachine:
     def _prepare(self) -> None:
         """Fold standardisation and projection into one map: x @ in_map + in_offset (None
         without a projection, where the map would only scale)."""
+        self._mirror_index = None if self.mirror is None else np.array(self.mirror, np.intp)
         self._in_map = self._in_offset = None
         if self.projection_.shape[1] < self.projection_.shape[0]:
             in_map = self.projection_ / self.scale_[:, None]
@@ -83,10 +95,28 @@ class ExtremeLearningMachine:
             self._in_offset = (-self.mean_ @ in_map).astype(np.float32)
 
     def _hidden(self, x: np.ndarray) -> np.ndarray:
+        if self.mirror is None:
+            return self._activations(x)
+        # each block of rows and its mirror image in one pass: a frame's few candidates stream the
+        # weights through the cache once.  Blocks bound the memory of a training set's thousands,
+        # in one buffer: each new array of that size would cost its page faults again
+        out = np.empty((len(x), self.n_hidden), np.float32)
+        buffer = np.empty((2 * min(len(x), MIRROR_BLOCK), self.n_hidden), np.float32)
+        for i in range(0, len(x), MIRROR_BLOCK):
+            rows = x[i : i + MIRROR_BLOCK]
+            n = len(rows)
+            both = self._activations(np.concatenate([rows, rows[:, self._mirror_index]]), buffer[: 2 * n])
+            mean = np.add(both[:n], both[n:], out=out[i : i + n])
+            mean *= 0.5
+        return out
+
+    def _activations(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """The hidden activations of inputs ``x``, written into ``out`` if given."""
         if self._in_map is None:
-            z = ((x - self.mean_) / self.scale_) @ self.input_weights_ + self.biases_
+            z = np.matmul((x - self.mean_) / self.scale_, self.input_weights_, out=out)
         else:
-            z = (x @ self._in_map + self._in_offset) @ self.input_weights_ + self.biases_
+            z = np.matmul(x @ self._in_map + self._in_offset, self.input_weights_, out=out)
+        z += self.biases_  # in place: a second array of a training block's size costs its page faults
         if self.activation == "tanh":
             return np.tanh(z, out=z)
         if self.activation == "sigmoid":
@@ -123,6 +153,8 @@ class ExtremeLearningMachine:
             raise ValueError(f"fit: labels {missing} are not among classes {self.classes_.tolist()}")
         rng = np.random.Generator(np.random.PCG64(self.random_state))
         d = x.shape[1]
+        if self.mirror is not None and len(self.mirror) != d:
+            raise ValueError(f"fit: the mirror maps {len(self.mirror)} inputs, x has {d}")
         self.mean_ = x.mean(axis=0)
         self.scale_ = np.maximum(x.std(axis=0), 1e-6).astype(np.float32)
         self.projection_ = _principal_axes(x, self.mean_, self.scale_, self.n_components)
@@ -182,7 +214,7 @@ class ExtremeLearningMachine:
         header = {
             "format": MODEL_FORMAT, "version": MODEL_VERSION, "n_hidden": self.n_hidden, "alpha": self.alpha,
             "activation": self.activation, "random_state": self.random_state, "n_components": self.n_components,
-            "classes": self.classes_.tolist(),
+            "mirror": None if self.mirror is None else list(self.mirror), "classes": self.classes_.tolist(),
             "meta": self.meta,
         }  # fmt: skip
         arrays = {k: getattr(self, k) for k in _ARRAYS}
@@ -193,7 +225,7 @@ class ExtremeLearningMachine:
     def from_state(cls, header: dict, arrays: dict[str, np.ndarray], where: str = "model") -> ExtremeLearningMachine:
         """The model of a :meth:`state`; raises :class:`ModelFileError` (naming ``where``) when the
         header or the arrays are not a consistent rps ELM."""
-        if header.get("format") != MODEL_FORMAT or header.get("version") not in (1, MODEL_VERSION):
+        if header.get("format") != MODEL_FORMAT or header.get("version") not in (1, 2, MODEL_VERSION):
             raise ModelFileError(
                 f"{where}: format {header.get('format')!r} v{header.get('version')}, "
                 f"expected {MODEL_FORMAT} v{MODEL_VERSION}"
@@ -202,8 +234,11 @@ class ExtremeLearningMachine:
         missing = [k for k in _ARRAYS if k not in arrays and (k != "projection_" or header["version"] != 1)]
         if missing:
             raise ModelFileError(f"{where}: arrays {missing} missing")
-        model = cls(header["n_hidden"], header["alpha"], header["activation"], header["random_state"],
-                    header.get("n_components"))  # fmt: skip
+        try:
+            model = cls(header["n_hidden"], header["alpha"], header["activation"], header["random_state"],
+                        header.get("n_components"), header.get("mirror"))  # fmt: skip
+        except ValueError as exc:
+            raise ModelFileError(f"{where}: {exc}") from None
         model.meta = header.get("meta", {})
         model.classes_ = np.array(header["classes"])
         d = arrays["mean_"].shape[0] if arrays["mean_"].ndim == 1 else -1
@@ -216,6 +251,8 @@ class ExtremeLearningMachine:
         )  # fmt: skip
         if not shapes_ok:
             raise ModelFileError(f"{where}: array shapes do not fit together")
+        if model.mirror is not None and len(model.mirror) != d:
+            raise ModelFileError(f"{where}: the mirror maps {len(model.mirror)} inputs, the model takes {d}")
         if not all(np.all(np.isfinite(arrays[k])) for k in _ARRAYS):
             raise ModelFileError(f"{where}: model contains NaN or Inf")
         for name in _ARRAYS:
@@ -233,6 +270,19 @@ class ExtremeLearningMachine:
         """Read a model written by :meth:`save`; raises :class:`ModelFileError` on a bad file."""
         header, arrays = read_model_file(path)
         return cls.from_state(header, arrays, str(path))
+
+
+def check_mirror(mirror: Sequence[int]) -> tuple[int, ...]:
+    """``mirror`` as a tuple, after checking that it is a permutation that is its own inverse (a
+    mirror image's mirror image is the original); ValueError naming the fault otherwise."""
+    index = np.asarray(mirror)
+    if index.ndim != 1 or len(index) == 0 or not np.issubdtype(index.dtype, np.integer):
+        raise ValueError(f"mirror must be a non-empty sequence of ints, got {index.dtype} of shape {index.shape}")
+    if not np.array_equal(np.sort(index), np.arange(len(index))):
+        raise ValueError(f"mirror must be a permutation of 0..{len(index) - 1}")
+    if not np.array_equal(index[index], np.arange(len(index))):
+        raise ValueError("mirror must be its own inverse (mirroring twice gives the input back)")
+    return tuple(int(i) for i in index)
 
 
 def write_model_file(path: str | os.PathLike[str], header: dict, arrays: dict[str, np.ndarray]) -> Path:
@@ -273,11 +323,11 @@ def weighted_gram(hidden: Callable[[np.ndarray], np.ndarray], x: np.ndarray, tar
     gram = np.zeros((n_hidden, n_hidden))
     rhs = np.zeros((n_hidden, targets.shape[1]))
     for i in range(0, len(x), FIT_BLOCK):
-        h = hidden(x[i : i + FIT_BLOCK])
-        w = sw[i : i + FIT_BLOCK, None]
-        root = h * np.sqrt(w).astype(np.float32)
+        root = hidden(x[i : i + FIT_BLOCK])
+        w = np.sqrt(sw[i : i + FIT_BLOCK, None]).astype(np.float32)
+        root *= w  # in place: a second array of the block's size would cost its page faults again
         gram += root.T @ root
-        rhs += (h * w.astype(np.float32)).T @ targets[i : i + FIT_BLOCK]
+        rhs += root.T @ (targets[i : i + FIT_BLOCK] * w)  # H^T W T = (sqrt(W) H)^T (sqrt(W) T)
     return gram, rhs
 
 

@@ -8,8 +8,9 @@ histograms (HOG) of the grey image in two patches turned to the region's princip
 over the whole crop (8 R across) and one over the inner 4 R at twice the resolution, where the
 fingers' outlines and a fist's knuckles are drawn with 8 px per R instead of 4.  All of them are
 invariant to the hand's size and position; all but the HOG to its rotation and to left versus
-right.  (A 16x16 silhouette block was dropped: without it accuracy was the same,
-0.821 against 0.816, and 256 fewer inputs make the ELM twice as fast.)
+right (HOG_MIRROR maps the HOG of a patch to that of its mirror image).  (A 16x16 silhouette
+block was dropped: without it accuracy was the same, 0.821 against 0.816, and 256 fewer inputs
+make the ELM twice as fast.)
 
 The ring and ray sampling runs in numba (one pass over 1500 samples instead of a dozen numpy
 calls), bit-identical to numpy; so does the profile's Fourier spectrum (a direct sum, equal to
@@ -72,6 +73,27 @@ def _feature_names() -> list[str]:
     return names
 
 
+def hog_mirror(hog: cv2.HOGDescriptor = _HOG) -> tuple[int, ...]:
+    """The HOG of a patch's left-right mirror image as a permutation of its own: value ``i`` of
+    the mirror's HOG is value ``hog_mirror()[i]`` of the patch's.  OpenCV lays the descriptor out
+    block by block, blocks and the cells in a block in column-major order, then the orientation
+    bins; a left-right flip takes block column x to the last but x, cell column x to the last but
+    x, and an unsigned gradient angle t to 180 - t, which is bin k to bin nbins - 1 - k (the bin
+    centres are at (k + 1/2) 180 / nbins).  Exact for a HOG without a Gaussian block window;
+    OpenCV's window is centred half a pixel off its block, so with it (as here) the mirror's HOG
+    differs a little (a median of 0.014 per value on random patches, where values reach 0.2+):
+    the committee only needs a map between hands and their mirror images, and uses this one."""
+    (win_w, win_h), (block_w, block_h) = hog.winSize, hog.blockSize
+    blocks_x = (win_w - block_w) // hog.blockStride[0] + 1
+    blocks_y = (win_h - block_h) // hog.blockStride[1] + 1
+    cells_x, cells_y = block_w // hog.cellSize[0], block_h // hog.cellSize[1]
+    bins = hog.nbins
+    shape = (blocks_x, blocks_y, cells_x, cells_y, bins)  # the descriptor's order, outermost first
+    index = np.arange(int(np.prod(shape))).reshape(shape)
+    return tuple(int(i) for i in index[::-1, :, ::-1, :, ::-1].ravel())
+
+
+HOG_MIRROR = hog_mirror()  # for each of the two HOG blocks of the features (outer and inner patch)
 FEATURE_NAMES = tuple(_feature_names())
 N_FEATURES = len(FEATURE_NAMES)
 N_SHAPE_FEATURES = FEATURE_NAMES.index("hog_0")  # the shape measures come first, the HOG after them,

@@ -141,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     skips = sorted({0.4, 0.6, 0.8, 1.0, clf_module.SPLIT_SKIP_MARGIN})
-    screens = sorted({-2.0, -1.5, -1.2, -1.0, clf_module.SHAPE_SCREEN_MARGIN})
+    screens = sorted({-2.0, -1.5, -1.2, -1.0, -0.8, -0.6, clf_module.SHAPE_SCREEN_MARGIN})
     print(f"{len(table)} frames; shipped: skip margin {clf_module.SPLIT_SKIP_MARGIN}, "
           f"screen margin {clf_module.SHAPE_SCREEN_MARGIN}, min margin {clf.min_margin}")  # fmt: skip
     print(f"{'skip':>6} {'screen':>7} {'accuracy':>9} {'looks':>6} {'splits':>7} {'screened':>9}  (per frame)")

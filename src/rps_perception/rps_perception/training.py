@@ -27,7 +27,7 @@ from rps_interfaces.gesture_data import mask_path
 from rps_perception.classifier import NONE, WORK_SCALE, GestureClassifier, frame_candidates
 from rps_perception.committee import ELMCommittee, MemberSpec
 from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
-from rps_perception.features import N_FEATURES, N_OUTER_FEATURES, N_SHAPE_FEATURES
+from rps_perception.features import HOG_MIRROR, N_FEATURES, N_OUTER_FEATURES, N_SHAPE_FEATURES
 
 ROUNDS = 3
 # The shipped classifier: an ELM on the 67 shape measures, one on the 324 HOG values of the whole
@@ -50,11 +50,19 @@ ROUNDS = 3
 # (training on 5000 unmasked images had to stay under 30 s on 2 cores), 3 x 3000 44 % more.
 # 64 instead of 100 axes cut the weights read per frame by a quarter (before the margin and the
 # one warp, 64 / 80 / 100 axes gave 0.8855-0.8885 / 0.886-0.8875 / 0.8885-0.887).
+# The HOG members' hidden layers are made invariant to a left-right mirror of the patch
+# (features.HOG_MIRROR; the shape measures are nearly invariant already).  Frame accuracy, one look,
+# every candidate scored, mean of four sets of 2000 (seeds 2, 3, 4, unseen seed-1 frames), three
+# seeds of the random layers: 0.9076 / 0.9075 / 0.9068 without, 0.9133 / 0.9119 / 0.911 with.
+# Only the test frames' mirror averaged in: 0.9103; each HOG flipped to put more of its gradient
+# on the left (a canonical side, no extra cost): 0.9119 / 0.9077 / 0.91.  Half the HOG units with
+# the mirror (the same cost per frame as before): 0.9084.
 COMMITTEE = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=2500),  # 67 inputs: no projection needed
-    MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=2500, n_components=64),  # 64 of
-    #   324 axes hold most of the HOG's variance, and make the member 5x cheaper to evaluate
-    MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=64),
+    MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=2500, n_components=64,
+               mirror=HOG_MIRROR),  # 64 of 324 axes hold most of the HOG's variance, and make the
+    #   member 5x cheaper to evaluate
+    MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=64, mirror=HOG_MIRROR),
 )
 SHAPE_HOG = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),
