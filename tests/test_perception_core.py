@@ -898,3 +898,13 @@ def test_hog_mirror_is_the_hog_of_the_mirrored_patch():
     # close with OpenCV's window, which sits half a pixel off the block's centre
     ours, theirs = hog.compute(patch).ravel(), hog.compute(np.ascontiguousarray(patch[:, ::-1])).ravel()
     assert np.median(np.abs(ours[mirror] - theirs)) < 0.3 * np.median(np.abs(ours - theirs))
+
+
+@pytest.mark.parametrize("shape", [(240, 320, 3), (120, 160, 3), (241, 321, 3), (64, 48)])
+def test_half_frame_is_the_area_average(shape):
+    from rps_perception.classifier import half_frame
+
+    rng = np.random.default_rng(sum(shape))
+    frame = rng.integers(0, 256, shape, np.uint8)  # noise: every rounding case of a 2x2 mean occurs
+    size = (round(shape[1] * 0.5), round(shape[0] * 0.5))
+    assert np.array_equal(half_frame(frame), cv2.resize(frame, size, interpolation=cv2.INTER_AREA))
