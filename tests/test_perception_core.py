@@ -908,3 +908,26 @@ def test_half_frame_is_the_area_average(shape):
     frame = rng.integers(0, 256, shape, np.uint8)  # noise: every rounding case of a 2x2 mean occurs
     size = (round(shape[1] * 0.5), round(shape[0] * 0.5))
     assert np.array_equal(half_frame(frame), cv2.resize(frame, size, interpolation=cv2.INTER_AREA))
+
+
+def test_a_fit_sees_a_share_of_the_none_examples_weighted_up_and_all_of_a_few(monkeypatch):
+    from rps_perception import training
+
+    rng = np.random.Generator(np.random.PCG64(3))
+    y = np.array(["rock"] * 3000 + ["none"] * 12000 + ["paper"] * 3000)
+    weights = training.class_weights(y)
+    keep, taken = training._some_of_none(y, weights, 0.5, rng)
+    assert keep[y != "none"].all() and 5600 < np.count_nonzero(keep & (y == "none")) < 6400
+    assert np.allclose(taken, np.where(y == "none", weights * 2, weights)[keep])
+    # the classes' total weights are about what they were with every row
+    for c in ("rock", "none"):
+        assert abs(taken[y[keep] == c].sum() / weights[y == c].sum() - 1) < 0.03
+    # never fewer than MIN_NONE_ROWS none examples while there are that many; a small set keeps all
+    monkeypatch.setattr(training, "MIN_NONE_ROWS", 9000)
+    keep, taken = training._some_of_none(y, weights, 0.5, rng)
+    assert 8700 < np.count_nonzero(keep & (y == "none")) < 9300
+    few = np.array(["rock"] * 30 + ["none"] * 120)
+    keep, taken = training._some_of_none(few, training.class_weights(few), 0.5, rng)
+    assert keep.all() and np.array_equal(taken, training.class_weights(few))
+    with pytest.raises(ValueError, match="none_share"):
+        training.fit([training.Sample("a.png", "none", np.zeros((1, 3)), np.zeros((1, 4)))], none_share=0.0)

@@ -79,8 +79,10 @@ SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" a
 #   arms are screened; a frame in which every candidate is spares both HOG members' weights.  With
 #   the mirrored HOG members (2026-12-17), on 5715 seed-1 frames the model never saw (every 7th of
 #   frames 40000-79999): 0.9444 at -1.0 with 58 % of candidates screened, 0.9442 at -1.5 (37 %),
-#   0.9435 at -0.8 (64 %), 0.9451 with none screened.  (With the first three-member model, -1.5 was
-#   the lossless one: 0.8915 against 0.89 at -1.0.)  Re-check after a retrain, with
+#   0.9435 at -0.8 (64 %), 0.9451 with none screened.  Retrained with half the none examples
+#   (training.NONE_SHARE): 0.9452 at -1.0, 0.9459 at -1.5, 0.9463 at -2.0 (13 %); kept at -1.0 for
+#   the speed.  (With the first three-member model, -1.5 was the lossless one: 0.8915 against 0.89
+#   at -1.0.)  Re-check after a retrain, with
 #   SPLIT_SKIP_MARGIN: python -m rps_perception.thresholds --data DIR
 
 RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no

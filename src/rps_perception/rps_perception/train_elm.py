@@ -106,6 +106,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
     ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
                     help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")
+    ap.add_argument("--none-share", type=float, default=training.NONE_SHARE,
+                    help=f"share of the 'none' examples each fit sees, at least {training.MIN_NONE_ROWS} "
+                         f"(default {training.NONE_SHARE}; 1: all)")  # fmt: skip
     ap.add_argument("--separate-outputs", action="store_true",
                     help="the committee's scores as the mean of its members' own (no joint output layer)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the hidden layer and the split")
@@ -137,7 +140,8 @@ def main(argv: list[str] | None = None) -> int:
     test = [by_path[str(p)] for p, _ in test_items]
     joint = not args.separate_outputs
     try:
-        model = training.fit(train, members, args.alpha, args.seed, balance=args.balance, joint=joint)
+        model = training.fit(train, members, args.alpha, args.seed, balance=args.balance, joint=joint,
+                             none_share=args.none_share)
     except ValueError as exc:
         print(f"rps-train-elm: {exc}", file=sys.stderr)
         return 2
@@ -151,7 +155,8 @@ def main(argv: list[str] | None = None) -> int:
         png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {args.data.name}")
         print(f"confusion matrix: {png}")
     if args.refit_all:
-        model = training.fit(samples, members, args.alpha, args.seed, balance=args.balance, joint=joint)
+        model = training.fit(samples, members, args.alpha, args.seed, balance=args.balance, joint=joint,
+                             none_share=args.none_share)
     model.meta.update(data=str(args.data), report=report)
     model.save(args.out)
     print(json.dumps(report))

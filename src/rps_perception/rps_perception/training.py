@@ -105,6 +105,15 @@ RECHOICE_UNITS = 0.5  # share of each member's hidden units in the multiple-inst
 #   Trained on 5000 rendered images without masks, frame accuracy on four sets of 2000 (one look,
 #   every candidate scored) and the fit's time on one core: all units 0.8700 in 16.4 s, half
 #   0.8734 in 10.8 s, 0.3 0.8744 in 9.6 s.  The training target is 30 s on 5000 images
+NONE_SHARE = 0.5  # share of the "none" examples each fit sees, drawn at random (seeded), their
+#   weights divided by it.  None examples (faces, walls, arms, every region of a none image)
+#   outnumber the hand ones about 4 to 1, and the fit's time is that of its rows.  Trained on the
+#   40000 masked seed-1 frames, mean frame accuracy on four sets of 2000 (seeds 2, 3, 4, unseen
+#   seed-1 frames), one look: all 0.9106, half 0.9107 / 0.9101 (two draws), 0.35 0.9084; with the
+#   retries, all 0.9454, half 0.9461.  On 5000 images without masks the fit took 9.2-9.4 s on one
+#   core instead of 11.5-13.6 (the 30 s training target)
+MIN_NONE_ROWS = 5000  # but a fit keeps this many none examples while it has them: a small set
+#   (photos of one's own hands) keeps all of its few
 MASK_HAND_IOU = 0.5  # with a mask: the candidate overlapping the hand most, if by this much, is the hand
 MASK_NONE_IOU = 0.05  # candidates overlapping the hand less than this are examples of "none"; those
 #   between are parts of the hand or the hand merged with something, and are left out
@@ -179,9 +188,11 @@ def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE) -> np.ndarray:
 
 
 def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, alpha: float = ALPHA, seed: int = 0,
-        rounds: int = ROUNDS, balance: float = CLASS_BALANCE, joint: bool = JOINT_OUTPUT) -> ELMCommittee:  # fmt: skip
+        rounds: int = ROUNDS, balance: float = CLASS_BALANCE, joint: bool = JOINT_OUTPUT,
+        none_share: float = NONE_SHARE) -> ELMCommittee:  # fmt: skip
     """Fit the committee of ELMs ``members`` with the multiple-instance rounds described in the
-    module docstring; with ``joint``, the last round also fits the joint output layer."""
+    module docstring; with ``joint``, the last round also fits the joint output layer.  Each fit
+    sees a share ``none_share`` of the "none" examples (see NONE_SHARE), drawn with ``seed``."""
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
         raise ValueError("training needs examples of 'none' (a none/ folder)")
@@ -193,6 +204,9 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
     # the rounds before the last only re-choose hand regions: a committee with a share of the
     # units (RECHOICE_UNITS) and no joint layer does that
     chooser = [replace(m, n_hidden=max(1, round(m.n_hidden * RECHOICE_UNITS))) for m in members]
+    if not 0 < none_share <= 1:
+        raise ValueError(f"none_share={none_share} must be in (0, 1]")
+    rng = np.random.Generator(np.random.PCG64(seed))  # which none examples each round's fit sees
     for rnd in range(rounds):
         final = rnd == last
         model = ELMCommittee(members if final else chooser, alpha=alpha, random_state=seed,
@@ -223,7 +237,8 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
                 xs.append(others)
                 ys += [NONE] * len(others)
         y = np.array(ys)
-        model.fit(np.concatenate(xs), y, classes=classes, sample_weight=class_weights(y, balance))
+        keep, weights = _some_of_none(y, class_weights(y, balance), none_share, rng)
+        model.fit(np.concatenate(xs)[keep], y[keep], classes=classes, sample_weight=weights)
         if rnd == last:
             break
         idx = {c: i for i, c in enumerate(classes)}
@@ -237,6 +252,21 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
             choice[i] = int(np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]]))
     model.meta = {"trained_on": len(samples), "rounds": rnd + 1}
     return model
+
+
+def _some_of_none(y: np.ndarray, weights: np.ndarray, share: float,
+                  rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The rows a fit takes (a boolean mask over ``y``): every hand example and a random share of
+    the "none" ones, no fewer than MIN_NONE_ROWS of them while there are that many, and the taken
+    rows' weights, those of none divided by the share taken (so the weighted objective keeps its
+    balance between the classes)."""
+    none = y == NONE
+    n_none = int(np.count_nonzero(none))
+    share = max(share, min(1.0, MIN_NONE_ROWS / max(n_none, 1)))
+    if share >= 1.0:
+        return np.ones(len(y), bool), weights
+    keep = ~none | (rng.random(len(y)) < share)
+    return keep, np.where(none, weights / share, weights)[keep]
 
 
 def _masked_choice(s: Sample) -> int | None:
