@@ -100,8 +100,14 @@ class ExtremeLearningMachine:
         # each block of rows and its mirror image in one pass: a frame's few candidates stream the
         # weights through the cache once.  Blocks bound the memory of a training set's thousands,
         # in one buffer: each new array of that size would cost its page faults again
+        if len(x) <= MIRROR_BLOCK:  # a frame's candidates: one pass, no loop and no second array
+            n = len(x)
+            both = self._activations(np.concatenate([x, x[:, self._mirror_index]]))
+            mean = np.add(both[:n], both[n:], out=both[:n])
+            mean *= 0.5
+            return mean
         out = np.empty((len(x), self.n_hidden), np.float32)
-        buffer = np.empty((2 * min(len(x), MIRROR_BLOCK), self.n_hidden), np.float32)
+        buffer = np.empty((2 * MIRROR_BLOCK, self.n_hidden), np.float32)
         for i in range(0, len(x), MIRROR_BLOCK):
             rows = x[i : i + MIRROR_BLOCK]
             n = len(rows)
