@@ -82,8 +82,8 @@ SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" a
 #   0.9435 at -0.8 (64 %), 0.9451 with none screened.  Retrained with half the none examples
 #   (training.NONE_SHARE): 0.9452 at -1.0, 0.9459 at -1.5, 0.9463 at -2.0 (13 %); kept at -1.0 for
 #   the speed.  (With the first three-member model, -1.5 was the lossless one: 0.8915 against 0.89
-#   at -1.0.)  Re-check after a retrain, with
-#   SPLIT_SKIP_MARGIN: python -m rps_perception.thresholds --data DIR
+#   at -1.0.)  Re-check after a retrain, with SPLIT_SKIP_MARGIN:
+#   python -m rps_perception.thresholds --data DIR
 
 RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no
 #   hand in a frame, the frame is looked at again through these boxes in turn (skin_filter.py

@@ -97,24 +97,26 @@ class ExtremeLearningMachine:
     def _hidden(self, x: np.ndarray) -> np.ndarray:
         if self.mirror is None:
             return self._activations(x)
-        # each block of rows and its mirror image in one pass: a frame's few candidates stream the
-        # weights through the cache once.  Blocks bound the memory of a training set's thousands,
-        # in one buffer: each new array of that size would cost its page faults again
         if len(x) <= MIRROR_BLOCK:  # a frame's candidates: one pass, no loop and no second array
-            n = len(x)
-            both = self._activations(np.concatenate([x, x[:, self._mirror_index]]))
-            mean = np.add(both[:n], both[n:], out=both[:n])
-            mean *= 0.5
-            return mean
+            return self._mirror_mean(x)
+        # a training set's thousands in blocks, through one buffer: each new array of that size
+        # would cost its page faults again
         out = np.empty((len(x), self.n_hidden), np.float32)
         buffer = np.empty((2 * MIRROR_BLOCK, self.n_hidden), np.float32)
         for i in range(0, len(x), MIRROR_BLOCK):
             rows = x[i : i + MIRROR_BLOCK]
-            n = len(rows)
-            both = self._activations(np.concatenate([rows, rows[:, self._mirror_index]]), buffer[: 2 * n])
-            mean = np.add(both[:n], both[n:], out=out[i : i + n])
-            mean *= 0.5
+            self._mirror_mean(rows, buffer[: 2 * len(rows)], out[i : i + len(rows)])
         return out
+
+    def _mirror_mean(self, rows: np.ndarray, buffer: np.ndarray | None = None,
+                     out: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+        """The mean of the activations of ``rows`` and of their mirror images, in one pass (the
+        weights are streamed through the cache once); in ``buffer`` (2n rows) and ``out`` if given."""
+        n = len(rows)
+        both = self._activations(np.concatenate([rows, rows[:, self._mirror_index]]), buffer)
+        mean = np.add(both[:n], both[n:], out=both[:n] if out is None else out)
+        mean *= 0.5
+        return mean
 
     def _activations(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """The hidden activations of inputs ``x``, written into ``out`` if given."""
