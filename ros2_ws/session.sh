@@ -75,30 +75,15 @@ start() {  # start NAME PKG EXE [ARGS...] in the background; its PID is the node
     (run "$@") >"$out/logs/$name.log" 2>&1 &
     pids+=($!) pid_names+=("$name")
 }
-stop_pids() {  # stop_pids PID...: SIGTERM, up to 10 s to exit, then SIGKILL
-    [ "$#" -gt 0 ] || return 0
-    # SIGTERM: background jobs of a script ignore SIGINT; rclpy shuts down cleanly on SIGTERM
-    for pid in "$@"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for _ in $(seq 1 100); do
-        alive=0; for pid in "$@"; do kill -0 "$pid" 2>/dev/null && alive=1; done
-        [ "$alive" = 0 ] && break; sleep 0.1
-    done
-    for pid in "$@"; do kill -KILL "$pid" 2>/dev/null || true; done
-}
-record_drain=1  # s the recorder keeps taking messages after every other node has stopped: stopped
-#   together, a message sent in the last moment was still on its way to a busy recorder (two
-#   sessions at once on 2 cores: the last robot move, 0.5 s before the bag closed, was lost)
 stop_all() {
     [ "${#pids[@]}" -gt 0 ] || return 0
-    local others=() recorder=()
-    for i in "${!pids[@]}"; do
-        if [ "${pid_names[$i]}" = record ]; then recorder+=("${pids[$i]}"); else others+=("${pids[$i]}"); fi
+    # SIGTERM: background jobs of a script ignore SIGINT; rclpy shuts down cleanly on SIGTERM
+    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for _ in $(seq 1 100); do
+        alive=0; for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+        [ "$alive" = 0 ] && break; sleep 0.1
     done
-    stop_pids "${others[@]}"  # the publishers first, then the recorder once it has what they sent
-    if [ "${#recorder[@]}" -gt 0 ]; then
-        kill -0 "${recorder[0]}" 2>/dev/null && sleep "$record_drain"
-        stop_pids "${recorder[@]}"
-    fi
+    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
     pids=() pid_names=()
 }
 trap stop_all EXIT
