@@ -154,8 +154,32 @@ def test_masks_label_the_regions_of_rendered_frames(tmp_path):
     plain = training.fit([training.Sample(s.path, s.label, s.feats, s.boxes) for s in samples], small)
     x = np.concatenate([s.feats for s in samples if len(s.feats)])
     assert not np.allclose(model.decision_function(x), plain.decision_function(x))
-    # every hand image here has its mask: nothing to re-choose, so one round is all it takes
-    assert model.meta["rounds"] == 1 and plain.meta["rounds"] == training.ROUNDS
+    # with a mask, what is left to choose is which of its two palms a hand on its forearm is read
+    # about; without the other palms, nothing is, and one round is all it takes
+    assert any(len(training._choice_pool(s)) == 2 for s in masked)
+    assert all(s.alt_of[training._masked_choice(s)] < 0 for s in masked)  # its own palm to start with
+    assert model.meta["rounds"] == training.ROUNDS and plain.meta["rounds"] == training.ROUNDS
+    own = [training.Sample(s.path, s.label, s.feats[s.alt_of < 0], s.boxes[s.alt_of < 0],
+                           None if s.ious is None else s.ious[s.alt_of < 0]) for s in samples]  # fmt: skip
+    assert training.fit(own, small).meta["rounds"] == 1
     # the rounds before the last chose with fewer units; the model is the full committee, joint
     for m in (model, plain):
         assert [e.n_hidden for e in m.members] == [100, 100, 100] and m.joint_weights_ is not None
+
+
+def test_a_masked_hand_is_chosen_between_its_own_palm_and_its_other_palm():
+    from rps_perception import training
+
+    feats, boxes = np.zeros((4, 3)), np.zeros((4, 4))
+    alt_of = np.array([-1, -1, 0, 1])  # rows 2 and 3: the other palms of candidates 0 and 1
+    s = training.Sample("a.png", "rock", feats, boxes, np.array([0.2, 0.7, 0.2, 0.7]), alt_of)
+    assert training._masked_choice(s) == 1 and training._choice_pool(s).tolist() == [1, 3]
+    # the other palm has its candidate's IoU, but the hand starts about its own palm
+    s.ious = np.array([0.2, 0.7, 0.2, 0.9])
+    assert training._masked_choice(s) == 1
+    s.ious = np.array([0.2, 0.3, 0.2, 0.3])  # nothing overlaps the hand enough
+    assert training._masked_choice(s) is None and training._choice_pool(s).size == 0
+    plain = training.Sample("a.png", "rock", feats, boxes)  # no mask: any row can be the hand
+    assert training._choice_pool(plain).tolist() == [0, 1, 2, 3]
+    masked_old = training.Sample("a.png", "rock", feats[:2], boxes[:2], np.array([0.7, 0.1]))  # no other palms
+    assert training._choice_pool(masked_old).tolist() == [0]

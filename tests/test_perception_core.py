@@ -72,6 +72,43 @@ def test_hand_finder_puts_the_palm_at_the_free_end_not_on_the_forearm():
     assert 22 < c.radius / c.scale < 34
 
 
+def test_a_palm_moved_off_the_widest_point_keeps_it_as_the_other_palm():
+    img = canvas()
+    skin = tuple(int(v) for v in SKIN_TONES[2])
+    cv2.rectangle(img, (138, 100), (182, 239), skin, -1)  # a forearm wider than the fist on it
+    cv2.circle(img, (160, 80), 19, skin, -1)
+    c = find_candidates(filtered_mask(img))[0]
+    assert c.touches_border and c.widest is not None
+    to_image = lambda cand: (cand.origin[0] + cand.centre[0] / cand.scale, cand.origin[1] + cand.centre[1] / cand.scale)  # noqa: E731
+    x, y = to_image(c)
+    assert abs(x - 160) < 6 and y < 100  # the palm: the fist at the free end
+    other = c.other_palm()
+    ox, oy = to_image(other)
+    assert abs(ox - 160) < 6 and oy > 120 and other.radius > c.radius  # the widest point, on the forearm
+    assert other.widest is None and other.other_palm() is None and other.mask is c.mask and other.box == c.box
+    # a hand whose widest point is its palm, and a region clear of the edges, have no other palm
+    assert find_candidates(filtered_mask(draw_hand_shape(0)))[0].widest is None
+    free = canvas()
+    cv2.ellipse(free, (160, 120), (60, 25), 0, 0, 360, skin, -1)
+    assert find_candidates(filtered_mask(free))[0].other_palm() is None
+
+
+def test_with_other_palms_appends_them_after_the_candidates():
+    from rps_perception.classifier import with_other_palms
+
+    img = canvas()
+    skin = tuple(int(v) for v in SKIN_TONES[2])
+    cv2.rectangle(img, (138, 100), (182, 239), skin, -1)
+    cv2.circle(img, (160, 80), 19, skin, -1)
+    cv2.circle(img, (50, 60), 25, skin, -1)  # a second region, clear of the edges
+    cands = find_candidates(filtered_mask(img))
+    rows, alt_of = with_other_palms(cands)
+    k = next(i for i, c in enumerate(cands) if c.widest is not None)
+    assert len(rows) == len(cands) + 1 and rows[: len(cands)] == cands
+    assert alt_of.tolist() == [-1] * len(cands) + [k] and rows[-1].centre == cands[k].other_palm().centre
+    assert with_other_palms([])[1].shape == (0,)
+
+
 def test_finger_features_count_fingers():
     from rps_perception.features import FEATURE_NAMES
 
@@ -239,22 +276,34 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
     real = classifier.part_candidate_list
     monkeypatch.setattr(classifier, "part_candidate_list", lambda frame: calls.append(1) or real(frame))
     branches = set()
+    other_palms = 0
     for i, c in enumerate(["rock", "paper", "scissors", "none"] * 8):
         img = render_scene(c, scene_rng(91, i)).image
         calls.clear()
         result = clf.classify(img)
         frame = classifier.frame_regions(img)
-        _, feats = classifier.region_features(frame)
-        region_margin = clf.margins(clf.scores(feats))[1].max() if len(feats) else -np.inf
+        own = classifier.region_candidate_list(frame)
+        regions, alt_of = classifier.with_other_palms(own)
+        feats = classifier.described_candidates(regions, frame)[1]
+        region_margin = clf.decide(feats, alt_of)[2]
+        # the regions are scored, then the other palms of those the screen kept and not clear yet
+        own_scores, kept = clf.screened_scores(classifier.described_candidates(own, frame)[1])
+        wanted = classifier.other_palm_wanted(kept, clf.margins(own_scores)[1])
+        expect = own + [c.other_palm() for c, w in zip(own, wanted, strict=True) if w and c.widest is not None]
+        scored, scores = clf._palms_scored(own, frame)
+        assert [c.centre for c in scored] == [c.centre for c in expect]
+        assert np.allclose(scores, clf.scores(classifier.described_candidates(expect, frame)[1]), atol=1e-4)
+        other_palms += len(scored) - len(own)
         large = any(r.area >= classifier.SPLIT_MIN_AREA for r in frame.regions)
         split = bool(calls)
         assert split == (large and region_margin <= classifier.SPLIT_SKIP_MARGIN)
         if split or not large:  # then every candidate was scored: the same answer as scoring them all
-            assert result.label == clf.decide(classifier.frame_candidates(img)[1])[0]
+            assert result.label == clf.decide(*classifier.frame_candidates(img)[1:])[0]
         else:  # the split was skipped for a region that is a hand by more than the skip margin
             assert result.label != "none" and result.margin > classifier.SPLIT_SKIP_MARGIN
         branches.add((split, large))
     assert {(True, True), (False, True)} <= branches  # both ways were taken
+    assert other_palms > 0
 
 
 def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monkeypatch):
@@ -340,14 +389,16 @@ def test_shape_member_screens_out_clear_non_hands_and_classify_scores_as_the_ful
         cands = classifier.region_candidate_list(frame) + classifier.part_candidate_list(frame)
         if not cands:
             continue
-        feats = classifier.frame_candidates(render_scene(c, scene_rng(93, i)).image)[1]
+        feats = classifier.described_candidates(cands, frame)[1]
         full = clf.scores(feats)
         # what classify computes, without the HOG of the screened candidates: the same scores
-        assert np.allclose(clf._candidate_scores(cands, frame), full, atol=1e-4)
+        scores, kept = clf._candidate_scores(cands, frame)
+        assert np.allclose(scores, full, atol=1e-4)
         first = clf.model.member_scores(clf.screen_member, feats)
         screened = clf.margins(first)[1] < classifier.SHAPE_SCREEN_MARGIN
         assert np.array_equal(full[screened], first[screened])  # the shape member's own scores
         assert np.allclose(full[~screened], clf.model.decision_function(feats)[~screened], atol=1e-4)
+        assert np.array_equal(kept, ~screened)
         screened_any |= bool(screened.any())
         kept_any |= bool((~screened).any())
     assert screened_any and kept_any

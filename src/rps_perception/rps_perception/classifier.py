@@ -3,7 +3,10 @@
 Every candidate region is scored by the ELM over rock, paper, scissors and none; the frame's
 answer is the candidate whose best hand class beats its "none" score by the widest margin, if
 that margin is above ``MIN_MARGIN``, or "none" when no candidate's is (a face, a wall, a bare
-arm, or no skin at all).
+arm, or no skin at all).  A candidate with another palm (``Candidate.other_palm``: a region
+leaving the image, whose palm was moved off its widest point) that the shape member does not
+screen out, and that is not a clear hand already, is scored about that palm too, as one more
+row: whichever reads as the clearer hand can be the answer.
 """
 
 from __future__ import annotations
@@ -84,6 +87,19 @@ SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" a
 #   the speed.  (With the first three-member model, -1.5 was the lossless one: 0.8915 against 0.89
 #   at -1.0.)  Re-check after a retrain, with SPLIT_SKIP_MARGIN:
 #   python -m rps_perception.thresholds --data DIR
+
+OTHER_PALM_SKIP_MARGIN = 1.5  # a candidate that is a hand by more than this (its best hand score over
+#   its none score) is not read about its other palm (Candidate.other_palm): it is clear enough
+#   about its own.  With the model trained with the other palms, one look per frame, 2000 frames
+#   each of seeds 2, 3, 4 and unseen seed 1: 0.9139 with every kept candidate's other palm (0.55
+#   rows a frame), 0.9138 at 1.5 (0.37), 0.9133 at 1.0, 0.9120 at 0.5, 0.9016 with none
+
+
+def other_palm_wanted(kept: np.ndarray, margins: np.ndarray) -> np.ndarray:
+    """Which candidates are read about their other palm too, from whether the screen kept them
+    and their hand margins: those kept and not already clear (OTHER_PALM_SKIP_MARGIN)."""
+    return kept & (margins <= OTHER_PALM_SKIP_MARGIN)
+
 
 RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no
 #   hand in a frame, the frame is looked at again through these boxes in turn (skin_filter.py
@@ -219,14 +235,12 @@ def part_candidate_list(frame: FrameRegions) -> list[Candidate]:
     return _palm_sized(colour_part_candidates(frame.regions, frame.small, frame.min_area))
 
 
-def region_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
-    """The frame's skin regions as candidates, and their features."""
-    return described_candidates(region_candidate_list(frame), frame)
-
-
-def part_features(frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
-    """The colour-split parts of the frame's large regions as candidates, and their features."""
-    return described_candidates(part_candidate_list(frame), frame)
+def with_other_palms(cands: list[Candidate]) -> tuple[list[Candidate], np.ndarray]:
+    """``cands`` followed by each one's other palm (those that have one), and for every row of
+    the result the index of the candidate it is the other palm of (-1 for ``cands`` themselves)."""
+    others = [(k, c.other_palm()) for k, c in enumerate(cands) if c.widest is not None]
+    alt_of = np.array([-1] * len(cands) + [k for k, _ in others], np.int64)
+    return cands + [o for _, o in others], alt_of
 
 
 def described_candidates(cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
@@ -237,18 +251,19 @@ def described_candidates(cands: list[Candidate], frame: FrameRegions) -> tuple[l
 
 
 def frame_candidates(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
-                     min_area: int = MIN_AREA) -> tuple[list[Candidate], np.ndarray]:  # fmt: skip
-    """Every candidate of a frame (its regions, then their colour parts) and their features
-    (n, N_FEATURES); no model needed.  This is what training sees.
+                     min_area: int = MIN_AREA) -> tuple[list[Candidate], np.ndarray, np.ndarray]:  # fmt: skip
+    """Every candidate of a frame (its regions, then their colour parts, then the other palms of
+    those that have one: :func:`with_other_palms`), their features (n, N_FEATURES) and which
+    candidate each other palm belongs to (-1 for the candidates themselves); no model needed.
+    This is what training sees.
 
     The skin mask is made, and regions are found and described, at half resolution
     (WORK_SCALE), which keeps a 24 px palm at 12 px, enough for every feature, at a quarter
     of the cost.  Candidate coordinates are in half-resolution pixels.
     """
     frame = frame_regions(rgb, skin, max_candidates, min_area)
-    cands, feats = region_features(frame)
-    parts, part_feats = part_features(frame)
-    return cands + parts, np.concatenate([feats, part_feats])
+    cands, alt_of = with_other_palms(region_candidate_list(frame) + part_candidate_list(frame))
+    return cands, described_candidates(cands, frame)[1], alt_of
 
 
 class GestureClassifier:
@@ -308,17 +323,22 @@ class GestureClassifier:
         The same scores :meth:`classify` gives its candidates: those the shape member screens
         out (SHAPE_SCREEN_MARGIN) have that member's scores, the others the committee's.
         """
+        return self.screened_scores(feats)[0]
+
+    def screened_scores(self, feats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`scores`, and which rows the shape member's screen kept (all without a screen)."""
         if len(feats) == 0:
-            return np.zeros((0, len(self.model.classes_)), np.float32)
+            return np.zeros((0, len(self.model.classes_)), np.float32), np.zeros(0, bool)
         if self.screen_member is None:
-            return self.model.decision_function(feats)
+            return self.model.decision_function(feats), np.ones(len(feats), bool)
         hidden = self.model.member_hidden(self.screen_member, feats)
         return self._screened(hidden, lambda keep: feats[keep])
 
-    def _screened(self, hidden: np.ndarray, rows: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    def _screened(self, hidden: np.ndarray,
+                  rows: Callable[[np.ndarray], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
         """Scores of candidates from the shape member's hidden activations ``hidden``: the
         committee's for those the shape member's own scores keep (their full feature rows from
-        ``rows(keep)``), that member's own for the others."""
+        ``rows(keep)``), that member's own for the others; and which were kept."""
         model, screen = self.model, self.screen_member
         first = model.member_output(screen, hidden)
         keep = self.margins(first)[1] >= SHAPE_SCREEN_MARGIN
@@ -329,12 +349,13 @@ class GestureClassifier:
             out[keep] = model.scores_from_hidden(
                 [hidden[keep] if i == screen else model.member_hidden(i, x) for i in range(len(model.members))]
             )
-        return out
+        return out, keep
 
-    def _candidate_scores(self, cands: list[Candidate], frame: FrameRegions) -> np.ndarray:
-        """Scores of a frame's candidates, describing only what the screen keeps in full."""
+    def _candidate_scores(self, cands: list[Candidate], frame: FrameRegions) -> tuple[np.ndarray, np.ndarray]:
+        """Scores of a frame's candidates, describing only what the screen keeps in full; and
+        which the screen kept."""
         if self.screen_member is None or not cands:
-            return self.scores(described_candidates(cands, frame)[1])
+            return self.screened_scores(described_candidates(cands, frame)[1])
         shapes = [shape_features(c, frame.grey.shape) for c in cands]
         hidden = self.model.member_hidden(self.screen_member, np.array([f for f, _ in shapes], np.float32))
 
@@ -347,9 +368,18 @@ class GestureClassifier:
 
         return self._screened(hidden, rows)
 
-    def decide(self, feats: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
-        """(label, chosen candidate, margin, its scores) for the features of a frame's candidates."""
-        return self.decide_scores(self.scores(feats))
+    def decide(self, feats: np.ndarray,
+               alt_of: np.ndarray | None = None) -> tuple[str, int | None, float, np.ndarray | None]:  # fmt: skip
+        """(label, chosen row, margin, its scores) for the features of a frame's candidates; with
+        ``alt_of`` (:func:`frame_candidates`), the other-palm rows count only where the screen
+        kept their candidate and it was not a clear hand already, as in :meth:`classify`."""
+        scores, kept = self.screened_scores(feats)
+        if alt_of is None or len(alt_of) == 0 or (alt_of < 0).all():
+            return self.decide_scores(scores)
+        wanted = other_palm_wanted(kept, self.margins(scores)[1])
+        rows = np.flatnonzero((alt_of < 0) | wanted[np.maximum(alt_of, 0)])
+        label, k, margin, best = self.decide_scores(scores[rows])
+        return label, None if k is None else int(rows[k]), margin, best
 
     def decide_scores(self, scores: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
         """(label, chosen candidate, margin, its scores) for a frame's candidates' ELM scores."""
@@ -410,16 +440,25 @@ class GestureClassifier:
         hand by more than ``retry_margin`` on a retry."""
         return label != NONE and (look == 0 or margin > self.retry_margin)
 
+    def _palms_scored(self, cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
+        """Candidates and their scores, followed by the other palms (and their scores) of those
+        that have one and want it read (:func:`other_palm_wanted`)."""
+        scores, kept = self._candidate_scores(cands, frame)
+        wanted = other_palm_wanted(kept, self.margins(scores)[1])
+        others = [o for c, w in zip(cands, wanted, strict=True) if w and (o := c.other_palm()) is not None]
+        if not others:
+            return cands, scores
+        return cands + others, np.concatenate([scores, self._candidate_scores(others, frame)[0]])
+
     def _look(self, frame: FrameRegions) -> GestureResult:
         """The answer from one skin mask's regions (and their colour parts if needed)."""
-        cands = region_candidate_list(frame)
-        scores = self._candidate_scores(cands, frame)
+        cands, scores = self._palms_scored(region_candidate_list(frame), frame)
         confident = len(scores) > 0 and float(self.margins(scores)[1].max()) > SPLIT_SKIP_MARGIN
         if not confident and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
-            parts = part_candidate_list(frame)
+            parts, part_scores = self._palms_scored(part_candidate_list(frame), frame)
             if parts:
                 cands = cands + parts
-                scores = np.concatenate([scores, self._candidate_scores(parts, frame)])
+                scores = np.concatenate([scores, part_scores])
         label, k, margin, best = self.decide_scores(scores)
         named = {} if best is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), best, strict=True)}
         box = None

@@ -10,13 +10,17 @@ only when the first holds no clear hand), ``find_candidates`` makes both.
 
 Each candidate is normalised around its palm: the centre of the largest inscribed circle (the
 maximum of the distance transform; the palm is the widest part of a hand and forearm) and that
-circle's radius ``R``, the scale unit of every feature.  Regions larger than ``MAX_CROP`` px are
-shrunk first: the features are in units of R, so they do not need more resolution.
+circle's radius ``R``, the scale unit of every feature.  A region that leaves the image (a hand
+on its forearm) takes instead a wide point far from where it leaves (PALM_TIE), and keeps the
+widest point as its ``other_palm``: the classifier reads the region about both and keeps the
+palm it finds more hand-like.  Regions larger than ``MAX_CROP`` px are shrunk first: the
+features are in units of R, so they do not need more resolution.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -59,6 +63,16 @@ class Candidate:
     touches_border: bool  # reaches the edge of the image
     mask_px: int  # pixels of ``mask``
     hole_px: int  # pixels of ``holes``
+    widest: tuple[float, float, float] | None = None  # (x, y, R) of the widest point, when the
+    #   palm was moved off it (PALM_TIE) by more than PALM_OTHER_MIN_SEPARATION; else None
+
+    def other_palm(self) -> Candidate | None:
+        """The same region normalised about its widest point instead, if the palm was moved off
+        it; None otherwise."""
+        if self.widest is None:
+            return None
+        x, y, r = self.widest
+        return replace(self, centre=(x, y), radius=max(r, 1.0), widest=None)
 
     @property
     def box(self) -> tuple[int, int, int, int]:
@@ -142,6 +156,14 @@ def find_candidates(mask: np.ndarray, max_candidates: int = 3, min_area: int = 1
 PALM_TIE = 0.8  # inscribed circles at least this share of the largest count as palm candidates;
 #   of those, the one farthest from where the region leaves the image is the palm: a forearm
 #   is often as wide as the palm, but it is the hand that is at the free end
+PALM_OTHER_MIN_SEPARATION = 0.5  # in R (the larger of the two): a palm moved off the widest point
+#   by more than this keeps the widest point as its other palm (Candidate.other_palm).  The rule
+#   above is wrong for some hands: of the 957 hands of 20000 rendered training frames whose palm
+#   it put more than 0.8 palm widths from the drawn one, the widest point was the nearest of
+#   six palm guesses for 576 (both ends of the region at 0.6 and 0.8 of the widest circle were
+#   the nearest for the rest).  Read about both, one look per frame, 2000 frames each of seeds
+#   2, 3, 4: 0.9073 / 0.9080 -> 0.9148 / 0.9110 (two seeds of the random layers; all six
+#   guesses: 0.9153, at 3.4 times the rows)
 
 
 def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
@@ -155,15 +177,19 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
     at = int(dist.argmax())  # the first maximum in row order, as cv2.minMaxLoc gives it
     cy, cx = divmod(at, dist.shape[1])
     radius = float(dist.flat[at])
+    widest = None
     if any(sides):
         at = _farthest_from_contact(filled, dist, PALM_TIE * radius, pad, *sides)
         if at[0] >= 0:
+            wy, wx, wr = cy, cx, radius
             cy, cx = at
             radius = float(dist[cy, cx])
+            if math.hypot(cx - wx, cy - wy) > PALM_OTHER_MIN_SEPARATION * max(radius, wr):
+                widest = (float(wx), float(wy), wr)
     return Candidate(
         mask=filled, holes=holes, centre=(float(cx), float(cy)), radius=max(float(radius), 1.0),
         origin=(origin[0] - int(round(pad / s)), origin[1] - int(round(pad / s))), scale=s, area=area,
-        touches_border=any(sides), mask_px=filled_px, hole_px=hole_px,
+        touches_border=any(sides), mask_px=filled_px, hole_px=hole_px, widest=widest,
     )  # fmt: skip
 
 

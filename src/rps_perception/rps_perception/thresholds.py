@@ -30,11 +30,13 @@ from rps_perception.dataset import DatasetError, fit_to_camera, list_images, rea
 
 @dataclass
 class LookScores:
-    """The candidates of one skin mask scored both ways: its regions come first, then the colour parts."""
+    """The candidates of one skin mask scored both ways: its regions and their other palms come
+    first, then the colour parts and theirs."""
 
-    n_regions: int  # candidates that are regions (the rest are colour-split parts)
+    n_regions: int  # rows that are regions or their other palms (the rest are colour-split parts)
     shape: np.ndarray  # (n, n_classes) the shape member's scores (what the screen reads)
     full: np.ndarray  # (n, n_classes) the committee's scores of every candidate, none screened
+    alt_of: np.ndarray  # (n,) the row an other palm belongs to, -1 for a candidate's own palm
 
 
 @dataclass
@@ -48,14 +50,15 @@ class FrameScores:
 
 def look_scores(clf: GestureClassifier, frame: clf_module.FrameRegions) -> LookScores:
     """Every candidate of one skin mask's regions, scored by the shape member and by the committee."""
-    regions = clf_module.region_candidate_list(frame)
-    parts = clf_module.part_candidate_list(frame)
+    regions, region_alt = clf_module.with_other_palms(clf_module.region_candidate_list(frame))
+    parts, part_alt = clf_module.with_other_palms(clf_module.part_candidate_list(frame))
+    alt_of = np.concatenate([region_alt, np.where(part_alt < 0, -1, part_alt + len(regions))])
     feats = clf_module.described_candidates(regions + parts, frame)[1]
     if len(feats) == 0:
         empty = np.zeros((0, len(clf.model.classes_)), np.float32)
-        return LookScores(0, empty, empty)
+        return LookScores(0, empty, empty, np.zeros(0, np.int64))
     shape = clf.model.member_scores(clf.screen_member, feats)
-    return LookScores(len(regions), shape, clf.model.decision_function(feats))
+    return LookScores(len(regions), shape, clf.model.decision_function(feats), alt_of)
 
 
 def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameScores:
@@ -68,14 +71,18 @@ def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameSc
 def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
                  screen_margin: float) -> tuple[str, float, bool, int, int]:  # fmt: skip
     """(answer, its margin, split, candidates scored, of those screened out) of one look."""
-    full, shape = look.full, look.shape
-    scores = np.where((clf.margins(shape)[1] < screen_margin)[:, None], shape, full) if len(full) else full
+    full, shape, alt_of = look.full, look.shape, look.alt_of
+    kept = clf.margins(shape)[1] >= screen_margin if len(full) else np.zeros(0, bool)
+    scores = np.where(kept[:, None], full, shape)
+    # an other palm is scored only when the screen kept its candidate, and it was not clear already
+    valid = (alt_of < 0) | clf_module.other_palm_wanted(kept, clf.margins(scores)[1])[np.maximum(alt_of, 0)]
     n = look.n_regions
-    confident = n > 0 and float(clf.margins(scores[:n])[1].max()) > skip_margin
+    confident = n > 0 and float(clf.margins(scores[:n][valid[:n]])[1].max(initial=-np.inf)) > skip_margin
     used = n if confident else len(scores)
-    label, _, margin, _ = clf.decide_scores(scores[:used])
-    screened = int(np.count_nonzero(clf.margins(shape[:used])[1] < screen_margin)) if used else 0
-    return label, margin, not confident and used > n, used, screened
+    rows = np.flatnonzero(valid[:used])
+    label, _, margin, _ = clf.decide_scores(scores[rows])
+    screened = int(np.count_nonzero(~kept[rows]))
+    return label, margin, not confident and used > n, len(rows), screened
 
 
 def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,

@@ -10,6 +10,11 @@ An image that comes with a hand mask (``DIR/masks/<class>/<stem>.png``, which
 ``rps-render-hands --masks`` writes, or one you drew for a photo) needs no guessing: the
 region overlapping the hand most (IoU > 0.5) is the hand, regions far from it are none, and
 regions in between (parts of the hand, the hand merged with a wall) are left out.
+
+A candidate whose palm was moved off its widest point (a hand on its forearm) is also described
+about that point (``Candidate.other_palm``).  Which of its two palms is the hand's is chosen the
+same way, by the rounds: first its own palm, then the one the ELM finds more like the label; the
+other is left out.
 """
 
 from __future__ import annotations
@@ -92,6 +97,8 @@ class Sample:
     feats: np.ndarray  # (k, N_FEATURES)
     boxes: np.ndarray  # (k, 4) x, y, w, h of each candidate in the image
     ious: np.ndarray | None = None  # (k,) overlap of each candidate with the image's hand mask, if it has one
+    alt_of: np.ndarray | None = None  # (k,) for a row that is another candidate's other palm, that
+    #   candidate's row, -1 for the others (classifier.frame_candidates); None: no other palms
 
 
 JOINT_OUTPUT = True  # the committee's scores from one output layer fitted over all the members'
@@ -137,12 +144,12 @@ def candidate_ious(cands: Sequence, hand: np.ndarray) -> np.ndarray:
 
 def _extract_one(item: tuple[str, str]) -> Sample:
     path, label = item
-    cands, feats = frame_candidates(fit_to_camera(read_rgb(path)))
+    cands, feats, alt_of = frame_candidates(fit_to_camera(read_rgb(path)))
     ious = None
     mpath = mask_path(path, label)
     if label != NONE and mpath.is_file():  # a grey PNG: its three channels are equal
         ious = candidate_ious(cands, fit_to_camera(np.ascontiguousarray(read_rgb(mpath)[:, :, 0])) > 127)
-    return Sample(path, label, feats, boxes_of(cands), ious)
+    return Sample(path, label, feats, boxes_of(cands), ious, alt_of)
 
 
 def boxes_of(cands: Sequence) -> np.ndarray:
@@ -196,11 +203,14 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
     classes = [c for c in CLASSES if c == NONE or any(s.label == c for s in samples)]
     if NONE not in [s.label for s in samples]:
         raise ValueError("training needs examples of 'none' (a none/ folder)")
-    # the hand region of each image without a mask: the largest region to start with
-    choice = [0 if len(s.feats) else None for s in samples]
-    # the hand images whose hand region is re-chosen between rounds: without a mask, more than one region
-    redo = [i for i, s in enumerate(samples) if s.label != NONE and len(s.feats) > 1 and s.ious is None]
-    last = rounds - 1 if redo else 0  # with every hand region fixed, one round is all
+    # the rows each hand image's hand is chosen from: without a mask every candidate's; with one,
+    # the hand's own palm and its other palm (none when no candidate overlaps the hand enough)
+    pools = [_choice_pool(s) if s.label != NONE else np.zeros(0, np.int64) for s in samples]
+    # to start with: the largest region, or the hand by its mask about its own palm
+    choice = [int(p[0]) if len(p) else None for p in pools]
+    # the hand images whose hand is re-chosen between rounds: those with more than one row to choose from
+    redo = [i for i, p in enumerate(pools) if len(p) > 1]
+    last = rounds - 1 if redo else 0  # with every hand fixed, one round is all
     # the rounds before the last only re-choose hand regions: a committee with a share of the
     # units (RECHOICE_UNITS) and no joint layer does that
     chooser = [replace(m, n_hidden=max(1, round(m.n_hidden * RECHOICE_UNITS))) for m in members]
@@ -217,10 +227,10 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
                 xs.append(s.feats)
                 ys += [NONE] * len(s.feats)
                 continue
-            if s.ious is not None:  # labelled by the mask: far from the hand is none, near is left out
-                hand = _masked_choice(s)
-                if hand is not None:
-                    xs.append(s.feats[hand : hand + 1])
+            if s.ious is not None:  # labelled by the mask: far from the hand is none, near is left
+                #   out (and so is the hand's palm not chosen: both rows have the hand's IoU)
+                if ch is not None:
+                    xs.append(s.feats[ch : ch + 1])
                     ys.append(s.label)
                 others = s.feats[s.ious < MASK_NONE_IOU]
                 xs.append(others)
@@ -243,13 +253,13 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
             break
         idx = {c: i for i, c in enumerate(classes)}
         # all candidates scored in one pass: the hidden layer's weights are read once
-        scores = model.decision_function(np.concatenate([samples[i].feats for i in redo]))
+        scores = model.decision_function(np.concatenate([samples[i].feats[pools[i]] for i in redo]))
         start = 0
         for i in redo:
             s = samples[i]
-            sc = scores[start : start + len(s.feats)]
-            start += len(s.feats)
-            choice[i] = int(np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]]))
+            sc = scores[start : start + len(pools[i])]
+            start += len(pools[i])
+            choice[i] = int(pools[i][np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]])])
     model.meta = {"trained_on": len(samples), "rounds": rnd + 1}
     return model
 
@@ -270,16 +280,31 @@ def _some_of_none(y: np.ndarray, weights: np.ndarray, share: float,
 
 
 def _masked_choice(s: Sample) -> int | None:
-    """The candidate that is the hand by its mask, or None when none overlaps it enough."""
-    if len(s.ious) == 0 or s.ious.max() <= MASK_HAND_IOU:
+    """The candidate that is the hand by its mask (about its own palm), or None when none
+    overlaps it enough."""
+    ious = s.ious if s.alt_of is None else np.where(s.alt_of < 0, s.ious, -1.0)
+    if len(ious) == 0 or ious.max() <= MASK_HAND_IOU:
         return None
-    return int(np.argmax(s.ious))
+    return int(np.argmax(ious))
+
+
+def _choice_pool(s: Sample) -> np.ndarray:
+    """The rows a hand image's hand can be: every row without a mask; with one, the hand's own
+    palm first and its other palm (if it has one); empty when nothing is the hand."""
+    if s.ious is None:
+        return np.arange(len(s.feats))
+    hand = _masked_choice(s)
+    if hand is None:
+        return np.zeros(0, np.int64)
+    if s.alt_of is None:
+        return np.array([hand])
+    return np.concatenate([[hand], np.flatnonzero(s.alt_of == hand)])
 
 
 def evaluate(clf: GestureClassifier, samples: Sequence[Sample]) -> dict:
     """Accuracy, per-class recall and the confusion matrix (rows true, columns predicted)."""
     classes = [c for c in CLASSES if any(s.label == c for s in samples)]
-    preds = [clf.decide(s.feats)[0] for s in samples]
+    preds = [clf.decide(s.feats, s.alt_of)[0] for s in samples]
     labels = classes + [c for c in CLASSES if c not in classes and c in preds]
     conf = np.zeros((len(classes), len(labels)), np.int64)
     for s, p in zip(samples, preds, strict=True):
