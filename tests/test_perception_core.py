@@ -286,9 +286,9 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
         regions, alt_of = classifier.with_other_palms(own)
         feats = classifier.described_candidates(regions, frame)[1]
         region_margin = clf.decide(feats, alt_of)[2]
-        # the regions are scored, then the other palms of those the screen kept and not clear yet
-        own_scores, kept = clf.screened_scores(classifier.described_candidates(own, frame)[1])
-        wanted = classifier.other_palm_wanted(kept, clf.margins(own_scores)[1])
+        # the regions are scored, then the other palms of those not clear hands yet
+        own_scores = clf.scores(classifier.described_candidates(own, frame)[1])
+        wanted = classifier.other_palm_wanted(clf.margins(own_scores)[1])
         expect = own + [c.other_palm() for c, w in zip(own, wanted, strict=True) if w and c.widest is not None]
         scored, scores = clf._palms_scored(own, frame)
         assert [c.centre for c in scored] == [c.centre for c in expect]
@@ -392,13 +392,11 @@ def test_shape_member_screens_out_clear_non_hands_and_classify_scores_as_the_ful
         feats = classifier.described_candidates(cands, frame)[1]
         full = clf.scores(feats)
         # what classify computes, without the HOG of the screened candidates: the same scores
-        scores, kept = clf._candidate_scores(cands, frame)
-        assert np.allclose(scores, full, atol=1e-4)
+        assert np.allclose(clf._candidate_scores(cands, frame), full, atol=1e-4)
         first = clf.model.member_scores(clf.screen_member, feats)
         screened = clf.margins(first)[1] < classifier.SHAPE_SCREEN_MARGIN
         assert np.array_equal(full[screened], first[screened])  # the shape member's own scores
         assert np.allclose(full[~screened], clf.model.decision_function(feats)[~screened], atol=1e-4)
-        assert np.array_equal(kept, ~screened)
         screened_any |= bool(screened.any())
         kept_any |= bool((~screened).any())
     assert screened_any and kept_any

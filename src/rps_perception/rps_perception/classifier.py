@@ -4,9 +4,9 @@ Every candidate region is scored by the ELM over rock, paper, scissors and none;
 answer is the candidate whose best hand class beats its "none" score by the widest margin, if
 that margin is above ``MIN_MARGIN``, or "none" when no candidate's is (a face, a wall, a bare
 arm, or no skin at all).  A candidate with another palm (``Candidate.other_palm``: a region
-leaving the image, whose palm was moved off its widest point) that the shape member does not
-screen out, and that is not a clear hand already, is scored about that palm too, as one more
-row: whichever reads as the clearer hand can be the answer.
+leaving the image, whose palm was moved off its widest point) that is not a clear hand already
+is scored about that palm too, as one more row (screened like any other): whichever reads as the
+clearer hand can be the answer.
 """
 
 from __future__ import annotations
@@ -90,15 +90,18 @@ SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" a
 
 OTHER_PALM_SKIP_MARGIN = 1.5  # a candidate that is a hand by more than this (its best hand score over
 #   its none score) is not read about its other palm (Candidate.other_palm): it is clear enough
-#   about its own.  With the model trained with the other palms, one look per frame, 2000 frames
-#   each of seeds 2, 3, 4 and unseen seed 1: 0.9139 with every kept candidate's other palm (0.55
-#   rows a frame), 0.9138 at 1.5 (0.37), 0.9133 at 1.0, 0.9120 at 0.5, 0.9016 with none
+#   about its own.  Every other candidate is, screened out or not (the other palm goes through
+#   the screen itself): about a forearm, a fist often reads as none to the shape member.  With the
+#   model trained with the other palms, one look per frame, 2000 frames each of seeds 2, 3, 4 and
+#   unseen seed 1: only kept candidates' other palms, 0.9139 with all (0.55 rows a frame),
+#   0.9138 at 1.5 (0.37), 0.9133 at 1.0, 0.9120 at 0.5, 0.9016 with no other palm; every
+#   candidate's at 1.5, 0.9171 (0.81 rows, most screened out themselves)
 
 
-def other_palm_wanted(kept: np.ndarray, margins: np.ndarray) -> np.ndarray:
-    """Which candidates are read about their other palm too, from whether the screen kept them
-    and their hand margins: those kept and not already clear (OTHER_PALM_SKIP_MARGIN)."""
-    return kept & (margins <= OTHER_PALM_SKIP_MARGIN)
+def other_palm_wanted(margins: np.ndarray) -> np.ndarray:
+    """Which candidates are read about their other palm too, from their hand margins: those not
+    already clear hands (OTHER_PALM_SKIP_MARGIN)."""
+    return margins <= OTHER_PALM_SKIP_MARGIN
 
 
 RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no
@@ -323,22 +326,17 @@ class GestureClassifier:
         The same scores :meth:`classify` gives its candidates: those the shape member screens
         out (SHAPE_SCREEN_MARGIN) have that member's scores, the others the committee's.
         """
-        return self.screened_scores(feats)[0]
-
-    def screened_scores(self, feats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`scores`, and which rows the shape member's screen kept (all without a screen)."""
         if len(feats) == 0:
-            return np.zeros((0, len(self.model.classes_)), np.float32), np.zeros(0, bool)
+            return np.zeros((0, len(self.model.classes_)), np.float32)
         if self.screen_member is None:
-            return self.model.decision_function(feats), np.ones(len(feats), bool)
+            return self.model.decision_function(feats)
         hidden = self.model.member_hidden(self.screen_member, feats)
         return self._screened(hidden, lambda keep: feats[keep])
 
-    def _screened(self, hidden: np.ndarray,
-                  rows: Callable[[np.ndarray], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    def _screened(self, hidden: np.ndarray, rows: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
         """Scores of candidates from the shape member's hidden activations ``hidden``: the
         committee's for those the shape member's own scores keep (their full feature rows from
-        ``rows(keep)``), that member's own for the others; and which were kept."""
+        ``rows(keep)``), that member's own for the others."""
         model, screen = self.model, self.screen_member
         first = model.member_output(screen, hidden)
         keep = self.margins(first)[1] >= SHAPE_SCREEN_MARGIN
@@ -349,13 +347,12 @@ class GestureClassifier:
             out[keep] = model.scores_from_hidden(
                 [hidden[keep] if i == screen else model.member_hidden(i, x) for i in range(len(model.members))]
             )
-        return out, keep
+        return out
 
-    def _candidate_scores(self, cands: list[Candidate], frame: FrameRegions) -> tuple[np.ndarray, np.ndarray]:
-        """Scores of a frame's candidates, describing only what the screen keeps in full; and
-        which the screen kept."""
+    def _candidate_scores(self, cands: list[Candidate], frame: FrameRegions) -> np.ndarray:
+        """Scores of a frame's candidates, describing only what the screen keeps in full."""
         if self.screen_member is None or not cands:
-            return self.screened_scores(described_candidates(cands, frame)[1])
+            return self.scores(described_candidates(cands, frame)[1])
         shapes = [shape_features(c, frame.grey.shape) for c in cands]
         hidden = self.model.member_hidden(self.screen_member, np.array([f for f, _ in shapes], np.float32))
 
@@ -371,12 +368,12 @@ class GestureClassifier:
     def decide(self, feats: np.ndarray,
                alt_of: np.ndarray | None = None) -> tuple[str, int | None, float, np.ndarray | None]:  # fmt: skip
         """(label, chosen row, margin, its scores) for the features of a frame's candidates; with
-        ``alt_of`` (:func:`frame_candidates`), the other-palm rows count only where the screen
-        kept their candidate and it was not a clear hand already, as in :meth:`classify`."""
-        scores, kept = self.screened_scores(feats)
+        ``alt_of`` (:func:`frame_candidates`), the other-palm rows count only where their
+        candidate was not a clear hand already, as in :meth:`classify`."""
+        scores = self.scores(feats)
         if alt_of is None or len(alt_of) == 0 or (alt_of < 0).all():
             return self.decide_scores(scores)
-        wanted = other_palm_wanted(kept, self.margins(scores)[1])
+        wanted = other_palm_wanted(self.margins(scores)[1])
         rows = np.flatnonzero((alt_of < 0) | wanted[np.maximum(alt_of, 0)])
         label, k, margin, best = self.decide_scores(scores[rows])
         return label, None if k is None else int(rows[k]), margin, best
@@ -443,12 +440,12 @@ class GestureClassifier:
     def _palms_scored(self, cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
         """Candidates and their scores, followed by the other palms (and their scores) of those
         that have one and want it read (:func:`other_palm_wanted`)."""
-        scores, kept = self._candidate_scores(cands, frame)
-        wanted = other_palm_wanted(kept, self.margins(scores)[1])
+        scores = self._candidate_scores(cands, frame)
+        wanted = other_palm_wanted(self.margins(scores)[1])
         others = [o for c, w in zip(cands, wanted, strict=True) if w and (o := c.other_palm()) is not None]
         if not others:
             return cands, scores
-        return cands + others, np.concatenate([scores, self._candidate_scores(others, frame)[0]])
+        return cands + others, np.concatenate([scores, self._candidate_scores(others, frame)])
 
     def _look(self, frame: FrameRegions) -> GestureResult:
         """The answer from one skin mask's regions (and their colour parts if needed)."""
