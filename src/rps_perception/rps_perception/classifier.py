@@ -104,6 +104,13 @@ def other_palm_wanted(margins: np.ndarray) -> np.ndarray:
     return margins <= OTHER_PALM_SKIP_MARGIN
 
 
+def rows_read(alt_of: np.ndarray, margins: np.ndarray) -> np.ndarray:
+    """Which rows of a frame's candidates and their other palms (``alt_of``, as
+    :func:`frame_candidates` gives it; ``margins``, every row's hand margin) classify reads: each
+    candidate's own palm, and the other palm of each that was not a clear hand already."""
+    return (alt_of < 0) | other_palm_wanted(margins)[np.maximum(alt_of, 0)]
+
+
 RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no
 #   hand in a frame, the frame is looked at again through these boxes in turn (skin_filter.py
 #   says what each is for), and the first hand found by more than RETRY_MIN_MARGIN is the
@@ -241,7 +248,7 @@ def part_candidate_list(frame: FrameRegions) -> list[Candidate]:
 def with_other_palms(cands: list[Candidate]) -> tuple[list[Candidate], np.ndarray]:
     """``cands`` followed by each one's other palm (those that have one), and for every row of
     the result the index of the candidate it is the other palm of (-1 for ``cands`` themselves)."""
-    others = [(k, c.other_palm()) for k, c in enumerate(cands) if c.widest is not None]
+    others = [(k, o) for k, c in enumerate(cands) if (o := c.other_palm()) is not None]
     alt_of = np.array([-1] * len(cands) + [k for k, _ in others], np.int64)
     return cands + [o for _, o in others], alt_of
 
@@ -373,8 +380,7 @@ class GestureClassifier:
         scores = self.scores(feats)
         if alt_of is None or len(alt_of) == 0 or (alt_of < 0).all():
             return self.decide_scores(scores)
-        wanted = other_palm_wanted(self.margins(scores)[1])
-        rows = np.flatnonzero((alt_of < 0) | wanted[np.maximum(alt_of, 0)])
+        rows = np.flatnonzero(rows_read(alt_of, self.margins(scores)[1]))
         label, k, margin, best = self.decide_scores(scores[rows])
         return label, None if k is None else int(rows[k]), margin, best
 

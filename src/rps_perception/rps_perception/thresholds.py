@@ -74,8 +74,7 @@ def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
     full, shape, alt_of = look.full, look.shape, look.alt_of
     kept = clf.margins(shape)[1] >= screen_margin if len(full) else np.zeros(0, bool)
     scores = np.where(kept[:, None], full, shape)
-    # an other palm is scored only when its candidate was not a clear hand already
-    valid = (alt_of < 0) | clf_module.other_palm_wanted(clf.margins(scores)[1])[np.maximum(alt_of, 0)]
+    valid = clf_module.rows_read(alt_of, clf.margins(scores)[1])
     n = look.n_regions
     confident = n > 0 and float(clf.margins(scores[:n][valid[:n]])[1].max(initial=-np.inf)) > skip_margin
     used = n if confident else len(scores)
