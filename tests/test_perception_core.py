@@ -595,18 +595,47 @@ def test_filled_crop_matches_opencv_padding_and_flood_fill():
     assert filled[5, 5] == 1 and holes[5, 5] == 1 and filled[0, 0] == 0 and hole_px == np.count_nonzero(holes) > 0
 
 
-def test_disc_laid_over_a_mask_is_the_circle_opencv_draws_there():
-    from rps_perception.features import _within_disc
+def _opencv_disc_region(mask, cx, cy, radius):
+    """What features._disc_region computes, the way OpenCV computes it."""
+    disc = np.zeros_like(mask)
+    cv2.circle(disc, (cx, cy), radius, 1, -1)
+    clipped = mask & disc
+    m = cv2.moments(clipped, binaryImage=True)
+    contours, _ = cv2.findContours(clipped, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    contour = max(contours, key=cv2.contourArea)[:, 0, :] if contours else np.zeros((0, 2), np.int32)
+    perimeter = cv2.arcLength(contour.reshape(-1, 1, 2), True) if len(contour) else 0.0
+    moments = [m[k] for k in ("m00", "m10", "m01", "mu20", "mu11", "mu02")]
+    return moments, cv2.HuMoments(m).ravel(), contour, perimeter
 
-    rng = np.random.default_rng(13)
-    for _ in range(200):
-        h, w = (int(v) for v in rng.integers(5, 80, 2))
-        mask = (rng.random((h, w)) < 0.6).astype(np.uint8)
-        cx, cy = int(rng.integers(-10, w + 10)), int(rng.integers(-10, h + 10))
-        radius = int(rng.integers(0, 60))
-        disc = np.zeros_like(mask)
-        cv2.circle(disc, (cx, cy), radius, 1, -1)
-        assert np.array_equal(_within_disc(mask, cx, cy, radius), mask & disc)
+
+def test_disc_region_is_what_opencv_gives_of_the_mask_within_the_disc():
+    from rps_perception.features import _STEP_X, _STEP_Y, CROP_RADII, _disc, _disc_region
+
+    def check(mask, cx, cy, radius):
+        moments, hu, contour, perimeter = _disc_region(mask, cx, cy, radius, _disc(radius), _STEP_X, _STEP_Y)
+        ref_moments, ref_hu, ref_contour, ref_perimeter = _opencv_disc_region(mask, cx, cy, radius)
+        assert np.array_equal(contour, ref_contour)  # the same points in the same order
+        assert moments.tolist() == ref_moments and np.array_equal(hu, ref_hu)  # bit for bit
+        assert perimeter == ref_perimeter
+
+    checked = 0
+    for i in range(16):  # rendered candidates, about their palm and off it
+        img = render_scene(("rock", "paper", "scissors", "none")[i % 4], scene_rng(98, i)).image
+        for cand in find_candidates(filtered_mask(img)):
+            cx, cy, r = int(round(cand.centre[0])), int(round(cand.centre[1])), cand.radius
+            for radius in (int(round(CROP_RADII * r)), int(round(2 * r))):
+                check(cand.mask, cx, cy, radius)
+                checked += 1
+    assert checked >= 20
+    rng = np.random.default_rng(13)  # random masks: several parts, single pixels, lines, holes
+    for _ in range(300):
+        h, w = (int(v) for v in rng.integers(5, 60, 2))
+        mask = (rng.random((h, w)) < rng.uniform(0.1, 0.9)).astype(np.uint8)
+        mask[0], mask[-1], mask[:, 0], mask[:, -1] = 0, 0, 0, 0  # candidates' masks are padded
+        check(mask, int(rng.integers(-5, w + 5)), int(rng.integers(-5, h + 5)), int(rng.integers(0, 50)))
+    empty = np.zeros((9, 9), np.uint8)
+    moments, _, contour, perimeter = _disc_region(empty, 4, 4, 3, _disc(3), _STEP_X, _STEP_Y)
+    assert moments[0] == 0 and len(contour) == 0 and perimeter == 0
 
 
 def test_colour_split_kernels_match_brute_force():

@@ -196,16 +196,16 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     # rings: runs of skin (fingers, forearm) and coverage at each radius; the angular extent
     # profile: how far skin reaches, contiguously from the palm, along each ray
     profile = _profile_features(mask, cx, cy, r)
-    # region measures inside the crop disc
-    clipped = _within_disc(mask, int(round(cx)), int(round(cy)), int(round(CROP_RADII * r)))
-    m = cv2.moments(clipped, binaryImage=True)
-    area = m["m00"]  # the pixel count of a binary image
-    contours, _ = cv2.findContours(clipped, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    contour = max(contours, key=cv2.contourArea) if contours else None
-    hull_area, perimeter, d05, d10, dmax = 1.0, 1.0, 0.0, 0.0, 0.0
-    if contour is not None and len(contour) >= 5:
+    # region measures inside the crop disc: its moments and the outline of its largest part
+    disc_r = int(round(CROP_RADII * r))
+    moments, hu, contour, perimeter = _disc_region(mask, int(round(cx)), int(round(cy)), disc_r, _disc(disc_r),
+                                                   _STEP_X, _STEP_Y)  # fmt: skip
+    m00, _, _, mu20, mu11, mu02 = moments.tolist()
+    area = m00  # the pixel count of a binary image
+    hull_area, d05, d10, dmax = 1.0, 0.0, 0.0, 0.0
+    if len(contour) >= 5:
+        contour = contour.reshape(-1, 1, 2)
         hull_idx = cv2.convexHull(contour, returnPoints=False)
-        perimeter = cv2.arcLength(contour, True)
         try:
             defects = cv2.convexityDefects(contour, hull_idx)
         except cv2.error:  # self-intersecting hull order on odd contours
@@ -213,11 +213,13 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
         depths = _NO_DEFECTS if defects is None else defects[:, 0, 3]
         hull_area, d05, d10, dmax = _hull_measures(contour[:, 0, :], hull_idx[:, 0], depths, r)
         hull_area = max(hull_area, 1.0)
+    else:
+        perimeter = 1.0
     hole_px = cand.hole_px
     n_holes = cv2.connectedComponents(cand.holes, connectivity=8)[0] - 1 if hole_px else 0
     elong = 1.0
-    if m["m00"] > 0:
-        mu20, mu02, mu11 = m["mu20"] / m["m00"], m["mu02"] / m["m00"], m["mu11"] / m["m00"]
+    if m00 > 0:
+        mu20, mu02, mu11 = mu20 / m00, mu02 / m00, mu11 / m00
         common = math.sqrt(max((mu20 - mu02) ** 2 + 4 * mu11**2, 0.0))
         lam1, lam2 = (mu20 + mu02 + common) / 2, (mu20 + mu02 - common) / 2
         elong = math.sqrt(max(lam2, 1e-9) / max(lam1, 1e-9))
@@ -227,7 +229,8 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
         float(cand.touches_border), elong, float(cand.area) * cand.scale**2 / max(area, 1.0),
         r / cand.scale / max(image_shape),
     )  # fmt: skip
-    return _shape_vector(profile, np.array(region), cv2.HuMoments(m).ravel()), m
+    m = dict(zip(_MOMENT_NAMES, moments.tolist(), strict=True))
+    return _shape_vector(profile, np.array(region), hu), m
 
 
 _NO_DEFECTS = np.zeros(0, np.int32)
@@ -242,19 +245,153 @@ def _disc(radius: int) -> np.ndarray:
     return disc
 
 
-def _within_disc(mask: np.ndarray, cx: int, cy: int, radius: int) -> np.ndarray:
-    """``mask`` where cv2.circle's filled circle about (cx, cy) of ``radius`` covers it, 0 elsewhere:
-    the circle is drawn once per radius and laid over the mask (a circle at integer coordinates is
-    the same wherever it is drawn), not drawn into a new frame-sized image for each candidate."""
+_STEP_X = np.array([1, 1, 0, -1, -1, -1, 0, 1], np.int64)  # OpenCV's chain-code directions: 0 =
+_STEP_Y = np.array([0, -1, -1, -1, 0, 1, 1, 1], np.int64)  #   right, then counter-clockwise on screen
+_MOMENT_NAMES = ("m00", "m10", "m01", "mu20", "mu11", "mu02")  # the moments _disc_region returns
+
+
+@njit(cache=True, nogil=True)
+def _disc_region(mask: np.ndarray, cx: int, cy: int, radius: int, disc: np.ndarray, step_x: np.ndarray,
+                 step_y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:  # fmt: skip
+    """What the shape measures need of the 0/1 ``mask`` within the filled circle ``disc``
+    (:func:`_disc`, of ``radius`` about (cx, cy)), in one compiled pass and no frame-sized images:
+    its moments (m00, m10, m01, mu20, mu11, mu02), its seven Hu moments, the outline (n, 2) of its
+    largest part and that outline's length.  The same values, to the bit on every rendered
+    candidate and on random masks (tested), as laying the circle over the mask and calling
+    cv2.moments (binary), cv2.HuMoments, cv2.findContours (RETR_EXTERNAL, CHAIN_APPROX_NONE),
+    the largest by cv2.contourArea and cv2.arcLength: those cost 50 us a candidate, this 14.
+
+    The raw moments are integer sums (exact in float64), made central and normalised as OpenCV
+    does; each part's outer border is followed as OpenCV's border following (Suzuki and Abe)
+    follows it, from its first pixel in row order; the clipped region has no holes (a filled
+    region cut by a disc), so every part has only that border."""
     h, w = mask.shape
-    out = np.zeros_like(mask)
-    y0, y1 = max(cy - radius, 0), min(cy + radius + 1, h)
-    x0, x1 = max(cx - radius, 0), min(cx + radius + 1, w)
-    if y0 < y1 and x0 < x1:
-        disc = _disc(radius)
-        out[y0:y1, x0:x1] = mask[y0:y1, x0:x1] & disc[y0 - cy + radius : y1 - cy + radius,
-                                                      x0 - cx + radius : x1 - cx + radius]  # fmt: skip
-    return out
+    img = np.zeros((h, w), np.uint8)  # the clipped region: 1 = skin inside the disc, 2 = traced
+    m00 = m10 = m01 = m20 = m11 = m02 = m30 = m21 = m12 = m03 = 0.0
+    y_lo, y_hi = max(cy - radius, 0), min(cy + radius + 1, h)
+    x_lo, x_hi = max(cx - radius, 0), min(cx + radius + 1, w)
+    for y in range(y_lo, y_hi):
+        row = 0.0
+        rx = rxx = rxxx = 0.0
+        for x in range(x_lo, x_hi):
+            if mask[y, x] != 0 and disc[y - cy + radius, x - cx + radius] != 0:
+                img[y, x] = 1
+                fx = float(x)
+                row += 1.0
+                rx += fx
+                rxx += fx * fx
+                rxxx += fx * fx * fx
+        if row > 0:
+            fy = float(y)
+            m00 += row
+            m10 += rx
+            m01 += row * fy
+            m20 += rxx
+            m11 += rx * fy
+            m02 += row * fy * fy
+            m30 += rxxx
+            m21 += rxx * fy
+            m12 += rx * fy * fy
+            m03 += row * fy * fy * fy
+    mcx = mcy = inv_m00 = 0.0
+    if abs(m00) > 2.220446049250313e-16:
+        inv_m00 = 1.0 / m00
+        mcx = m10 * inv_m00
+        mcy = m01 * inv_m00
+    mu20 = m20 - m10 * mcx
+    mu11 = m11 - m10 * mcy
+    mu02 = m02 - m01 * mcy
+    mu30 = m30 - mcx * (3 * mu20 + mcx * m10)
+    mu21 = m21 - mcx * (2 * mu11 + mcx * m01) - mcy * mu20
+    mu12 = m12 - mcy * (2 * mu11 + mcy * m10) - mcx * mu02
+    mu03 = m03 - mcy * (3 * mu02 + mcy * m01)
+    inv_sqrt_m00 = math.sqrt(abs(inv_m00))
+    s2 = inv_m00 * inv_m00
+    s3 = s2 * inv_sqrt_m00
+    nu20, nu11, nu02 = mu20 * s2, mu11 * s2, mu02 * s2
+    nu30, nu21, nu12, nu03 = mu30 * s3, mu21 * s3, mu12 * s3, mu03 * s3
+    hu = np.empty(7)
+    t0 = nu30 + nu12
+    t1 = nu21 + nu03
+    q0 = t0 * t0
+    q1 = t1 * t1
+    n4 = 4 * nu11
+    s = nu20 + nu02
+    d = nu20 - nu02
+    hu[0] = s
+    hu[1] = d * d + n4 * nu11
+    hu[3] = q0 + q1
+    hu[5] = d * (q0 - q1) + n4 * t0 * t1
+    t0 *= q0 - 3 * q1
+    t1 *= 3 * q0 - q1
+    q0 = nu30 - 3 * nu12
+    q1 = 3 * nu21 - nu03
+    hu[2] = q0 * q0 + q1 * q1
+    hu[4] = q0 * t0 + q1 * t1
+    hu[6] = q1 * t0 - q0 * t1
+    moments = np.array([m00, m10, m01, mu20, mu11, mu02])
+    # the outer borders of the clipped region's 8-connected parts, traced as findContours
+    # (RETR_EXTERNAL, CHAIN_APPROX_NONE) traces them; the largest by polygon area is kept (the
+    # last found of equal ones: OpenCV lists them last found first, and max keeps the first)
+    cap = 8 * int(m00) + 8
+    pts = np.empty((cap, 2), np.int32)
+    best = np.empty((0, 2), np.int32)
+    best_area = -1.0
+    for y0 in range(y_lo, y_hi):
+        for x0 in range(x_lo, x_hi):
+            if img[y0, x0] != 1 or (x0 > 0 and img[y0, x0 - 1] != 0):
+                continue
+            n = 0
+            s = 4
+            found = False
+            for _ in range(8):
+                s = (s - 1) & 7
+                yy, xx = y0 + step_y[s], x0 + step_x[s]
+                if 0 <= yy < h and 0 <= xx < w and img[yy, xx] != 0:
+                    found = True
+                    break
+                if s == 4:
+                    break
+            if not found:
+                img[y0, x0] = 2
+                pts[0, 0], pts[0, 1] = x0, y0
+                n = 1
+            else:
+                y1, x1 = y0 + step_y[s], x0 + step_x[s]
+                y3, x3 = y0, x0
+                while True:
+                    while True:
+                        s += 1
+                        y4, x4 = y3 + step_y[s & 7], x3 + step_x[s & 7]
+                        if 0 <= y4 < h and 0 <= x4 < w and img[y4, x4] != 0:
+                            break
+                    s &= 7
+                    img[y3, x3] = 2
+                    pts[n, 0], pts[n, 1] = x3, y3
+                    n += 1
+                    if y4 == y0 and x4 == x0 and y3 == y1 and x3 == x1:
+                        break
+                    y3, x3 = y4, x4
+                    s = (s + 4) & 7
+            area = 0.0
+            px, py = float(pts[n - 1, 0]), float(pts[n - 1, 1])
+            for i in range(n):
+                qx, qy = float(pts[i, 0]), float(pts[i, 1])
+                area += px * qy - py * qx
+                px, py = qx, qy
+            area = abs(area * 0.5)
+            if area >= best_area:
+                best_area = area
+                best = pts[:n].copy()
+    perimeter = 0.0
+    nb = best.shape[0]
+    if nb > 1:
+        px, py = best[nb - 1, 0], best[nb - 1, 1]
+        for i in range(nb):
+            dx, dy = np.float32(best[i, 0] - px), np.float32(best[i, 1] - py)
+            perimeter += np.sqrt(dx * dx + dy * dy)
+            px, py = best[i, 0], best[i, 1]
+    return moments, hu, best, perimeter
 
 
 @njit(cache=True, nogil=True)
@@ -381,3 +518,4 @@ def compile_kernels() -> None:
     square = np.array([[0, 0], [0, 4], [4, 4], [4, 0]], np.int32)
     _hull_measures(square, np.arange(4, dtype=np.int32), np.array([256], np.int32), 1.0)
     _shape_vector(np.zeros(3), np.zeros(2), np.ones(7))
+    _disc_region(mask, 4, 4, 2, _disc(2), _STEP_X, _STEP_Y)
