@@ -542,6 +542,24 @@ def test_profile_spectrum_matches_numpy_fft():
         assert np.allclose(F._spectrum(extent, F._DFT_COS, F._DFT_SIN), expected, rtol=1e-10, atol=1e-10)
 
 
+def _opencv_hull_measures(contour, r):
+    """features._hull_measures the way OpenCV measures it, or None where OpenCV's hull visits a
+    point the outline passes twice (its choice of index there is its sort's) or it raises."""
+    hull = cv2.convexHull(contour.reshape(-1, 1, 2), returnPoints=False)[:, 0]
+    seen = {}
+    for x, y in contour.tolist():
+        seen[(x, y)] = seen.get((x, y), 0) + 1
+    if any(seen[tuple(contour[i].tolist())] > 1 for i in hull):
+        return None
+    try:
+        defects = cv2.convexityDefects(contour.reshape(-1, 1, 2), hull.reshape(-1, 1))
+    except cv2.error:
+        return None
+    depth = np.zeros(0) if defects is None else defects[:, 0, 3] / 256.0 / r
+    return (cv2.contourArea(contour[hull]), float(np.count_nonzero(depth > 0.5)),
+            float(np.count_nonzero(depth > 1.0)), float(depth.max(initial=0.0)))  # fmt: skip
+
+
 def test_hull_measures_and_shape_vector_match_opencv_and_numpy():
     from rps_perception import features as F
 
@@ -550,29 +568,34 @@ def test_hull_measures_and_shape_vector_match_opencv_and_numpy():
         img = render_scene(c, scene_rng(99, i)).image
         for cand in find_candidates(filtered_mask(img)):
             contours, _ = cv2.findContours(cand.mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-            contour = max(contours, key=cv2.contourArea)
-            hull = cv2.convexHull(contour, returnPoints=False)
-            try:
-                defects = cv2.convexityDefects(contour, hull)
-            except cv2.error:  # a self-intersecting contour (shape_features leaves its defects out)
-                continue
-            if defects is None:
-                continue
-            depth = defects[:, 0, 3] / 256.0 / cand.radius
-            got = F._hull_measures(contour[:, 0, :], hull[:, 0], defects[:, 0, 3], cand.radius)
-            expected = (cv2.contourArea(contour[hull[:, 0]]), np.count_nonzero(depth > 0.5),
-                        np.count_nonzero(depth > 1.0), depth.max())  # fmt: skip
-            assert got == pytest.approx(expected, rel=0, abs=0)  # bit for bit
+            contour = max(contours, key=cv2.contourArea)[:, 0, :]
+            got = F._hull_measures(contour, cand.radius)
+            assert got[0] == cv2.contourArea(cv2.convexHull(contour))  # the true hull's area, always
+            expected = _opencv_hull_measures(contour, cand.radius)
+            if expected is not None:
+                assert got == pytest.approx(expected, rel=0, abs=0)  # bit for bit
+                checked += 1
             m = cv2.moments(cand.mask, binaryImage=True)
             hu = cv2.HuMoments(m).ravel()
             profile, region = np.linspace(0, 3, 5), np.array([0.5, 2.0])
             vec = F._shape_vector(profile, region, hu)
             log_hu = -np.sign(hu) * np.log10(np.abs(hu) + 1e-30) / 10.0
             assert np.array_equal(vec, np.concatenate([profile, region, log_hu]).astype(np.float32))
-            checked += 1
     assert checked >= 9
-    assert F._hull_measures(np.zeros((4, 2), np.int32), np.arange(4, dtype=np.int32), F._NO_DEFECTS, 1.0) == (
-        0.0, 0.0, 0.0, 0.0)  # fmt: skip
+    # a 10 x 10 square outline with a notch 4 deep in its top side: one defect, 4 px deep
+    notch = [(x, 0) for x in range(0, 4)] + [(4, y) for y in range(0, 4)] + [(5, 4)]
+    notch += [(6, y) for y in range(3, -1, -1)]
+    notch += [(x, 0) for x in range(7, 10)] + [(10, y) for y in range(0, 10)] + [(x, 10) for x in range(10, 0, -1)]
+    notch += [(0, y) for y in range(10, 0, -1)]
+    points = np.array(notch, np.int32)[::-1].copy()  # either direction
+    for outline in (points, points[::-1].copy()):
+        area, d05, d10, dmax = F._hull_measures(outline, 2.0)
+        assert area == 100.0 and (d05, d10) == (1.0, 1.0) and dmax == pytest.approx(4 / 2.0)
+    # an outline that passes a pixel twice (two lobes joined at it): the true hull's area
+    lobes = np.array([(0, 0), (1, 1), (2, 2), (3, 1), (4, 0), (3, -1), (2, -2), (1, -1), (0, 0), (-1, 1), (-2, 2),
+                      (-3, 1), (-4, 0), (-3, -1), (-2, -2), (-1, -1)], np.int32)  # fmt: skip
+    assert F._hull_measures(lobes, 1.0)[0] == cv2.contourArea(cv2.convexHull(lobes)) == 24.0
+    assert F._hull_measures(np.zeros((5, 2), np.int32), 1.0) == (0.0, 0.0, 0.0, 0.0)
 
 
 def test_filled_crop_matches_opencv_padding_and_flood_fill():

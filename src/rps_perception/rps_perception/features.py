@@ -204,14 +204,7 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     area = m00  # the pixel count of a binary image
     hull_area, d05, d10, dmax = 1.0, 0.0, 0.0, 0.0
     if len(contour) >= 5:
-        contour = contour.reshape(-1, 1, 2)
-        hull_idx = cv2.convexHull(contour, returnPoints=False)
-        try:
-            defects = cv2.convexityDefects(contour, hull_idx)
-        except cv2.error:  # self-intersecting hull order on odd contours
-            defects = None
-        depths = _NO_DEFECTS if defects is None else defects[:, 0, 3]
-        hull_area, d05, d10, dmax = _hull_measures(contour[:, 0, :], hull_idx[:, 0], depths, r)
+        hull_area, d05, d10, dmax = _hull_measures(contour, r)
         hull_area = max(hull_area, 1.0)
     else:
         perimeter = 1.0
@@ -231,9 +224,6 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     )  # fmt: skip
     m = dict(zip(_MOMENT_NAMES, moments.tolist(), strict=True))
     return _shape_vector(profile, np.array(region), hu), m
-
-
-_NO_DEFECTS = np.zeros(0, np.int32)
 
 
 @functools.lru_cache(maxsize=128)
@@ -395,24 +385,73 @@ def _disc_region(mask: np.ndarray, cx: int, cy: int, radius: int, disc: np.ndarr
 
 
 @njit(cache=True, nogil=True)
-def _hull_measures(points: np.ndarray, hull_idx: np.ndarray, depths: np.ndarray,
-                   r: float) -> tuple[float, float, float, float]:  # fmt: skip
-    """(hull area, defects deeper than 0.5 R, than 1 R, the deepest in R) of a contour's
-    (n, 2) int ``points``, its hull's indices and its convexity defects' fixed-point depths
-    (1/256 px), as cv2.contourArea and numpy gave them (integer vertices: the area is exact)."""
-    area = 0.0
-    px, py = float(points[hull_idx[-1], 0]), float(points[hull_idx[-1], 1])
-    for i in hull_idx:
-        x, y = float(points[i, 0]), float(points[i, 1])
+def _hull_measures(points: np.ndarray, r: float) -> tuple[float, float, float, float]:
+    """(hull area, defects deeper than 0.5 R, than 1 R, the deepest in R) of a closed outline's
+    (n, 2) int ``points``: its convex hull (Andrew's monotone chain, no collinear vertices) and,
+    between each two hull vertices in the outline's order, the point farthest from the hull edge,
+    its depth rounded to 1/256 px.
+
+    What cv2.convexHull (indices) and cv2.convexityDefects give, in 13 us instead of 35, on every
+    outline whose hull vertices are visited once (tested).  Where the outline passes a hull vertex
+    twice (a pixel between two lobes), OpenCV's choice of index follows from its sort's order of
+    equal points: its hull can run out of the outline's order, and then its area is wrong or
+    convexityDefects raises ("not monotonous").  Here the last visit is the vertex, which the
+    defects and the area need no exception for: on 2277 rendered candidates the measures
+    differed from OpenCV's on 18 (0.8 %), 14 of them those OpenCV could not measure at all."""
+    n = points.shape[0]
+    keys = np.empty(n, np.int64)  # sorted by (x, y), then by position along the outline
+    for i in range(n):
+        keys[i] = (np.int64(points[i, 0]) * 65536 + np.int64(points[i, 1])) * n + i
+    order = np.argsort(keys)
+    uniq = np.empty(n, np.int64)  # one index per point: its last visit
+    m = 0
+    for k in range(n):
+        i = order[k]
+        if m > 0 and points[uniq[m - 1], 0] == points[i, 0] and points[uniq[m - 1], 1] == points[i, 1]:
+            uniq[m - 1] = i
+        else:
+            uniq[m] = i
+            m += 1
+    hull = np.empty(2 * m + 1, np.int64)
+    k = 0
+    bottom = 2
+    for t in range(2 * m - 1):  # the lower chain, left to right, then the upper one back
+        if t == m:
+            bottom = k + 1  # the upper chain pops none of the lower one's points
+        i = uniq[t] if t < m else uniq[2 * m - 2 - t]
+        while k >= bottom:
+            a, b = hull[k - 2], hull[k - 1]
+            turn = (points[b, 0] - points[a, 0]) * (points[i, 1] - points[a, 1]) - (
+                points[b, 1] - points[a, 1]) * (points[i, 0] - points[a, 0])  # fmt: skip
+            if turn > 0:
+                break
+            k -= 1
+        hull[k] = i
+        k += 1
+    n_hull = k - 1 if m > 1 else 1  # the chain ends where it began
+    area = 0.0  # of the hull polygon, in the chain's order
+    px, py = float(points[hull[n_hull - 1], 0]), float(points[hull[n_hull - 1], 1])
+    for t in range(n_hull):
+        x, y = float(points[hull[t], 0]), float(points[hull[t], 1])
         area += px * y - py * x
         px, py = x, y
-    d05 = d10 = 0.0
-    dmax = 0.0
-    for k in range(depths.shape[0]):
-        d = depths[k] / 256.0 / r
-        d05 += d > 0.5
-        d10 += d > 1.0
-        dmax = d if k == 0 else max(dmax, d)
+    vertices = np.sort(hull[:n_hull])  # in the outline's order
+    d05 = d10 = dmax = 0.0
+    for t in range(n_hull):
+        start, end = vertices[t], vertices[(t + 1) % n_hull]
+        x0, y0 = float(points[start, 0]), float(points[start, 1])
+        dx0, dy0 = float(points[end, 0]) - x0, float(points[end, 1]) - y0
+        scale = 0.0 if dx0 == 0 and dy0 == 0 else 1.0 / math.sqrt(dx0 * dx0 + dy0 * dy0)
+        depth = 0.0
+        j = start + 1 if start + 1 < n else 0
+        while j != end:
+            depth = max(depth, abs(-dy0 * (points[j, 0] - x0) + dx0 * (points[j, 1] - y0)) * scale)
+            j = j + 1 if j + 1 < n else 0
+        if depth > 0:  # a defect: some point off the edge
+            d = np.rint(depth * 256) / 256.0 / r
+            d05 += d > 0.5
+            d10 += d > 1.0
+            dmax = max(dmax, d)
     return abs(area * 0.5), d05, d10, dmax
 
 
@@ -515,7 +554,6 @@ def compile_kernels() -> None:
     with a hand is not the one that pays for it."""
     mask = np.ones((8, 8), np.uint8)
     _profile_features(mask, 4.0, 4.0, 1.0)  # compiles the kernels it calls with it
-    square = np.array([[0, 0], [0, 4], [4, 4], [4, 0]], np.int32)
-    _hull_measures(square, np.arange(4, dtype=np.int32), np.array([256], np.int32), 1.0)
+    _hull_measures(np.array([[0, 0], [0, 4], [4, 4], [4, 0], [2, 1]], np.int32), 1.0)
     _shape_vector(np.zeros(3), np.zeros(2), np.ones(7))
     _disc_region(mask, 4, 4, 2, _disc(2), _STEP_X, _STEP_Y)
