@@ -75,6 +75,8 @@ SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split b
 #   instead of 3.6); after the class weights went to 0.7, 0.8 again lost nothing there (0.8985)
 #   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
 #   model's calibration, so check it after retraining: python -m rps_perception.thresholds
+#   (the retrain of session 12, 2026-12-17, on 5715 unseen seed-1 frames with the screen at -1.0:
+#   0.9522 / 0.9528 / 0.9531 / 0.9542 at 0.4 / 0.6 / 0.8 / 1.0, every candidate described 0.9540)
 
 SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" ahead of every hand
 #   class by more than 1.0 is not described further: no grey patches, no HOG, and its scores are
