@@ -97,3 +97,60 @@ def test_the_executable_closes_the_bag_on_sigterm(tmp_path):
     assert proc.returncode == 0, out
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["version"] == 9
+
+
+def _unfinished_copy(bag, where):
+    """The bag as a SIGKILL would leave it now: the MCAP file as it is on disk, no metadata.yaml."""
+    where.mkdir()
+    for f in bag.glob("*.mcap"):
+        (where / f.name).write_bytes(f.read_bytes())
+    return where
+
+
+def test_a_recorder_killed_before_closing_leaves_what_it_had_flushed(tmp_path):
+    from rps_session.bag_reader import BagReadError, read_bag
+    from rps_session.bag_writer import BagRecorder
+
+    bag = BagRecorder(tmp_path / "bag", flush_interval_s=3600.0)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    raw = [bytes(store.serialize_cdr(store.types["std_msgs/msg/String"](data=f"m{i}"), "std_msgs/msg/String"))
+           for i in range(5)]  # fmt: skip
+    for i in range(3):
+        bag.write(topics.ANSWER, "std_msgs/msg/String", i * 10**9, raw[i])
+    with pytest.raises(BagReadError):  # nothing on disk yet: rosbags keeps the chunk in memory
+        read_bag(_unfinished_copy(tmp_path / "bag", tmp_path / "before"), [topics.ANSWER])
+    bag.flush()
+    got = read_bag(_unfinished_copy(tmp_path / "bag", tmp_path / "after"), [topics.ANSWER])
+    assert [m.data for _, m in got.messages[topics.ANSWER]] == ["m0", "m1", "m2"] and not got.complete
+    bag.flush_interval_s = 0.0  # from now on every write flushes itself
+    for i in range(3, 5):
+        bag.write(topics.ANSWER, "std_msgs/msg/String", i * 10**9, raw[i])
+    got = read_bag(_unfinished_copy(tmp_path / "bag", tmp_path / "later"), [topics.ANSWER])
+    assert [m.data for _, m in got.messages[topics.ANSWER]] == [f"m{i}" for i in range(5)]
+    bag.close()  # and closed, the bag is whole
+    with Reader(tmp_path / "bag") as reader:
+        assert reader.message_count == 5
+
+
+def test_the_node_flushes_its_bag_every_second_of_wall_time(tmp_path):
+    from rps_session.bag_reader import read_bag
+
+    bag = tmp_path / "bag"
+    with ros_context() as (ctx, ex):
+        rec = RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(bag))])
+        helper = Node("helper", context=ctx)
+        pub = helper.create_publisher(String, topics.ANSWER, topics.qos_profile(topics.ANSWER))
+        ex.add_node(rec)
+        ex.add_node(helper)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        for i in range(3):
+            pub.publish(String(data=f"i_win{i}"))
+        assert spin_until(ex, lambda: rec.bag.counts.get(topics.ANSWER, 0) == 3, timeout=5)
+        deadline = time.monotonic() + 1.6  # no more messages: the node's timer flushes them
+        while time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        got = read_bag(_unfinished_copy(bag, tmp_path / "killed"), [topics.ANSWER])
+        assert [m.data for _, m in got.messages[topics.ANSWER]] == ["i_win0", "i_win1", "i_win2"]
+        rec.destroy_node()
+        helper.destroy_node()
+    assert yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]["message_count"] == 3

@@ -6,6 +6,7 @@ them, so they are stored byte for byte.  Connections (topic, type, QoS) are adde
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from types import TracebackType
 
@@ -14,6 +15,11 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 BAG_VERSION = 9  # the rosbag2 metadata version of ROS 2 Jazzy
+FLUSH_INTERVAL_S = 1.0  # s (wall time) between flushes of the messages not yet on disk: rosbags
+#   keeps an MCAP chunk in memory until it holds 1 MiB, which a session without camera frames (a
+#   --from-bag re-run) never reaches, so a recorder killed before its bag was closed left an empty
+#   file.  Flushed, a killed recorder's bag is read (bag_reader) up to its last second; each flush
+#   costs one chunk record and its message index (about 1200 for a 20-minute session)
 
 
 class BagWriteError(OSError):
@@ -39,8 +45,9 @@ def _qos(reliable: bool, depth: int) -> Qos:
 class BagRecorder:
     """Append serialized messages to a new bag directory; use as a context manager."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, flush_interval_s: float = FLUSH_INTERVAL_S) -> None:
         self.path = Path(path)
+        self.flush_interval_s = float(flush_interval_s)
         if self.path.exists():
             raise BagWriteError(f"{self.path}: already exists (a bag is never overwritten)")
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -53,6 +60,7 @@ class BagRecorder:
         self._connections: dict[str, object] = {}
         self.counts: dict[str, int] = {}
         self.closed = False
+        self._last_flush = time.monotonic()
 
     def write(self, topic: str, msgtype: str, timestamp_ns: int, data: bytes,
               reliable: bool = True, depth: int = 10) -> None:  # fmt: skip
@@ -67,6 +75,19 @@ class BagRecorder:
             self._connections[topic] = conn
         self._writer.write(conn, int(timestamp_ns), bytes(data))
         self.counts[topic] = self.counts.get(topic, 0) + 1
+        if time.monotonic() - self._last_flush >= self.flush_interval_s:
+            self.flush()
+
+    def flush(self) -> None:
+        """Put every message written so far into the file (closing rosbags' pending MCAP chunk) and
+        hand the file's buffer to the OS, so that they outlive the process (not a power cut)."""
+        self._last_flush = time.monotonic()
+        if self.closed:
+            return
+        storage = self._writer.storage  # rosbags 0.11's MCAP writer (pinned in requirements.txt)
+        if storage.chunk.msgs:  # a chunk with messages in it (its schemas and channels go with it)
+            storage.close_chunk()
+        storage.bio.flush()
 
     def close(self) -> None:
         """Finish the MCAP file and write metadata.yaml; safe to call twice."""

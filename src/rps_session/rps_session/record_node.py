@@ -2,8 +2,10 @@
 
 MCAP storage, metadata.yaml version 9, written with rosbags; messages are stored serialized,
 byte for byte, stamped with the node's clock (sim time under ``use_sim_time``).  The bag is
-closed cleanly on SIGINT and SIGTERM.  Parameters: ``output`` (the bag directory, which must
-not exist yet; default ``bags/<UTC timestamp>``) and ``topics`` (default: all of the contract).
+closed cleanly on SIGINT and SIGTERM, and what it holds is flushed to the file every second
+(``bag_writer.FLUSH_INTERVAL_S``), so that a killed recorder loses at most that.  Parameters:
+``output`` (the bag directory, which must not exist yet; default ``bags/<UTC timestamp>``) and
+``topics`` (default: all of the contract).
 """
 
 from __future__ import annotations
@@ -12,12 +14,13 @@ import sys
 import time
 from pathlib import Path
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
 
 from rps_interfaces import topics
-from rps_session.bag_writer import BagRecorder, BagWriteError
+from rps_session.bag_writer import FLUSH_INTERVAL_S, BagRecorder, BagWriteError
 
 
 class RecordNode(Node):
@@ -40,6 +43,9 @@ class RecordNode(Node):
                 lambda data, t=topic, m=msgtype, s=spec: self.on_message(t, m, s, data),
                 topics.qos_profile(spec), raw=True,
             )  # fmt: skip
+        # the bag's messages go to disk every second of wall time, also when none arrive (writes
+        # flush as they come); wall time, so that they do when a sim clock has stopped
+        self.create_timer(FLUSH_INTERVAL_S, self.bag.flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {len(wanted)} topics to {self.bag.path}")
 
     def on_message(self, topic: str, msgtype: str, spec: topics.QosSpec, data: bytes) -> None:
