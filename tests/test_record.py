@@ -78,7 +78,8 @@ def test_existing_output_is_refused(tmp_path):
             RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(tmp_path))])
 
 
-def test_the_executable_closes_the_bag_on_sigterm(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_the_executable_closes_the_bag_on_sigterm(tmp_path, sig):
     bag = tmp_path / "bag"
     env = {**os.environ, "ROS_DOMAIN_ID": str(100 + os.getpid() % 100)}
     code = "import sys; from rps_session.record_node import main; sys.exit(main())"
@@ -89,12 +90,16 @@ def test_the_executable_closes_the_bag_on_sigterm(tmp_path):
         while not (bag / "").exists() and time.monotonic() < deadline:
             time.sleep(0.1)
         time.sleep(1.0)
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)  # node_main's handler, not rclpy's: acted on within SPIN_TIMEOUT_S
+        t0 = time.monotonic()
         out, _ = proc.communicate(timeout=30)
+        took = time.monotonic() - t0
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, out
+    assert took < 15, f"{took:.1f} s from the signal to the exit"
+    assert "closed" in out  # the node's own cleanup ran: the bag was closed
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["version"] == 9
 

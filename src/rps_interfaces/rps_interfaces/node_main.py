@@ -1,11 +1,17 @@
 """The one ``main()`` of every rps node: init, spin, clean shutdown, parameter errors as exit 2.
 
 Written the stock-Jazzy way (no ``with rclpy.init()``): try/finally and ``rclpy.try_shutdown``.
+SIGINT and SIGTERM are handled here, not by rclpy: rclpy's handlers once in about ten stops
+under load left a node idle in its executor's wait, SIGTERM received and nothing done, until
+session.sh killed it 10 s later (a learner, and a recorder with its bag unclosed; py-spy showed
+the main thread in ``Executor._wait_for_ready_callbacks``).  A Python handler only sets a flag;
+the loop waits at most SPIN_TIMEOUT_S in rcl, then looks at it.
 """
 
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import threading
 from collections.abc import Callable
@@ -14,30 +20,35 @@ from typing import Any
 from rps_interfaces.ros_params import ParameterValueError
 
 SHUTDOWN_GRACE_S = 20.0  # s the DDS teardown may take after the node's own cleanup; then exit anyway
+SPIN_TIMEOUT_S = 0.1  # s the main loop waits for work before it looks for a stop signal again: the
+#   longest a SIGINT or SIGTERM waits to be acted on (a wake-up costs some microseconds)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name: str = "node",
               until: Callable[[Any], bool] | None = None) -> int:  # fmt: skip
-    """Create the node with ``make_node()`` and spin it until Ctrl-C or shutdown, or until
-    ``until(node)`` holds; returns the exit code."""
+    """Create the node with ``make_node()`` and spin it until SIGINT or SIGTERM or shutdown, or
+    until ``until(node)`` holds; returns the exit code."""
     import rclpy
     from rclpy._rclpy_pybind11 import RCLError
-    from rclpy.executors import ExternalShutdownException
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=args)
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in STOP_SIGNALS}
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         node = make_node()
-        if until is None:
-            rclpy.spin(node)
-        else:
-            while rclpy.ok() and not until(node):
-                rclpy.spin_once(node, timeout_sec=0.1)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop.is_set() and rclpy.ok() and (until is None or not until(node)):
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RCLError:
-        # SIGTERM/SIGINT shut the context down while the executor was building its wait set:
-        # that is a normal stop.  Anything else is a real error.
+        # the context shut down while the executor was building its wait set: a normal stop.
+        # Anything else is a real error.
         if rclpy.ok():
             raise
     except ParameterValueError as exc:
@@ -54,6 +65,8 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
             node.destroy_node()
         cleaned.set()
         rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return 0
 
 
