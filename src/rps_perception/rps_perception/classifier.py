@@ -67,7 +67,7 @@ MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its non
 #   most of the time, and every false hand is a move that was not made).  (With the mean of the
 #   members' scores, 0 / -0.1 gave 0.8995 / 0.9003 at none recall 0.979 / 0.968.)  Re-check after
 #   a retrain, with RETRY_MIN_MARGIN
-SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split by colour: its parts
+SPLIT_SKIP_MARGIN = 1.0  # a region that is a hand by this margin is not split by colour: its parts
 #   are a hand merged with a wall or face only when the region itself is not clearly a hand.
 #   Chosen on 2000 rendered frames the shipped model never saw (seed 1, frames 40000-79999, every
 #   20th): accuracy 0.892 / 0.8935 / 0.894 / 0.894 at 0.4 / 0.6 / 0.8 / 1.0, and 0.894 with every
@@ -76,7 +76,10 @@ SPLIT_SKIP_MARGIN = 0.8  # a region that is a hand by this margin is not split b
 #   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
 #   model's calibration, so check it after retraining: python -m rps_perception.thresholds
 #   (the retrain of session 12, 2026-12-17, on 5715 unseen seed-1 frames with the screen at -1.0:
-#   0.9522 / 0.9528 / 0.9531 / 0.9542 at 0.4 / 0.6 / 0.8 / 1.0, every candidate described 0.9540)
+#   0.9522 / 0.9528 / 0.9531 / 0.9542 at 0.4 / 0.6 / 0.8 / 1.0, every candidate described 0.9540;
+#   1.3: 0.9533.  With the retries on 2000 frames each of seeds 2, 3, 4 and unseen seed 1,
+#   0.8 / 1.0 / 1.3 gave a mean of 0.9538 / 0.9548 / 0.9553 at 0.95 / 0.97 / 1.00 splits a
+#   frame of seed 2: 1.0, better than 0.8 on both sets, since then)
 
 SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" ahead of every hand
 #   class by more than 1.0 is not described further: no grey patches, no HOG, and its scores are
