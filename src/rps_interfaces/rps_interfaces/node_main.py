@@ -44,7 +44,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok() and (until is None or not until(node)):
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:  # the context was shut down from elsewhere
         pass
     except RCLError:
         # the context shut down while the executor was building its wait set: a normal stop.

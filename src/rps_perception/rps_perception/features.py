@@ -200,7 +200,8 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
     disc_r = int(round(CROP_RADII * r))
     moments, hu, contour, perimeter = _disc_region(mask, int(round(cx)), int(round(cy)), disc_r, _disc(disc_r),
                                                    _STEP_X, _STEP_Y)  # fmt: skip
-    m00, _, _, mu20, mu11, mu02 = moments.tolist()
+    moment_values = moments.tolist()
+    m00, _, _, mu20, mu11, mu02 = moment_values
     area = m00  # the pixel count of a binary image
     hull_area, d05, d10, dmax = 1.0, 0.0, 0.0, 0.0
     if len(contour) >= 5:
@@ -222,7 +223,7 @@ def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.nd
         float(cand.touches_border), elong, float(cand.area) * cand.scale**2 / max(area, 1.0),
         r / cand.scale / max(image_shape),
     )  # fmt: skip
-    m = dict(zip(_MOMENT_NAMES, moments.tolist(), strict=True))
+    m = dict(zip(_MOMENT_NAMES, moment_values, strict=True))
     return _shape_vector(profile, np.array(region), hu), m
 
 
@@ -391,13 +392,14 @@ def _hull_measures(points: np.ndarray, r: float) -> tuple[float, float, float, f
     between each two hull vertices in the outline's order, the point farthest from the hull edge,
     its depth rounded to 1/256 px.
 
-    What cv2.convexHull (indices) and cv2.convexityDefects give, in 13 us instead of 35, on every
+    What cv2.convexHull (indices) and cv2.convexityDefects give, in 10 us instead of 35, on every
     outline whose hull vertices are visited once (tested).  Where the outline passes a hull vertex
     twice (a pixel between two lobes), OpenCV's choice of index follows from its sort's order of
     equal points: its hull can run out of the outline's order, and then its area is wrong or
-    convexityDefects raises ("not monotonous").  Here the last visit is the vertex, which the
-    defects and the area need no exception for: on 2277 rendered candidates the measures
-    differed from OpenCV's on 18 (0.8 %), 14 of them those OpenCV could not measure at all."""
+    convexityDefects raises ("not monotonous").  Here the last visit is the vertex, and the area
+    is the hull polygon's in the chain's order (always the true hull's, tested): on 2277 rendered
+    candidates the shape measures differed from OpenCV's on 17 (0.75 %), in the three defect
+    values only, 14 of them candidates OpenCV could not measure at all."""
     n = points.shape[0]
     keys = np.empty(n, np.int64)  # sorted by (x, y), then by position along the outline
     for i in range(n):

@@ -20,7 +20,7 @@ from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
 
 from rps_interfaces import topics
-from rps_session.bag_writer import FLUSH_INTERVAL_S, BagRecorder, BagWriteError
+from rps_session.bag_writer import BagRecorder, BagWriteError
 
 
 class RecordNode(Node):
@@ -45,7 +45,7 @@ class RecordNode(Node):
             )  # fmt: skip
         # the bag's messages go to disk every second of wall time, also when none arrive (writes
         # flush as they come); wall time, so that they do when a sim clock has stopped
-        self.create_timer(FLUSH_INTERVAL_S, self.bag.flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(self.bag.flush_interval_s, self.bag.flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {len(wanted)} topics to {self.bag.path}")
 
     def on_message(self, topic: str, msgtype: str, spec: topics.QosSpec, data: bytes) -> None:
