@@ -19,6 +19,9 @@ from pathlib import Path
 from rps_interfaces import topics
 from rps_session.bag_reader import BagReadError, RawMessage, read_raw
 
+ACK_WAIT_S = 2.0  # s replay waits, after its last message, for every reliable subscriber to have
+#   acknowledged what it published before it leaves the graph: a process that goes at once takes
+#   its unacknowledged samples with it (a --from-bag re-run under load recorded 5 robot moves of 6)
 BUSY_WAIT_S = 0.002  # s before a message is due that replay stops sleeping and spins on the clock:
 #   an executor's wait can overshoot its timeout by a millisecond or more
 
@@ -93,6 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``ros2 run rps_session replay``."""
     import rclpy
+    from rclpy.duration import Duration
     from rclpy.utilities import remove_ros_args
     from rosgraph_msgs.msg import Clock
 
@@ -113,8 +117,8 @@ def main(argv: list[str] | None = None) -> int:
     todo = plan(messages, args.topics, args.exclude, args.start_offset, remap)
     rclpy.init(args=args_all)
     node = rclpy.create_node("replay")
+    pubs = {}
     try:
-        pubs = {}
         for m in todo:
             if m.topic not in pubs:
                 spec = topics.CONTRACT.get(m.topic, (m.msgtype, topics.STATE))[1]
@@ -146,6 +150,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         pass
     finally:
+        deadline = time.monotonic() + ACK_WAIT_S  # one wait for all: a subscriber gone dead costs it once
+        for pub in pubs.values():
+            if rclpy.ok():
+                pub.wait_for_all_acked(Duration(seconds=max(deadline - time.monotonic(), 0.0)))
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
