@@ -662,18 +662,42 @@ def test_disc_region_is_what_opencv_gives_of_the_mask_within_the_disc():
 
 
 def test_colour_split_kernels_match_brute_force():
-    from rps_perception.hand_finder import _nearest_centre, _widest_gap
+    from rps_perception.hand_finder import _colour_sample, _nearest_centre, _widest_gap
 
     rng = np.random.default_rng(10)
-    pixels = rng.uniform(0, 255, (500, 3)).astype(np.float32)
+    ycc = rng.integers(0, 256, (20, 25, 3), dtype=np.uint8)
+    region = (rng.random((20, 25)) < 0.6).astype(np.uint8)
+    colours = ycc.reshape(-1, 3).astype(np.float32)
+    colours[:, 0] *= np.float32(0.4)
+    inside = np.flatnonzero(region)
+    sample, n = _colour_sample(ycc, region, 0.4, 100)
+    step = max(1, len(inside) // 100)
+    assert n == len(inside) and np.array_equal(sample, colours[inside[::step]])
     centres = rng.uniform(0, 255, (3, 3)).astype(np.float32)
-    inside = np.flatnonzero(rng.random(500) < 0.6)
-    labels = _nearest_centre(pixels, inside, centres)
-    dist = ((pixels[:, None, :].astype(np.float64) - centres[None]) ** 2).sum(-1)
-    assert (labels[inside] == np.argmin(dist[inside], axis=1) + 1).all()
-    assert (np.delete(labels, inside) == 0).all()
+    labels, counts = _nearest_centre(ycc, region, 0.4, centres)
+    dist = ((colours[:, None, :].astype(np.float64) - centres[None]) ** 2).sum(-1)
+    assert (labels.ravel()[inside] == np.argmin(dist[inside], axis=1) + 1).all()
+    assert (np.delete(labels.ravel(), inside) == 0).all()
+    assert counts.tolist() == np.bincount(labels.ravel(), minlength=4).tolist()
     pairs = [np.linalg.norm(a - b) for i, a in enumerate(centres.astype(np.float64)) for b in centres[i + 1 :]]
     assert np.isclose(_widest_gap(centres.astype(np.float64)), max(pairs))
+
+
+def test_kmeans_gives_opencvs_centres_bit_for_bit():
+    from rps_perception.kmeans import kmeans_pp
+
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
+    rng = np.random.default_rng(12)
+    samples = [rng.integers(0, 6 if i % 2 else 256, (int(rng.integers(3, 500)), 3)).astype(np.float32)
+               for i in range(120)]  # fmt: skip
+    samples += [(rng.normal(0, 4, (400, 3)) + rng.uniform(0, 200, (3, 3))[rng.integers(0, 3, 400)]).astype(np.float32)
+                for _ in range(60)]  # three colour blobs, as a hand before a wall gives  # fmt: skip
+    samples.append(np.ones((10, 3), np.float32))  # one colour: every trial draws the same centre
+    for data in samples:
+        for seed, k, iters, eps in ((12345, 3, 10, 1.0), (7, 2, 4, 0.0), (0, 3, 1, 1.0)):
+            cv2.setRNGSeed(seed)
+            _, _, ref = cv2.kmeans(data, k, None, (crit[0], iters, eps), 1, cv2.KMEANS_PP_CENTERS)
+            assert np.array_equal(kmeans_pp(data, k, iters, eps, seed), ref), (len(data), seed)
 
 
 def test_opened_parts_equal_opencv_opening_and_components_cluster_by_cluster():

@@ -26,6 +26,8 @@ import cv2
 import numpy as np
 from numba import njit
 
+from rps_perception.kmeans import kmeans_pp
+
 CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm centre:
 #   an extended middle finger ends at about 3.3 R, so this holds a whole hand and drops most
 #   of a forearm, a sleeve or the rest of a wall
@@ -200,21 +202,16 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
     crop = np.ascontiguousarray(crop)
     if SPLIT_MEDIAN_PX > 1:
         crop = cv2.medianBlur(crop, SPLIT_MEDIAN_PX)
-    ycc = cv2.cvtColor(crop, cv2.COLOR_RGB2YCrCb).astype(np.float32)
-    ycc[:, :, 0] *= SPLIT_LUMA_WEIGHT
-    inside = np.flatnonzero(region)
-    region_area = len(inside)
+    ycc = cv2.cvtColor(crop, cv2.COLOR_RGB2YCrCb)
+    sample, region_area = _colour_sample(ycc, region, SPLIT_LUMA_WEIGHT, SPLIT_SAMPLE)
     if region_area < 20:
         return []
-    pixels = ycc.reshape(-1, 3)
-    cv2.setRNGSeed(12345)  # k-means++ seeding: deterministic for a given frame
-    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 1.0)
-    step = max(1, region_area // SPLIT_SAMPLE)
-    _, _, centres = cv2.kmeans(pixels[inside[::step]], SPLIT_CLUSTERS, None, crit, 1, cv2.KMEANS_PP_CENTERS)
+    # k-means++ seeded from a fixed state: deterministic for a given frame (cv2.kmeans after
+    # cv2.setRNGSeed(12345), reproduced: kmeans.py)
+    centres = kmeans_pp(sample, SPLIT_CLUSTERS, 10, 1.0, 12345)
     if _widest_gap(centres.astype(np.float64)) < SPLIT_MIN_DISTANCE:
         return []
-    cluster = _nearest_centre(pixels, inside, centres).reshape(region.shape)  # 0 outside, 1.. inside
-    counts = np.bincount(cluster.ravel(), minlength=len(centres) + 1)
+    cluster, counts = _nearest_centre(ycc, region, SPLIT_LUMA_WEIGHT, centres)  # 0 outside, 1.. inside
     # an opening only shrinks: a cluster with too few pixels cannot hold a part large enough
     wanted = counts / (s * s) >= min_area
     labels, stats = _opened_parts(cluster, wanted, s, min_area, SPLIT_MAX_SHARE * region_area)
@@ -366,27 +363,67 @@ def _widest_gap(centres: np.ndarray) -> float:
 
 
 @njit(cache=True, nogil=True)
-def _nearest_centre(pixels: np.ndarray, inside: np.ndarray, centres: np.ndarray) -> np.ndarray:
-    """Label image (flat, uint8): 1 + the index of the centre nearest to each pixel listed in
-    ``inside`` (squared distance; the first centre on a tie), 0 for the pixels not listed."""
-    out = np.zeros(pixels.shape[0], np.uint8)
-    for i in inside:
-        best, arg = np.inf, 0
-        for k in range(centres.shape[0]):
-            d = 0.0
-            for c in range(pixels.shape[1]):
-                d += (pixels[i, c] - centres[k, c]) ** 2
-            if d < best:
-                best, arg = d, k
-        out[i] = arg + 1
-    return out
+def _colour_sample(ycc: np.ndarray, region: np.ndarray, luma_weight: float, target: int) -> tuple[np.ndarray, int]:
+    """The colours (Y times ``luma_weight``, Cr, Cb; float32) of every n-th pixel of ``region``
+    in row order, n = max(1, its pixels // ``target``), from the uint8 YCrCb crop ``ycc``; and
+    the region's pixel count."""
+    h, w = region.shape
+    n = 0
+    for y in range(h):
+        for x in range(w):
+            n += region[y, x] != 0
+    step = max(1, n // target)
+    out = np.empty(((n + step - 1) // step, 3), np.float32)
+    lw = np.float32(luma_weight)
+    i = j = 0
+    for y in range(h):
+        for x in range(w):
+            if region[y, x] != 0:
+                if i % step == 0:
+                    out[j, 0] = np.float32(ycc[y, x, 0]) * lw
+                    out[j, 1] = np.float32(ycc[y, x, 1])
+                    out[j, 2] = np.float32(ycc[y, x, 2])
+                    j += 1
+                i += 1
+    return out, n
+
+
+@njit(cache=True, nogil=True)
+def _nearest_centre(ycc: np.ndarray, region: np.ndarray, luma_weight: float,
+                    centres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Label image (uint8): 1 + the index of the centre nearest to each pixel of ``region``
+    (its colour as :func:`_colour_sample` takes it; squared distance, the first centre on a
+    tie), 0 outside the region; and the count of each label."""
+    h, w = region.shape
+    out = np.zeros((h, w), np.uint8)
+    counts = np.zeros(centres.shape[0] + 1, np.int64)
+    lw = np.float32(luma_weight)
+    for y in range(h):
+        for x in range(w):
+            if region[y, x] == 0:
+                counts[0] += 1
+                continue
+            p0, p1, p2 = np.float32(ycc[y, x, 0]) * lw, np.float32(ycc[y, x, 1]), np.float32(ycc[y, x, 2])
+            best, arg = np.inf, 0
+            for k in range(centres.shape[0]):
+                d = 0.0
+                d += (p0 - centres[k, 0]) ** 2
+                d += (p1 - centres[k, 1]) ** 2
+                d += (p2 - centres[k, 2]) ** 2
+                if d < best:
+                    best, arg = d, k
+            out[y, x] = arg + 1
+            counts[arg + 1] += 1
+    return out, counts
 
 
 def compile_kernels() -> None:
     """Compile (or load from numba's cache) the colour-split kernels now, not on the first large region."""
     _widest_gap(np.zeros((2, 3)))
     _farthest_from_contact(np.ones((3, 3), np.uint8), np.ones((3, 3), np.float32), 0.5, 0, True, False, False, False)
-    _nearest_centre(np.zeros((1, 3), np.float32), np.zeros(1, np.int64), np.zeros((2, 3), np.float32))
+    _colour_sample(np.zeros((3, 3, 3), np.uint8), np.ones((3, 3), np.uint8), 0.5, 4)
+    _nearest_centre(np.zeros((3, 3, 3), np.uint8), np.ones((3, 3), np.uint8), 0.5, np.zeros((2, 3), np.float32))
+    kmeans_pp(np.arange(12, dtype=np.float32).reshape(4, 3), 2, 10, 1.0, 1)
     _opened_parts(np.ones((3, 3), np.uint8), np.ones(2, np.bool_), 1.0, 1.0, 10.0)
     _filled_crop(np.zeros((3, 3), np.uint8), 2)
 
