@@ -804,6 +804,34 @@ def test_joint_output_layer_is_the_least_squares_optimum_over_all_members_units(
     assert load_model(mean.save(tmp_path / "mean.npz")).joint_weights_ is None
 
 
+def test_members_with_one_layer_seed_share_their_random_layer_in_memory(tmp_path):
+    from rps_perception.committee import ELMCommittee, MemberSpec, load_model
+
+    rng = np.random.default_rng(23)
+    x = rng.normal(size=(300, 8)).astype(np.float32)
+    y = np.where(x[:, 0] + x[:, 5] > 0, "r", np.where(x[:, 2] > 0.3, "p", "s"))
+    specs = [MemberSpec("a", 0, 4, 30), MemberSpec("b", 4, 8, 30, layer_seed=0), MemberSpec("c", 0, 4, 30)]
+    com = ELMCommittee(specs, alpha=1e-2, random_state=3, joint_output=True).fit(x, y)
+    a, b, c = com.members
+    assert b.input_weights_ is a.input_weights_ and b.biases_ is a.biases_  # drawn alike: one array
+    assert not np.array_equal(c.input_weights_, a.input_weights_)  # its own seed (3 + 2)
+    alone = ExtremeLearningMachine(30, 1e-2, random_state=3).fit(x[:, 4:], y)  # seed 3 + 0, as member b
+    assert np.array_equal(alone.input_weights_, b.input_weights_)
+    back = load_model(com.save(tmp_path / "shared.npz"))
+    assert back.members[1].input_weights_ is back.members[0].input_weights_
+    assert back.specs[1].layer_seed == 0 and back.specs[2].layer_seed is None
+    assert np.array_equal(back.decision_function(x), com.decision_function(x))
+
+
+def test_count_parts_counts_what_opencv_labels():
+    from rps_perception.features import _count_parts
+
+    rng = np.random.default_rng(24)
+    for _ in range(100):
+        img = (rng.random(tuple(int(v) for v in rng.integers(1, 40, 2))) < rng.uniform(0.05, 0.7)).astype(np.uint8)
+        assert _count_parts(img) == cv2.connectedComponents(img, connectivity=8)[0] - 1
+
+
 def _claim_four_columns(header: dict, arrays: dict) -> None:
     header["members"][1]["spec"]["start"] = 2  # member b now claims 4 columns but was fitted on 3
 

@@ -46,7 +46,10 @@ COMMITTEE_VERSION = 3  # 2 added the joint output layer, 3 the members' mirror; 
 class MemberSpec:
     """One member: the feature columns ``start:stop`` it reads, its hidden units, the principal
     axes its inputs are projected onto (None: no projection), and the mirror map of its columns
-    that its hidden layer is made invariant to (None: none; see ExtremeLearningMachine)."""
+    that its hidden layer is made invariant to (None: none; see ExtremeLearningMachine).
+    ``layer_seed``: the member's random layer is drawn with the committee's ``random_state`` plus
+    this (None: plus its index); two members of the same input and hidden sizes and the same
+    layer seed have the same random layer, which a loaded committee keeps once in memory."""
 
     name: str
     start: int
@@ -54,6 +57,7 @@ class MemberSpec:
     n_hidden: int
     n_components: int | None = None
     mirror: tuple[int, ...] | None = None
+    layer_seed: int | None = None
 
     def __post_init__(self) -> None:
         if not 0 <= self.start < self.stop:
@@ -73,7 +77,8 @@ class MemberSpec:
 class ELMCommittee:
     """ELMs on column groups of the same inputs; ``decision_function`` is the mean of theirs.
 
-    Member ``i`` is seeded with ``random_state + i``.  The interface is that of
+    Member ``i`` is seeded with ``random_state + i`` (or ``+ layer_seed``, :class:`MemberSpec`).
+    The interface is that of
     :class:`~rps_perception.elm.ExtremeLearningMachine`.
     """
 
@@ -100,7 +105,7 @@ class ELMCommittee:
         if x.shape[1] < widest:
             raise ValueError(f"fit: members read columns up to {widest}, x has {x.shape[1]}")
         self.members = [
-            ExtremeLearningMachine(s.n_hidden, self.alpha, random_state=self.random_state + i,
+            ExtremeLearningMachine(s.n_hidden, self.alpha, random_state=self.random_state + _layer_seed(i, s),
                                    n_components=s.n_components, mirror=s.mirror)
             for i, s in enumerate(self.specs)
         ]  # fmt: skip
@@ -115,6 +120,7 @@ class ELMCommittee:
             _, targets, sw = member.init_layer(x[:, spec.start : spec.stop], y, classes, sample_weight)
         units = np.cumsum([0] + [s.n_hidden for s in self.specs])
         gram, rhs = weighted_gram(self._all_hidden, x, targets, sw, int(units[-1]))
+        _share_random_layers(self.members)
         for i, member in enumerate(self.members):  # each member's own layer: its block of the Gram matrix
             a, b = units[i], units[i + 1]
             member.output_weights_ = ridge_solve(gram[a:b, a:b], rhs[a:b], self.alpha)
@@ -227,7 +233,24 @@ class ELMCommittee:
                 raise ModelFileError(f"{where}: the joint output layer does not fit the members")
         model._n_features = n_features
         model.meta = header.get("meta", {})
+        _share_random_layers(model.members)
         return model
+
+
+def _layer_seed(i: int, spec: MemberSpec) -> int:
+    return i if spec.layer_seed is None else spec.layer_seed
+
+
+def _share_random_layers(members: Sequence[ExtremeLearningMachine]) -> None:
+    """Members whose random layers are equal (drawn with the same seed) are given one array of
+    them: one copy of the weights to read, which keeps more of the model in the cache."""
+    for j, later in enumerate(members):
+        for earlier in members[:j]:
+            if (earlier.input_weights_.shape == later.input_weights_.shape
+                    and np.array_equal(earlier.input_weights_, later.input_weights_)
+                    and np.array_equal(earlier.biases_, later.biases_)):  # fmt: skip
+                later.input_weights_, later.biases_ = earlier.input_weights_, earlier.biases_
+                break
 
 
 GestureModel = ExtremeLearningMachine | ELMCommittee

@@ -192,39 +192,87 @@ def candidate_features(cand: Candidate, grey: np.ndarray) -> np.ndarray:
 def shape_features(cand: Candidate, image_shape: tuple[int, ...]) -> tuple[np.ndarray, dict]:
     """The N_SHAPE_FEATURES shape measures of a candidate (float32) in a frame of ``image_shape``,
     and the moments of its region within the crop disc (what :func:`appearance_features` turns by)."""
-    mask, (cx, cy), r = cand.mask, cand.centre, cand.radius
-    # rings: runs of skin (fingers, forearm) and coverage at each radius; the angular extent
-    # profile: how far skin reaches, contiguously from the palm, along each ray
-    profile = _profile_features(mask, cx, cy, r)
-    # region measures inside the crop disc: its moments and the outline of its largest part
+    (cx, cy), r = cand.centre, cand.radius
     disc_r = int(round(CROP_RADII * r))
-    moments, hu, contour, perimeter = _disc_region(mask, int(round(cx)), int(round(cy)), disc_r, _disc(disc_r),
-                                                   _STEP_X, _STEP_Y)  # fmt: skip
-    moment_values = moments.tolist()
-    m00, _, _, mu20, mu11, mu02 = moment_values
+    vector, moments = _shape_block(
+        cand.mask, cand.holes, cx, cy, r, int(round(cx)), int(round(cy)), disc_r, _disc(disc_r), cand.hole_px,
+        cand.mask_px, cand.touches_border, float(cand.area), cand.scale, float(max(image_shape)),
+    )  # fmt: skip
+    return vector, dict(zip(_MOMENT_NAMES, moments.tolist(), strict=True))
+
+
+@njit(cache=True, nogil=True)
+def _shape_block(mask: np.ndarray, holes: np.ndarray, cx: float, cy: float, r: float, icx: int, icy: int,
+                 disc_r: int, disc: np.ndarray, hole_px: int, mask_px: int, touches_border: bool,
+                 cand_area: float, scale: float, image_side: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The shape measures (float32) and the disc region's moments of a candidate, in one compiled
+    call (one dispatch instead of four kernels' and a dozen Python steps'): the ring and profile
+    block about (cx, cy) and radius ``r``; then, of the mask within the crop disc (``disc`` of
+    ``disc_r`` about the rounded centre ``icx, icy``), area over the palm's, solidity, outline
+    length squared over 4 pi area, defects deeper than 0.5 R and 1 R and the deepest, then the
+    holes' share and count (up to 5), whether the region leaves the image, its elongation, the
+    share of it within the disc, the palm radius over the image's longer side (``image_side``),
+    then the Hu moments."""
+    profile = _profile_block(mask, cx, cy, r, _RING_DX, _RING_DY, _RAY_DX, _RAY_DY, RAY_STEPS, _DFT_COS, _DFT_SIN,
+                             _QUANTILE_INDEX, _RING_AT_2, _RING_AT_2_6)  # fmt: skip
+    # region measures inside the crop disc: its moments and the outline of its largest part
+    moments, hu, contour, perimeter = _disc_region(mask, icx, icy, disc_r, disc, _STEP_X, _STEP_Y)
+    m00, mu20, mu11, mu02 = moments[0], moments[3], moments[4], moments[5]
     area = m00  # the pixel count of a binary image
     hull_area, d05, d10, dmax = 1.0, 0.0, 0.0, 0.0
-    if len(contour) >= 5:
+    if contour.shape[0] >= 5:
         hull_area, d05, d10, dmax = _hull_measures(contour, r)
         hull_area = max(hull_area, 1.0)
     else:
         perimeter = 1.0
-    hole_px = cand.hole_px
-    n_holes = cv2.connectedComponents(cand.holes, connectivity=8)[0] - 1 if hole_px else 0
+    n_holes = _count_parts(holes) if hole_px else 0
     elong = 1.0
     if m00 > 0:
         mu20, mu02, mu11 = mu20 / m00, mu02 / m00, mu11 / m00
         common = math.sqrt(max((mu20 - mu02) ** 2 + 4 * mu11**2, 0.0))
         lam1, lam2 = (mu20 + mu02 + common) / 2, (mu20 + mu02 - common) / 2
         elong = math.sqrt(max(lam2, 1e-9) / max(lam1, 1e-9))
-    region = (
-        area / (math.pi * r * r), area / hull_area, perimeter**2 / (4 * math.pi * max(area, 1.0)), d05, d10, dmax,
-        hole_px / max(cand.mask_px, 1), float(min(n_holes, 5)),
-        float(cand.touches_border), elong, float(cand.area) * cand.scale**2 / max(area, 1.0),
-        r / cand.scale / max(image_shape),
-    )  # fmt: skip
-    m = dict(zip(_MOMENT_NAMES, moment_values, strict=True))
-    return _shape_vector(profile, np.array(region), hu), m
+    region = np.empty(12)
+    region[0] = area / (math.pi * r * r)
+    region[1] = area / hull_area
+    region[2] = perimeter**2 / (4 * math.pi * max(area, 1.0))
+    region[3], region[4], region[5] = d05, d10, dmax
+    region[6] = hole_px / max(mask_px, 1)
+    region[7] = float(min(n_holes, 5))
+    region[8] = 1.0 if touches_border else 0.0
+    region[9] = elong
+    region[10] = cand_area * scale**2 / max(area, 1.0)
+    region[11] = r / scale / image_side
+    return _shape_vector(profile, region, hu), moments
+
+
+@njit(cache=True, nogil=True)
+def _count_parts(img: np.ndarray) -> int:
+    """The number of 8-connected parts of the non-zero pixels of ``img`` (what
+    cv2.connectedComponents(img, connectivity=8) counts, less the background)."""
+    h, w = img.shape
+    seen = np.zeros((h, w), np.bool_)
+    stack = np.empty((h * w, 2), np.int64)
+    n = 0
+    for y0 in range(h):
+        for x0 in range(w):
+            if img[y0, x0] == 0 or seen[y0, x0]:
+                continue
+            n += 1
+            seen[y0, x0] = True
+            stack[0, 0], stack[0, 1] = y0, x0
+            top = 1
+            while top > 0:
+                top -= 1
+                y, x = stack[top, 0], stack[top, 1]
+                for dy in range(-1, 2):
+                    for dx in range(-1, 2):
+                        yy, xx = y + dy, x + dx
+                        if 0 <= yy < h and 0 <= xx < w and img[yy, xx] != 0 and not seen[yy, xx]:
+                            seen[yy, xx] = True
+                            stack[top, 0], stack[top, 1] = yy, xx
+                            top += 1
+    return n
 
 
 @functools.lru_cache(maxsize=128)
@@ -559,3 +607,4 @@ def compile_kernels() -> None:
     _hull_measures(np.array([[0, 0], [0, 4], [4, 4], [4, 0], [2, 1]], np.int32), 1.0)
     _shape_vector(np.zeros(3), np.zeros(2), np.ones(7))
     _disc_region(mask, 4, 4, 2, _disc(2), _STEP_X, _STEP_Y)
+    _shape_block(mask, mask, 4.0, 4.0, 1.0, 4, 4, 4, _disc(4), 1, 64, False, 64.0, 1.0, 160.0)

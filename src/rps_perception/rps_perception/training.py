@@ -67,7 +67,9 @@ COMMITTEE = (
     MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=2500, n_components=64,
                mirror=HOG_MIRROR),  # 64 of 324 axes hold most of the HOG's variance, and make the
     #   member 5x cheaper to evaluate
-    MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=64, mirror=HOG_MIRROR),
+    MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=64, mirror=HOG_MIRROR,
+               layer_seed=1),  # the outer HOG member's random layer (the same sizes): read once, it
+    #   stays in the cache for both (session 13)
 )
 SHAPE_HOG = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),
