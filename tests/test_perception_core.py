@@ -728,6 +728,26 @@ def test_opened_parts_equal_opencv_opening_and_components_cluster_by_cluster():
         assert set(np.unique(labels).tolist()) <= set(range(len(expect) + 1))
 
 
+def test_chamfer_distance_is_opencvs_to_an_ulp():
+    from rps_perception.hand_finder import _chamfer_distance
+
+    rng = np.random.default_rng(25)
+    exact = 0
+    for i in range(200):
+        h, w = (int(v) for v in rng.integers(1, 70, 2))
+        mask = (rng.random((h, w)) < rng.uniform(0.3, 1.0)).astype(np.uint8)
+        if i % 3 == 0:
+            mask = cv2.dilate(mask, np.ones((5, 5), np.uint8))
+        ref = cv2.distanceTransform(mask, cv2.DIST_L2, 3)
+        got = _chamfer_distance(mask)
+        assert got.dtype == np.float32 and got.shape == ref.shape
+        finite = ref < 1e30  # no zero pixel at all: both leave the far value
+        assert np.array_equal(finite, got < 1e30) and np.array_equal(got == 0, ref == 0)
+        assert np.allclose(got[finite], ref[finite], rtol=1e-6, atol=0)
+        exact += np.array_equal(got, ref)
+    assert exact >= 150  # equal to the bit on most
+
+
 def test_palm_of_a_region_at_the_edge_is_the_widest_point_farthest_from_it():
     from rps_perception.hand_finder import _farthest_from_contact
 

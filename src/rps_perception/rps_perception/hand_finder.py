@@ -175,27 +175,104 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
                sides: tuple[bool, bool, bool, bool]) -> Candidate | None:  # fmt: skip
     """Normalise one region; ``sides`` = it reaches the image's left, top, right, bottom edge."""
     pad = 2
-    filled, holes, filled_px, hole_px = _filled_crop(region, pad)
+    filled, holes, filled_px, hole_px, (cx, cy, radius), (wx, wy, wr) = _palm(
+        region, pad, PALM_TIE, PALM_OTHER_MIN_SEPARATION, *sides
+    )  # fmt: skip
     if filled_px == 0:  # an empty region (a shrunk one can be)
         return None
-    dist = cv2.distanceTransform(filled, cv2.DIST_L2, 3)
-    at = int(dist.argmax())  # the first maximum in row order, as cv2.minMaxLoc gives it
-    cy, cx = divmod(at, dist.shape[1])
-    radius = float(dist.flat[at])
-    widest = None
-    if any(sides):
-        at = _farthest_from_contact(filled, dist, PALM_TIE * radius, pad, *sides)
-        if at[0] >= 0:
-            wy, wx, wr = cy, cx, radius
-            cy, cx = at
-            radius = float(dist[cy, cx])
-            if math.hypot(cx - wx, cy - wy) > PALM_OTHER_MIN_SEPARATION * max(radius, wr):
-                widest = (float(wx), float(wy), wr)
     return Candidate(
-        mask=filled, holes=holes, centre=(float(cx), float(cy)), radius=max(float(radius), 1.0),
+        mask=filled, holes=holes, centre=(cx, cy), radius=max(radius, 1.0),
         origin=(origin[0] - int(round(pad / s)), origin[1] - int(round(pad / s))), scale=s, area=area,
-        touches_border=any(sides), mask_px=filled_px, hole_px=hole_px, widest=widest,
+        touches_border=any(sides), mask_px=filled_px, hole_px=hole_px, widest=None if wr < 0 else (wx, wy, wr),
     )  # fmt: skip
+
+
+_DT_HV = np.float32(0.955)  # OpenCV's 3x3 L2 chamfer steps (distanceTransform, DIST_L2, mask 3)
+_DT_DIAG = np.float32(1.3693)
+_DT_FAR = np.float32(3.4028234663852886e38)  # FLT_MAX: the distance beyond the crop's edge
+
+
+@njit(cache=True, nogil=True)
+def _chamfer_distance(filled: np.ndarray) -> np.ndarray:
+    """cv2.distanceTransform(filled, DIST_L2, 3) without its call: the two float32 chamfer passes
+    with OpenCV's steps.  Equal to OpenCV 4.13's at every pixel but a few, where paths of the same
+    steps in another order meet and OpenCV keeps a sum 1 ulp larger (on 2889 rendered candidates
+    33 got another palm radius or centre; frame accuracy on four sets of 2000 was unchanged)."""
+    h, w = filled.shape
+    t = np.empty((h + 2, w + 2), np.float32)  # one border of _DT_FAR all round
+    t[0, :] = _DT_FAR
+    t[h + 1, :] = _DT_FAR
+    for y in range(h):
+        t[y + 1, 0] = _DT_FAR
+        t[y + 1, w + 1] = _DT_FAR
+        for x in range(w):
+            if filled[y, x] == 0:
+                t[y + 1, x + 1] = 0
+            else:
+                d = t[y, x] + _DT_DIAG
+                u = t[y, x + 1] + _DT_HV
+                if d > u:
+                    d = u
+                u = t[y, x + 2] + _DT_DIAG
+                if d > u:
+                    d = u
+                u = t[y + 1, x] + _DT_HV
+                if d > u:
+                    d = u
+                t[y + 1, x + 1] = d
+    out = np.empty((h, w), np.float32)
+    for y in range(h - 1, -1, -1):
+        for x in range(w - 1, -1, -1):
+            d = t[y + 1, x + 1]
+            if d > _DT_HV:
+                u = t[y + 2, x + 2] + _DT_DIAG
+                if d > u:
+                    d = u
+                u = t[y + 2, x + 1] + _DT_HV
+                if d > u:
+                    d = u
+                u = t[y + 2, x] + _DT_DIAG
+                if d > u:
+                    d = u
+                u = t[y + 1, x + 2] + _DT_HV
+                if d > u:
+                    d = u
+                t[y + 1, x + 1] = d
+            out[y, x] = d
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _palm(region: np.ndarray, pad: int, tie: float, other_separation: float, left: bool, top: bool, right: bool,
+          bottom: bool) -> tuple:  # fmt: skip
+    """The padded, hole-filled region, its holes and their pixel counts (:func:`_filled_crop`),
+    its palm (x, y, R) and its widest point (x, y, R) when the palm was moved off it (x = y = R
+    = -1 otherwise): in one compiled call.  The palm is the first maximum of the distance
+    transform in row order (as cv2.minMaxLoc gives it) or, for a region that reaches the given
+    image edges, the point :func:`_farthest_from_contact` finds among those within ``tie`` of it
+    (PALM_TIE); the widest point is kept when the two are more than ``other_separation`` (times
+    the larger R) apart."""
+    filled, holes, filled_px, hole_px = _filled_crop(region, pad)
+    if filled_px == 0:
+        return filled, holes, filled_px, hole_px, (0.0, 0.0, 0.0), (-1.0, -1.0, -1.0)
+    dist = _chamfer_distance(filled)
+    h, w = dist.shape
+    at = 0
+    for i in range(1, h * w):
+        if dist.flat[i] > dist.flat[at]:
+            at = i
+    cy, cx = at // w, at % w
+    radius = float(dist[cy, cx])
+    widest = (-1.0, -1.0, -1.0)
+    if left or top or right or bottom:
+        fy, fx = _farthest_from_contact(filled, dist, tie * radius, pad, left, top, right, bottom)
+        if fy >= 0:
+            wy, wx, wr = cy, cx, radius
+            cy, cx = fy, fx
+            radius = float(dist[cy, cx])
+            if math.hypot(cx - wx, cy - wy) > other_separation * max(radius, wr):
+                widest = (float(wx), float(wy), wr)
+    return filled, holes, filled_px, hole_px, (float(cx), float(cy), radius), widest
 
 
 def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, int], s: float, min_area: int,
@@ -429,6 +506,7 @@ def compile_kernels() -> None:
     kmeans_pp(np.arange(12, dtype=np.float32).reshape(4, 3), 2, 10, 1.0, 1)
     _opened_parts(np.ones((3, 3), np.uint8), np.ones(2, np.bool_), 1.0, 1.0, 10.0)
     _filled_crop(np.zeros((3, 3), np.uint8), 2)
+    _palm(np.ones((3, 3), np.uint8), 2, 0.8, 0.5, True, False, False, False)
 
 
 @njit(cache=True, nogil=True)
