@@ -843,6 +843,33 @@ def test_members_with_one_layer_seed_share_their_random_layer_in_memory(tmp_path
     assert np.array_equal(back.decision_function(x), com.decision_function(x))
 
 
+def test_members_sharing_a_layer_are_taken_together_with_the_same_activations():
+    from rps_perception.committee import ELMCommittee, MemberSpec
+
+    rng = np.random.default_rng(26)
+    x = rng.normal(size=(300, 12)).astype(np.float32)
+    y = np.where(x[:, 0] - x[:, 7] > 0, "r", np.where(x[:, 3] > 0.2, "p", "s"))
+    mirror = (1, 0, 3, 2, 5, 4)
+    specs = [MemberSpec("a", 0, 6, 40, n_components=4, mirror=mirror),
+             MemberSpec("b", 6, 12, 40, n_components=4, mirror=mirror, layer_seed=0),
+             MemberSpec("c", 0, 6, 40, n_components=4, mirror=mirror)]  # fmt: skip
+    com = ELMCommittee(specs, alpha=1e-2, random_state=2, joint_output=True).fit(x, y)
+    assert all(m.pairs_mirror for m in com.members)
+    for rows in (x[:1], x[5:6], x[:3]):
+        together = com.members_hidden([0, 1, 2], rows)
+        for i, h in enumerate(together):
+            assert h.shape == (len(rows), 40)
+            np.testing.assert_allclose(h, com.member_hidden(i, rows), atol=1e-5)
+            spec, member = com.specs[i], com.members[i]  # the mean over the rows and their mirror images
+            plain = rows[:, spec.start : spec.stop]
+            mirrored = plain[:, list(mirror)]
+            ref = (np.tanh((plain - member.mean_) / member.scale_ @ member.projection_ @ member.input_weights_
+                           + member.biases_)
+                   + np.tanh((mirrored - member.mean_) / member.scale_ @ member.projection_ @ member.input_weights_
+                             + member.biases_)) / 2  # fmt: skip
+            np.testing.assert_allclose(h, ref, atol=1e-4)
+
+
 def test_count_parts_counts_what_opencv_labels():
     from rps_perception.features import _count_parts
 

@@ -356,9 +356,10 @@ class GestureClassifier:
         if keep.any():
             out = first.copy()
             x = np.ascontiguousarray(rows(keep), dtype=np.float32)
-            out[keep] = model.scores_from_hidden(
-                [hidden[keep] if i == screen else model.member_hidden(i, x) for i in range(len(model.members))]
-            )
+            others = [i for i in range(len(model.members)) if i != screen]
+            hidden_of = dict(zip(others, model.members_hidden(others, x), strict=True))
+            hidden_of[screen] = hidden[keep]
+            out[keep] = model.scores_from_hidden([hidden_of[i] for i in range(len(model.members))])
         return out
 
     def _candidate_scores(self, cands: list[Candidate], frame: FrameRegions) -> np.ndarray:

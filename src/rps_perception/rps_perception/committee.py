@@ -157,6 +157,28 @@ class ELMCommittee:
         spec = self.specs[i]
         return self.members[i].hidden(x[:, spec.start : spec.stop])
 
+    def members_hidden(self, indices: Sequence[int], x: np.ndarray) -> list[np.ndarray]:
+        """The hidden activations of members ``indices`` for one row ``x`` (1, the committee's
+        columns) or more.  For one row, members that share a random layer (``layer_seed``) and
+        read their inputs projected with a mirror are taken through it together: their inputs and
+        mirror images as one product of at most 4 rows, which OpenBLAS multiplies on its small-
+        matrix path (6 or more rows take 3-4 times as long) with the weights read once."""
+        out: dict[int, np.ndarray] = {}
+        if len(x) == 1:
+            for a, b in zip(indices, indices[1:], strict=False):  # neighbours in ``indices``
+                ma, mb = self.members[a], self.members[b]
+                if (a in out or not ma.pairs_mirror or not mb.pairs_mirror
+                        or ma.input_weights_ is not mb.input_weights_ or ma.biases_ is not mb.biases_
+                        or ma.activation != mb.activation):  # fmt: skip
+                    continue
+                sa, sb = self.specs[a], self.specs[b]
+                pairs = np.concatenate([ma.paired_inputs(x[:, sa.start : sa.stop]),
+                                        mb.paired_inputs(x[:, sb.start : sb.stop])])  # fmt: skip
+                h = ma.activate(pairs)  # rows: a, a mirrored, b, b mirrored
+                out[a] = (h[0:1] + h[1:2]) * np.float32(0.5)
+                out[b] = (h[2:3] + h[3:4]) * np.float32(0.5)
+        return [out[i] if i in out else self.member_hidden(i, x) for i in indices]
+
     def member_scores(self, i: int, x: np.ndarray) -> np.ndarray:
         """Member ``i``'s own scores (n, n_classes) for rows ``x`` of all the committee's columns."""
         return self.member_output(i, self.member_hidden(i, x))

@@ -88,11 +88,15 @@ class ExtremeLearningMachine:
         """Fold standardisation and projection into one map: x @ in_map + in_offset (None
         without a projection, where the map would only scale)."""
         self._mirror_index = None if self.mirror is None else np.array(self.mirror, np.intp)
-        self._in_map = self._in_offset = None
+        self._in_map = self._in_offset = self._pair_map = self._pair_offset = None
         if self.projection_.shape[1] < self.projection_.shape[0]:
             in_map = self.projection_ / self.scale_[:, None]
             self._in_map = np.ascontiguousarray(in_map, dtype=np.float32)
             self._in_offset = (-self.mean_ @ in_map).astype(np.float32)
+            if self._mirror_index is not None:  # the mirror image's projection is the map with its
+                #   rows permuted (the mirror is its own inverse): both in one product
+                self._pair_map = np.ascontiguousarray(np.hstack([self._in_map, self._in_map[self._mirror_index]]))
+                self._pair_offset = np.concatenate([self._in_offset, self._in_offset])
 
     def _hidden(self, x: np.ndarray) -> np.ndarray:
         if self.mirror is None:
@@ -113,17 +117,39 @@ class ExtremeLearningMachine:
         """The mean of the activations of ``rows`` and of their mirror images, in one pass (the
         weights are streamed through the cache once); in ``buffer`` (2n rows) and ``out`` if given."""
         n = len(rows)
-        both = self._activations(np.concatenate([rows, rows[:, self._mirror_index]]), buffer)
-        mean = np.add(both[:n], both[n:], out=both[:n] if out is None else out)
+        if self._pair_map is not None:
+            both = self.activate(self.paired_inputs(rows), buffer)  # row 2i: rows[i], 2i + 1: its mirror
+            mean = np.add(both[0::2], both[1::2], out=out)
+        else:
+            both = self._activations(np.concatenate([rows, rows[:, self._mirror_index]]), buffer)
+            mean = np.add(both[:n], both[n:], out=both[:n] if out is None else out)
         mean *= 0.5
         return mean
+
+    @property
+    def pairs_mirror(self) -> bool:
+        """Whether :meth:`paired_inputs` applies: a member with a projection and a mirror."""
+        return getattr(self, "_pair_map", None) is not None
+
+    def paired_inputs(self, rows: np.ndarray) -> np.ndarray:
+        """(2n, n_components) float32: the projected inputs of ``rows`` (n, d) and of their mirror
+        images, interleaved (row 2i is rows[i]'s, row 2i + 1 its mirror image's); for a member
+        with a projection and a mirror only.  :meth:`activate` of it, averaged in pairs, is the
+        hidden layer."""
+        z = rows @ self._pair_map
+        z += self._pair_offset
+        return z.reshape(2 * len(rows), -1)
 
     def _activations(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """The hidden activations of inputs ``x``, written into ``out`` if given."""
         if self._in_map is None:
-            z = np.matmul((x - self.mean_) / self.scale_, self.input_weights_, out=out)
-        else:
-            z = np.matmul(x @ self._in_map + self._in_offset, self.input_weights_, out=out)
+            return self.activate((x - self.mean_) / self.scale_, out)
+        return self.activate(x @ self._in_map + self._in_offset, out)
+
+    def activate(self, z_in: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """The random layer and activation of inputs already standardised and projected (written
+        into ``out`` if given)."""
+        z = np.matmul(z_in, self.input_weights_, out=out)
         z += self.biases_  # in place: a second array of a training block's size costs its page faults
         if self.activation == "tanh":
             return np.tanh(z, out=z)
