@@ -870,6 +870,28 @@ def test_members_sharing_a_layer_are_taken_together_with_the_same_activations():
             np.testing.assert_allclose(h, ref, atol=1e-4)
 
 
+def test_largest_components_are_opencvs_regions_in_its_order():
+    from rps_perception.hand_finder import _largest_components
+
+    rng = np.random.default_rng(27)
+    for trial in range(300):
+        h, w = (int(v) for v in rng.integers(1, 45, 2))
+        mask = (rng.random((h, w)) < rng.uniform(0.05, 0.7)).astype(np.uint8)
+        if trial % 3 == 0:  # blobs of equal size: ties in area
+            mask = np.zeros((h, w), np.uint8)
+            for _ in range(int(rng.integers(1, 6))):
+                y, x = int(rng.integers(0, h)), int(rng.integers(0, w))
+                mask[y : y + 2, x : x + 2] = 1
+        max_regions, min_area = int(rng.integers(1, 6)), int(rng.integers(1, 4))
+        n, labels, st, _ = cv2.connectedComponentsWithStatsWithAlgorithm(mask, 8, cv2.CV_32S, cv2.CCL_GRANA)
+        order = [lab for lab in np.argsort(-st[1:, 4], kind="stable")[:max_regions] + 1 if st[lab, 4] >= min_area]
+        picked, stats = _largest_components(mask, max_regions, min_area)
+        assert stats.tolist() == [st[lab].tolist() for lab in order]
+        for k, lab in enumerate(order, start=1):
+            assert np.array_equal(picked == k, labels == lab)
+        assert np.count_nonzero(picked) == sum(int(st[lab, 4]) for lab in order)
+
+
 def test_count_parts_counts_what_opencv_labels():
     from rps_perception.features import _count_parts
 

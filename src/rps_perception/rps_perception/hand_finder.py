@@ -99,27 +99,114 @@ class Region:
 
 def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) -> list[Region]:
     """The ``max_regions`` largest connected regions of at least ``min_area`` pixels of a skin mask."""
-    # Grana's block-based labelling: the same labels and statistics as the default (Bolelli's
-    # Spaghetti) on every frame tried, in two thirds of the time on a 160x120 skin mask
-    n, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
-        mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8), 8, cv2.CV_32S, cv2.CCL_GRANA
-    )
-    if n <= 1:
-        return []
-    order = np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable")[:max_regions] + 1
+    picked, stats = _largest_components(mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8),
+                                        max_regions, min_area)  # fmt: skip
     h, w = mask.shape
     out: list[Region] = []
-    for lab in order:
-        x, y, bw, bh, area = (int(v) for v in stats[lab])
-        if area < min_area:
-            break
+    for k, (x, y, bw, bh, area) in enumerate(stats.tolist(), start=1):
         s = min(1.0, MAX_CROP / max(bw, bh))
-        region = (labels[y : y + bh, x : x + bw] == lab).astype(np.uint8)
+        region = (picked[y : y + bh, x : x + bw] == k).astype(np.uint8)
         if s < 1.0:
             size = (max(1, round(bw * s)), max(1, round(bh * s)))
             region = (cv2.resize(region * 255, size, interpolation=cv2.INTER_AREA) > 127).astype(np.uint8)
         out.append(Region(region, (x, y), (bw, bh), s, area, (x == 0, y == 0, x + bw == w, y + bh == h)))
     return out
+
+
+@njit(cache=True, nogil=True)
+def _largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``max_regions`` largest 8-connected parts of the non-zero pixels of ``mask`` that have
+    at least ``min_area`` pixels: an image of their numbers (1 = the largest, 0 elsewhere) and
+    their (x, y, w, h, area), largest first.  Parts of equal area keep the order OpenCV's block-
+    based labelling (Grana's, cv2.CCL_GRANA) numbers them in: that of the first 2x2 block, in
+    row order of blocks, that holds a pixel of theirs.  The same regions as
+    cv2.connectedComponentsWithStats and a stable sort by area (tested), from runs of pixels
+    joined by union-find, without a label per pixel or statistics for every speck."""
+    h, w = mask.shape
+    cap = h * ((w + 1) // 2) + 1
+    run_y = np.empty(cap, np.int64)
+    run_x0 = np.empty(cap, np.int64)
+    run_x1 = np.empty(cap, np.int64)
+    parent = np.empty(cap, np.int64)
+    n = 0
+    prev_lo = prev_hi = 0  # the previous row's runs: [prev_lo, prev_hi)
+    for y in range(h):
+        row_lo = n
+        x = 0
+        while x < w:
+            if mask[y, x] == 0:
+                x += 1
+                continue
+            x0 = x
+            while x < w and mask[y, x] != 0:
+                x += 1
+            run_y[n], run_x0[n], run_x1[n], parent[n] = y, x0, x - 1, n
+            # 8-connected to the previous row's runs that reach from x0 - 1 to x
+            for q in range(prev_lo, prev_hi):
+                if run_x0[q] > x:
+                    break
+                if run_x1[q] >= x0 - 1:
+                    a, b = n, q  # union, keeping the smaller index as the root
+                    while parent[a] != a:
+                        parent[a] = parent[parent[a]]
+                        a = parent[a]
+                    while parent[b] != b:
+                        parent[b] = parent[parent[b]]
+                        b = parent[b]
+                    if a < b:
+                        parent[b] = a
+                    elif b < a:
+                        parent[a] = b
+            n += 1
+        prev_lo, prev_hi = row_lo, n
+    area = np.zeros(n, np.int64)
+    x_lo = np.full(n, w, np.int64)
+    x_hi = np.full(n, -1, np.int64)
+    y_lo = np.full(n, h, np.int64)
+    y_hi = np.full(n, -1, np.int64)
+    first_block = np.full(n, h * w, np.int64)
+    bw_blocks = (w + 1) // 2
+    for r in range(n):
+        root = r
+        while parent[root] != root:
+            root = parent[root]
+        parent[r] = root
+        area[root] += run_x1[r] - run_x0[r] + 1
+        x_lo[root] = min(x_lo[root], run_x0[r])
+        x_hi[root] = max(x_hi[root], run_x1[r])
+        y_lo[root] = min(y_lo[root], run_y[r])
+        y_hi[root] = max(y_hi[root], run_y[r])
+        first_block[root] = min(first_block[root], (run_y[r] // 2) * bw_blocks + run_x0[r] // 2)
+    chosen = np.empty(max_regions, np.int64)
+    k = 0
+    while k < max_regions:  # the largest left (the first block first on a tie), if large enough
+        best = -1
+        for r in range(n):
+            if parent[r] != r or area[r] < min_area:
+                continue
+            taken = False
+            for j in range(k):
+                taken = taken or chosen[j] == r
+            if taken:
+                continue
+            if best < 0 or area[r] > area[best] or (area[r] == area[best] and first_block[r] < first_block[best]):
+                best = r
+        if best < 0:
+            break
+        chosen[k] = best
+        k += 1
+    picked = np.zeros((h, w), np.uint8)
+    stats = np.empty((k, 5), np.int64)
+    for j in range(k):
+        c = chosen[j]
+        stats[j, 0], stats[j, 1] = x_lo[c], y_lo[c]
+        stats[j, 2], stats[j, 3], stats[j, 4] = x_hi[c] - x_lo[c] + 1, y_hi[c] - y_lo[c] + 1, area[c]
+    for r in range(n):
+        for j in range(k):
+            if parent[r] == chosen[j]:
+                for x in range(run_x0[r], run_x1[r] + 1):
+                    picked[run_y[r], x] = j + 1
+    return picked, stats
 
 
 def region_candidates(regions: list[Region]) -> list[Candidate]:
@@ -507,6 +594,7 @@ def compile_kernels() -> None:
     _opened_parts(np.ones((3, 3), np.uint8), np.ones(2, np.bool_), 1.0, 1.0, 10.0)
     _filled_crop(np.zeros((3, 3), np.uint8), 2)
     _palm(np.ones((3, 3), np.uint8), 2, 0.8, 0.5, True, False, False, False)
+    _largest_components(np.ones((3, 3), np.uint8), 3, 1)
 
 
 @njit(cache=True, nogil=True)
