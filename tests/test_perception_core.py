@@ -892,6 +892,24 @@ def test_largest_components_are_opencvs_regions_in_its_order():
         assert np.count_nonzero(picked) == sum(int(st[lab, 4]) for lab in order)
 
 
+def test_linear_warp_is_opencvs_warp_affine_to_the_bit():
+    from rps_perception.features import _patch_pair, _warp_linear
+
+    rng = np.random.default_rng(28)
+    src = rng.integers(0, 256, (120, 160), dtype=np.uint8)
+    for trial in range(200):
+        a, s = rng.uniform(0, 2 * np.pi), rng.uniform(0.2, 3.0)
+        m = np.array([[s * np.cos(a), s * np.sin(a), rng.uniform(-200, 100)],
+                      [-s * np.sin(a), s * np.cos(a), rng.uniform(-200, 100)]])  # fmt: skip
+        if trial % 10 == 0:  # whole-pixel shifts, and patches reaching past the frame's edge
+            m = np.array([[1.0, 0.0, -float(rng.integers(-20, 150))], [0.0, 1.0, -float(rng.integers(-20, 110))]])
+        ref = cv2.warpAffine(src, m, (64, 64), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        assert np.array_equal(_warp_linear(src, m, 64), ref)
+        pair = _patch_pair(src, m, 32)
+        assert np.array_equal(pair[:, :32], cv2.resize(ref, (32, 32), interpolation=cv2.INTER_AREA))
+        assert np.array_equal(pair[:, 32:], ref[16:48, 16:48])
+
+
 def test_count_parts_counts_what_opencv_labels():
     from rps_perception.features import _count_parts
 

@@ -531,16 +531,20 @@ def turned_patches(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray)
     """The outer patch ([-4 R, 4 R]^2 at 4 px per R) and the inner one ([-2 R, 2 R]^2 at 8 px per R)
     side by side, (PATCH_SIZE, 2 PATCH_SIZE): one warp at the inner patch's resolution, of which the
     outer patch is the area-averaged half and the inner one the middle."""
-    fine = turned_patch(grey, cand, crop_to_frame, CROP_RADII, 2 * PATCH_SIZE)
-    q = PATCH_SIZE // 2
-    outer = cv2.resize(fine, (PATCH_SIZE, PATCH_SIZE), interpolation=cv2.INTER_AREA)
-    return np.hstack([outer, fine[q : q + PATCH_SIZE, q : q + PATCH_SIZE]])
+    return _patch_pair(grey, _to_patch(cand, crop_to_frame, CROP_RADII, 2 * PATCH_SIZE), PATCH_SIZE)
 
 
 def turned_patch(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray, half_width: float,
                  size: int = PATCH_SIZE) -> np.ndarray:  # fmt: skip
     """The grey frame over [-half_width R, half_width R]^2 about the palm, in the turned frame of
-    :func:`orientation` (``crop_to_frame``), sampled to size x size."""
+    :func:`orientation` (``crop_to_frame``), sampled to size x size (bilinear, the frame's edge
+    replicated: what cv2.warpAffine gives)."""
+    return _warp_linear(grey, _to_patch(cand, crop_to_frame, half_width, size), size)
+
+
+def _to_patch(cand: Candidate, crop_to_frame: np.ndarray, half_width: float, size: int) -> np.ndarray:
+    """The 2x3 map from frame pixels to the pixels of a size x size patch over [-half_width R,
+    half_width R]^2 in the turned frame."""
     # image px -> crop px: (p - origin) * s ; crop px -> frame units (centre FRAME_SIZE / 2):
     # crop_to_frame ; frame units -> patch px: (u - FRAME_SIZE / 2) * k + size / 2
     # (the 2x3 product written out: a dozen scalar products instead of four small numpy calls)
@@ -548,13 +552,69 @@ def turned_patch(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray, h
     ox, oy = -cand.origin[0] * s, -cand.origin[1] * s
     shift = size / 2 - k * FRAME_SIZE / 2
     (a, b, c), (d, e, f) = crop_to_frame.tolist()
-    to_patch = np.array([
+    return np.array([
         [k * (a * s), k * (b * s), k * (a * ox + b * oy + c) + shift],
         [k * (d * s), k * (e * s), k * (d * ox + e * oy + f) + shift],
     ])  # fmt: skip
-    return cv2.warpAffine(
-        grey, to_patch, (size, size), flags=cv2.INTER_AREA, borderMode=cv2.BORDER_REPLICATE
-    )
+
+
+@njit(cache=True, nogil=True)
+def _warp_linear(src: np.ndarray, m: np.ndarray, size: int) -> np.ndarray:
+    """cv2.warpAffine(src, m, (size, size), flags=INTER_LINEAR, borderMode=BORDER_REPLICATE) of a
+    uint8 image (INTER_AREA, which the warp does not have, is taken as INTER_LINEAR), to the bit,
+    without its call (15 against 25-37 us for 64 x 64): the map inverted as OpenCV inverts it, each patch
+    pixel's source position in OpenCV's fixed point (1/1024 px rounded to 1/32, the rounding
+    offsets its own), and its 2x2 neighbours weighted in 1/32768 and rounded (tested on random
+    maps)."""
+    m0, m1, m2, m3, m4, m5 = m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2]
+    det = m0 * m4 - m1 * m3
+    det = 1.0 / det if det != 0 else 0.0
+    a11, a22 = m4 * det, m0 * det
+    m0, m1, m3, m4 = a11, m1 * -det, m3 * -det, a22
+    m2, m5 = -m0 * m2 - m1 * m5, -m3 * m2 - m4 * m5
+    h, w = src.shape
+    out = np.empty((size, size), np.uint8)
+    adelta = np.empty(size, np.int64)
+    bdelta = np.empty(size, np.int64)
+    for x in range(size):
+        adelta[x] = np.int64(np.rint(m0 * x * 1024))
+        bdelta[x] = np.int64(np.rint(m3 * x * 1024))
+    for y in range(size):
+        x0 = np.int64(np.rint((m1 * y + m2) * 1024)) + 16
+        y0 = np.int64(np.rint((m4 * y + m5) * 1024)) + 16
+        for x in range(size):
+            fx = (x0 + adelta[x]) >> 5  # in 1/32 px
+            fy = (y0 + bdelta[x]) >> 5
+            sx, sy = fx >> 5, fy >> 5
+            tx, ty = np.int32(fx & 31), np.int32(fy & 31)
+            w00, w01 = (32 - ty) * (32 - tx) * 32, (32 - ty) * tx * 32
+            w10, w11 = ty * (32 - tx) * 32, ty * tx * 32
+            if 0 <= sx < w - 1 and 0 <= sy < h - 1:
+                v = (np.int32(src[sy, sx]) * w00 + np.int32(src[sy, sx + 1]) * w01
+                     + np.int32(src[sy + 1, sx]) * w10 + np.int32(src[sy + 1, sx + 1]) * w11)  # fmt: skip
+            else:
+                xa, xb = min(max(sx, 0), w - 1), min(max(sx + 1, 0), w - 1)
+                ya, yb = min(max(sy, 0), h - 1), min(max(sy + 1, 0), h - 1)
+                v = (np.int32(src[ya, xa]) * w00 + np.int32(src[ya, xb]) * w01
+                     + np.int32(src[yb, xa]) * w10 + np.int32(src[yb, xb]) * w11)  # fmt: skip
+            out[y, x] = min(max((v + 16384) >> 15, 0), 255)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _patch_pair(src: np.ndarray, m: np.ndarray, half: int) -> np.ndarray:
+    """(half, 2 half): the 2 half x 2 half warp of :func:`_warp_linear` averaged over 2x2 (as
+    cv2.resize's area average halves it: the rounded mean), then its middle half x half."""
+    fine = _warp_linear(src, m, 2 * half)
+    out = np.empty((half, 2 * half), np.uint8)
+    q = half // 2
+    for y in range(half):
+        for x in range(half):
+            s = (np.int32(fine[2 * y, 2 * x]) + np.int32(fine[2 * y, 2 * x + 1]) + np.int32(fine[2 * y + 1, 2 * x])
+                 + np.int32(fine[2 * y + 1, 2 * x + 1]))  # fmt: skip
+            out[y, x] = (s + 2) >> 2
+            out[y, half + x] = fine[q + y, q + x]
+    return out
 
 
 @njit(cache=True, nogil=True)
@@ -608,3 +668,4 @@ def compile_kernels() -> None:
     _shape_vector(np.zeros(3), np.zeros(2), np.ones(7))
     _disc_region(mask, 4, 4, 2, _disc(2), _STEP_X, _STEP_Y)
     _shape_block(mask, mask, 4.0, 4.0, 1.0, 4, 4, 4, _disc(4), 1, 64, False, 64.0, 1.0, 160.0)
+    _patch_pair(mask, np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]), 4)
