@@ -113,6 +113,65 @@ def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) ->
     return out
 
 
+_ANY_VALUE = np.ones(256, np.bool_)  # _joined_runs: every non-zero value counts
+
+
+@njit(cache=True, nogil=True)
+def _joined_runs(img: np.ndarray, wanted: np.ndarray, by_value: bool) -> tuple:
+    """The runs of non-zero values ``v`` with ``wanted[v]`` along the rows of the uint8 ``img``
+    (row, first and last column, value; in row order), and for each the index of the first run of
+    its 8-connected part (runs joined by union-find, the smaller index the root).  With
+    ``by_value``, a run and a part hold one value (a run ends where the value changes); without,
+    all non-zero values are one (and a run's value is 1).  The first run of a part holds the
+    first of its pixels a row-by-row scan meets."""
+    h, w = img.shape
+    cap = h * ((w + 1) // 2) + 1
+    run_y = np.empty(cap, np.int64)
+    run_x0 = np.empty(cap, np.int64)
+    run_x1 = np.empty(cap, np.int64)
+    run_v = np.empty(cap, np.int64)
+    root = np.empty(cap, np.int64)
+    n = 0
+    prev_lo = prev_hi = 0  # the previous row's runs: [prev_lo, prev_hi)
+    for y in range(h):
+        row_lo = n
+        x = 0
+        while x < w:
+            v = img[y, x]
+            if v == 0 or not wanted[v]:
+                x += 1
+                continue
+            x0 = x
+            if by_value:
+                while x < w and img[y, x] == v:
+                    x += 1
+            else:
+                v = 1
+                while x < w and img[y, x] != 0:
+                    x += 1
+            run_y[n], run_x0[n], run_x1[n], run_v[n], root[n] = y, x0, x - 1, v, n
+            for q in range(prev_lo, prev_hi):  # 8-connected: the previous row's runs from x0 - 1 to x
+                if run_x0[q] > x:
+                    break
+                if run_x1[q] >= x0 - 1 and run_v[q] == v:
+                    a, b = n, q
+                    while root[a] != a:
+                        root[a] = root[root[a]]
+                        a = root[a]
+                    while root[b] != b:
+                        root[b] = root[root[b]]
+                        b = root[b]
+                    if a < b:
+                        root[b] = a
+                    elif b < a:
+                        root[a] = b
+            n += 1
+        prev_lo, prev_hi = row_lo, n
+    for r in range(n):  # every run straight to its root (roots come before their runs)
+        root[r] = root[root[r]]
+    return run_y[:n], run_x0[:n], run_x1[:n], run_v[:n], root[:n]
+
+
 @njit(cache=True, nogil=True)
 def _largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tuple[np.ndarray, np.ndarray]:
     """The ``max_regions`` largest 8-connected parts of the non-zero pixels of ``mask`` that have
@@ -123,42 +182,8 @@ def _largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tu
     cv2.connectedComponentsWithStats and a stable sort by area (tested), from runs of pixels
     joined by union-find, without a label per pixel or statistics for every speck."""
     h, w = mask.shape
-    cap = h * ((w + 1) // 2) + 1
-    run_y = np.empty(cap, np.int64)
-    run_x0 = np.empty(cap, np.int64)
-    run_x1 = np.empty(cap, np.int64)
-    parent = np.empty(cap, np.int64)
-    n = 0
-    prev_lo = prev_hi = 0  # the previous row's runs: [prev_lo, prev_hi)
-    for y in range(h):
-        row_lo = n
-        x = 0
-        while x < w:
-            if mask[y, x] == 0:
-                x += 1
-                continue
-            x0 = x
-            while x < w and mask[y, x] != 0:
-                x += 1
-            run_y[n], run_x0[n], run_x1[n], parent[n] = y, x0, x - 1, n
-            # 8-connected to the previous row's runs that reach from x0 - 1 to x
-            for q in range(prev_lo, prev_hi):
-                if run_x0[q] > x:
-                    break
-                if run_x1[q] >= x0 - 1:
-                    a, b = n, q  # union, keeping the smaller index as the root
-                    while parent[a] != a:
-                        parent[a] = parent[parent[a]]
-                        a = parent[a]
-                    while parent[b] != b:
-                        parent[b] = parent[parent[b]]
-                        b = parent[b]
-                    if a < b:
-                        parent[b] = a
-                    elif b < a:
-                        parent[a] = b
-            n += 1
-        prev_lo, prev_hi = row_lo, n
+    run_y, run_x0, run_x1, _, root = _joined_runs(mask, _ANY_VALUE, False)
+    n = run_y.shape[0]
     area = np.zeros(n, np.int64)
     x_lo = np.full(n, w, np.int64)
     x_hi = np.full(n, -1, np.int64)
@@ -167,22 +192,19 @@ def _largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tu
     first_block = np.full(n, h * w, np.int64)
     bw_blocks = (w + 1) // 2
     for r in range(n):
-        root = r
-        while parent[root] != root:
-            root = parent[root]
-        parent[r] = root
-        area[root] += run_x1[r] - run_x0[r] + 1
-        x_lo[root] = min(x_lo[root], run_x0[r])
-        x_hi[root] = max(x_hi[root], run_x1[r])
-        y_lo[root] = min(y_lo[root], run_y[r])
-        y_hi[root] = max(y_hi[root], run_y[r])
-        first_block[root] = min(first_block[root], (run_y[r] // 2) * bw_blocks + run_x0[r] // 2)
+        c = root[r]
+        area[c] += run_x1[r] - run_x0[r] + 1
+        x_lo[c] = min(x_lo[c], run_x0[r])
+        x_hi[c] = max(x_hi[c], run_x1[r])
+        y_lo[c] = min(y_lo[c], run_y[r])
+        y_hi[c] = max(y_hi[c], run_y[r])
+        first_block[c] = min(first_block[c], (run_y[r] // 2) * bw_blocks + run_x0[r] // 2)
     chosen = np.empty(max_regions, np.int64)
     k = 0
     while k < max_regions:  # the largest left (the first block first on a tie), if large enough
         best = -1
         for r in range(n):
-            if parent[r] != r or area[r] < min_area:
+            if root[r] != r or area[r] < min_area:
                 continue
             taken = False
             for j in range(k):
@@ -203,7 +225,7 @@ def _largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tu
         stats[j, 2], stats[j, 3], stats[j, 4] = x_hi[c] - x_lo[c] + 1, y_hi[c] - y_lo[c] + 1, area[c]
     for r in range(n):
         for j in range(k):
-            if parent[r] == chosen[j]:
+            if root[r] == chosen[j]:
                 for x in range(run_x0[r], run_x1[r] + 1):
                     picked[run_y[r], x] = j + 1
     return picked, stats
@@ -456,7 +478,9 @@ def _opened_parts(cluster: np.ndarray, wanted: np.ndarray, s: float, min_area: f
     """
     h, w = cluster.shape
     eroded = np.zeros((h, w), np.bool_)
-    opened = np.zeros((h, w), np.int64)
+    opened = np.zeros((h, w), np.uint8)
+    wanted_values = np.zeros(256, np.bool_)
+    wanted_values[: wanted.shape[0]] = wanted
     for y in range(h):
         for x in range(w):
             k = cluster[y, x]
@@ -473,47 +497,41 @@ def _opened_parts(cluster: np.ndarray, wanted: np.ndarray, s: float, min_area: f
                                          or (x > 0 and eroded[y, x - 1] and cluster[y, x - 1] == k)
                                          or (x < w - 1 and eroded[y, x + 1] and cluster[y, x + 1] == k)):  # fmt: skip
                 opened[y, x] = k
-    labels = np.zeros((h, w), np.int32)
-    stats = np.zeros((h * w // 2 + 1, 5), np.int64)
-    stack = np.empty((h * w, 2), np.int64)
+    run_y, run_x0, run_x1, run_v, root = _joined_runs(opened, wanted_values, True)
+    runs = run_y.shape[0]
+    size = np.zeros(runs, np.int64)
+    for r in range(runs):
+        size[root[r]] += run_x1[r] - run_x0[r] + 1
+    number = np.zeros(runs, np.int64)  # each kept part's number, at its root
     n = 0
-    for k in range(1, wanted.shape[0]):
+    for k in range(1, wanted.shape[0]):  # cluster by cluster, each in the order a scan meets them
         if not wanted[k]:
             continue
-        for y0 in range(h):
-            for x0 in range(w):
-                if opened[y0, x0] != k or labels[y0, x0] != 0:
-                    continue
-                n += 1  # a new component: flood it (8-connected), then keep it or clear it
-                labels[y0, x0] = n
-                top, size, x_lo, x_hi, y_lo, y_hi = 1, 0, x0, x0, y0, y0
-                stack[0, 0], stack[0, 1] = y0, x0
-                while top > 0:
-                    top -= 1
-                    y, x = stack[top, 0], stack[top, 1]
-                    size += 1
-                    x_lo, x_hi, y_lo, y_hi = min(x_lo, x), max(x_hi, x), min(y_lo, y), max(y_hi, y)
-                    for dy in range(-1, 2):
-                        for dx in range(-1, 2):
-                            yy, xx = y + dy, x + dx
-                            if 0 <= yy < h and 0 <= xx < w and opened[yy, xx] == k and labels[yy, xx] == 0:
-                                labels[yy, xx] = n
-                                stack[top, 0], stack[top, 1] = yy, xx
-                                top += 1
-                if size / (s * s) >= min_area and size < max_px:
-                    stats[n - 1, 0], stats[n - 1, 1] = x_lo, y_lo
-                    stats[n - 1, 2], stats[n - 1, 3], stats[n - 1, 4] = x_hi - x_lo + 1, y_hi - y_lo + 1, size
-                else:  # too small or the whole region again: its pixels are no part
-                    for y in range(y_lo, y_hi + 1):
-                        for x in range(x_lo, x_hi + 1):
-                            if labels[y, x] == n:
-                                labels[y, x] = -1
-                    n -= 1
-    for y in range(h):
-        for x in range(w):
-            if labels[y, x] < 0:
-                labels[y, x] = 0
-    return labels, stats[:n].copy()
+        for r in range(runs):
+            if root[r] == r and run_v[r] == k and size[r] / (s * s) >= min_area and size[r] < max_px:
+                n += 1
+                number[r] = n
+    labels = np.zeros((h, w), np.int32)
+    stats = np.empty((n, 5), np.int64)
+    x_lo = np.full(n, w, np.int64)
+    x_hi = np.full(n, -1, np.int64)
+    y_lo = np.full(n, h, np.int64)
+    y_hi = np.full(n, -1, np.int64)
+    for r in range(runs):
+        lab = number[root[r]]
+        if lab == 0:
+            continue
+        i = lab - 1
+        x_lo[i], x_hi[i] = min(x_lo[i], run_x0[r]), max(x_hi[i], run_x1[r])
+        y_lo[i], y_hi[i] = min(y_lo[i], run_y[r]), max(y_hi[i], run_y[r])
+        for x in range(run_x0[r], run_x1[r] + 1):
+            labels[run_y[r], x] = lab
+    for r in range(runs):
+        if root[r] == r and number[r] > 0:
+            i = number[r] - 1
+            stats[i, 0], stats[i, 1] = x_lo[i], y_lo[i]
+            stats[i, 2], stats[i, 3], stats[i, 4] = x_hi[i] - x_lo[i] + 1, y_hi[i] - y_lo[i] + 1, size[r]
+    return labels, stats
 
 
 @njit(cache=True, nogil=True)
