@@ -748,6 +748,20 @@ def test_chamfer_distance_is_opencvs_to_an_ulp():
     assert exact >= 150  # equal to the bit on most
 
 
+def test_joined_runs_of_changing_values_fill_every_pixel_of_a_row():
+    from rps_perception.hand_finder import _joined_runs
+
+    img = np.tile(np.array([1, 2], np.uint8), (5, 7))  # every pixel a run of its own value
+    run_y, run_x0, run_x1, run_v, root = _joined_runs(img, np.ones(256, np.bool_), True)
+    assert len(run_y) == img.size and (run_x0 == run_x1).all()
+    # each column of 1s is a part of its own: the 2s between keep them apart
+    _, labels = cv2.connectedComponents((img == 1).astype(np.uint8), connectivity=8)
+    parts_of_1 = {int(r) for r, v in zip(root, run_v, strict=True) if v == 1}
+    assert len(parts_of_1) == labels.max()
+    run_y, *_ = _joined_runs(img, np.ones(256, np.bool_), False)
+    assert len(run_y) == img.shape[0]  # by no value: one run a row
+
+
 def test_palm_of_a_region_at_the_edge_is_the_widest_point_farthest_from_it():
     from rps_perception.hand_finder import _farthest_from_contact
 

@@ -125,7 +125,7 @@ def _joined_runs(img: np.ndarray, wanted: np.ndarray, by_value: bool) -> tuple:
     all non-zero values are one (and a run's value is 1).  The first run of a part holds the
     first of its pixels a row-by-row scan meets."""
     h, w = img.shape
-    cap = h * ((w + 1) // 2) + 1
+    cap = h * w + 1 if by_value else h * ((w + 1) // 2) + 1  # runs a row can hold at most
     run_y = np.empty(cap, np.int64)
     run_x0 = np.empty(cap, np.int64)
     run_x1 = np.empty(cap, np.int64)
