@@ -698,6 +698,8 @@ def test_kmeans_gives_opencvs_centres_bit_for_bit():
             cv2.setRNGSeed(seed)
             _, _, ref = cv2.kmeans(data, k, None, (crit[0], iters, eps), 1, cv2.KMEANS_PP_CENTERS)
             assert np.array_equal(kmeans_pp(data, k, iters, eps, seed), ref), (len(data), seed)
+    with pytest.raises(ValueError, match="k_n"):
+        kmeans_pp(np.zeros((2, 3), np.float32), 3, 10, 1.0, 1)  # fewer rows than clusters
 
 
 def test_opened_parts_equal_opencv_opening_and_components_cluster_by_cluster():

@@ -91,6 +91,8 @@ def kmeans_pp(data: np.ndarray, k_n: int, max_iter: int, eps: float, seed: int) 
     float32 with n >= k_n.  Lloyd's iterations stop after ``max(max_iter, 2)`` passes or once no
     centre moves by more than ``eps``; an empty cluster takes the farthest row of the largest."""
     n, dims = data.shape
+    if k_n < 1 or n < k_n:
+        raise ValueError("kmeans_pp: needs at least k_n >= 1 rows")  # as cv2.kmeans refuses it
     state = np.uint64(seed) if seed != 0 else _LOW32  # cv::RNG(0) starts from 0xffffffff
     chosen, state = _pp_centres(data, k_n, state)
     centres = np.empty((k_n, dims), np.float32)
