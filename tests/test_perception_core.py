@@ -290,9 +290,10 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
         own_scores = clf.scores(classifier.described_candidates(own, frame)[1])
         wanted = classifier.other_palm_wanted(clf.margins(own_scores)[1])
         expect = own + [c.other_palm() for c, w in zip(own, wanted, strict=True) if w and c.widest is not None]
-        scored, scores = clf._palms_scored(own, frame)
+        scored, scores, cls, margin = clf._palms_scored(own, frame)
         assert [c.centre for c in scored] == [c.centre for c in expect]
         assert np.allclose(scores, clf.scores(classifier.described_candidates(expect, frame)[1]), atol=1e-4)
+        assert all(np.array_equal(a, b) for a, b in zip((cls, margin), clf.margins(scores), strict=True))
         other_palms += len(scored) - len(own)
         large = any(r.area >= classifier.SPLIT_MIN_AREA for r in frame.regions)
         split = bool(calls)

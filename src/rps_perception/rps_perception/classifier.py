@@ -394,7 +394,13 @@ class GestureClassifier:
         """(label, chosen candidate, margin, its scores) for a frame's candidates' ELM scores."""
         if len(scores) == 0:
             return NONE, None, -np.inf, None
-        cls, margin = self.margins(scores)
+        return self._decided(scores, *self.margins(scores))
+
+    def _decided(self, scores: np.ndarray, cls: np.ndarray,
+                 margin: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:  # fmt: skip
+        """:meth:`decide_scores` from the rows' scores and their margins (:meth:`margins`)."""
+        if len(scores) == 0:
+            return NONE, None, -np.inf, None
         k = int(np.argmax(margin))
         if margin[k] <= self.min_margin:
             return NONE, k, float(margin[k]), scores[k]
@@ -449,28 +455,35 @@ class GestureClassifier:
         hand by more than ``retry_margin`` on a retry."""
         return label != NONE and (look == 0 or margin > self.retry_margin)
 
-    def _palms_scored(self, cands: list[Candidate], frame: FrameRegions) -> tuple[list[Candidate], np.ndarray]:
+    def _palms_scored(self, cands: list[Candidate],
+                      frame: FrameRegions) -> tuple[list[Candidate], np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
         """Candidates and their scores, followed by the other palms (and their scores) of those
-        that have one and want it read (:func:`other_palm_wanted`)."""
+        that have one and want it read (:func:`other_palm_wanted`); and every row's best hand
+        class and margin (:meth:`margins`)."""
         scores = self._candidate_scores(cands, frame)
-        wanted = other_palm_wanted(self.margins(scores)[1])
+        cls, margin = self.margins(scores)
+        wanted = other_palm_wanted(margin)
         others = [o for c, w in zip(cands, wanted, strict=True) if w and (o := c.other_palm()) is not None]
         if not others:
-            return cands, scores
-        return cands + others, np.concatenate([scores, self._candidate_scores(others, frame)])
+            return cands, scores, cls, margin
+        other_scores = self._candidate_scores(others, frame)
+        other_cls, other_margin = self.margins(other_scores)
+        return (cands + others, np.concatenate([scores, other_scores]), np.concatenate([cls, other_cls]),
+                np.concatenate([margin, other_margin]))  # fmt: skip
 
     def _look(self, frame: FrameRegions) -> GestureResult:
         """The answer from one skin mask's regions (and their colour parts if needed)."""
-        cands, scores = self._palms_scored(region_candidate_list(frame), frame)
-        confident = len(scores) > 0 and float(self.margins(scores)[1].max()) > SPLIT_SKIP_MARGIN
+        cands, scores, cls, margin = self._palms_scored(region_candidate_list(frame), frame)
+        confident = len(scores) > 0 and float(margin.max()) > SPLIT_SKIP_MARGIN
         if not confident and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
-            parts, part_scores = self._palms_scored(part_candidate_list(frame), frame)
+            parts, part_scores, part_cls, part_margin = self._palms_scored(part_candidate_list(frame), frame)
             if parts:
                 cands = cands + parts
                 scores = np.concatenate([scores, part_scores])
-        label, k, margin, best = self.decide_scores(scores)
+                cls, margin = np.concatenate([cls, part_cls]), np.concatenate([margin, part_margin])
+        label, k, best_margin, best = self._decided(scores, cls, margin)
         named = {} if best is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), best, strict=True)}
         box = None
         if label != NONE and k is not None:
             box = tuple(int(round(v / WORK_SCALE)) for v in cands[k].box)
-        return GestureResult(label, margin, box, named)
+        return GestureResult(label, best_margin, box, named)

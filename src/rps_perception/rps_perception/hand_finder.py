@@ -404,11 +404,10 @@ def _split_by_colour(region: np.ndarray, crop: np.ndarray, origin: tuple[int, in
     # an opening only shrinks: a cluster with too few pixels cannot hold a part large enough
     wanted = counts / (s * s) >= min_area
     labels, stats = _opened_parts(cluster, wanted, s, min_area, SPLIT_MAX_SHARE * region_area)
-    parts = [(int(st[4]), labels, lab, st) for lab, st in enumerate(stats, start=1)]  # (area, labels, label, box)
-    parts.sort(key=lambda p: (-p[0], int(p[3][1]), int(p[3][0])))  # the largest first; equal ones from the top left
+    parts = [(st[4], lab, st) for lab, st in enumerate(stats.tolist(), start=1)]  # (area, label, box)
+    parts.sort(key=lambda p: (-p[0], p[2][1], p[2][0]))  # the largest first; equal ones from the top left
     out = []
-    for parea, labels, lab, st in parts[:MAX_SPLIT_PARTS]:
-        px, py, pw, ph = (int(v) for v in st[:4])
+    for parea, lab, (px, py, pw, ph, _) in parts[:MAX_SPLIT_PARTS]:
         sub = (labels[py : py + ph, px : px + pw] == lab).astype(np.uint8)
         ox, oy = origin[0] + int(round(px / s)), origin[1] + int(round(py / s))
         sides = (ox <= 0, oy <= 0, ox + pw / s >= image_size[0] - 1, oy + ph / s >= image_size[1] - 1)
