@@ -600,7 +600,7 @@ def test_hull_measures_and_shape_vector_match_opencv_and_numpy():
 
 
 def test_filled_crop_matches_opencv_padding_and_flood_fill():
-    from rps_perception.hand_finder import _filled_crop
+    from rps_perception.image_kernels import filled_crop
 
     rng = np.random.default_rng(11)
     for density in (0.0, 0.2, 0.5, 0.7):
@@ -609,13 +609,13 @@ def test_filled_crop_matches_opencv_padding_and_flood_fill():
             padded = cv2.copyMakeBorder(region, 2, 2, 2, 2, cv2.BORDER_CONSTANT, value=0)
             flood = padded.copy()
             cv2.floodFill(flood, np.zeros((padded.shape[0] + 2, padded.shape[1] + 2), np.uint8), (0, 0), 2)
-            filled, holes, filled_px, hole_px = _filled_crop(region, 2)
+            filled, holes, filled_px, hole_px = filled_crop(region, 2)
             assert np.array_equal(filled, (flood != 2).astype(np.uint8))
             assert np.array_equal(holes, filled - padded)
             assert (filled_px, hole_px) == (np.count_nonzero(filled), np.count_nonzero(holes))
     ring = np.zeros((9, 9), np.uint8)
     cv2.circle(ring, (4, 4), 3, 1, 1)  # a ring: its inside is a hole, filled
-    filled, holes, _, hole_px = _filled_crop(ring, 1)
+    filled, holes, _, hole_px = filled_crop(ring, 1)
     assert filled[5, 5] == 1 and holes[5, 5] == 1 and filled[0, 0] == 0 and hole_px == np.count_nonzero(holes) > 0
 
 
@@ -732,7 +732,7 @@ def test_opened_parts_equal_opencv_opening_and_components_cluster_by_cluster():
 
 
 def test_chamfer_distance_is_opencvs_to_an_ulp():
-    from rps_perception.hand_finder import _chamfer_distance
+    from rps_perception.image_kernels import chamfer_distance
 
     rng = np.random.default_rng(25)
     exact = 0
@@ -742,7 +742,7 @@ def test_chamfer_distance_is_opencvs_to_an_ulp():
         if i % 3 == 0:
             mask = cv2.dilate(mask, np.ones((5, 5), np.uint8))
         ref = cv2.distanceTransform(mask, cv2.DIST_L2, 3)
-        got = _chamfer_distance(mask)
+        got = chamfer_distance(mask)
         assert got.dtype == np.float32 and got.shape == ref.shape
         finite = ref < 1e30  # no zero pixel at all: both leave the far value
         assert np.array_equal(finite, got < 1e30) and np.array_equal(got == 0, ref == 0)
@@ -752,16 +752,16 @@ def test_chamfer_distance_is_opencvs_to_an_ulp():
 
 
 def test_joined_runs_of_changing_values_fill_every_pixel_of_a_row():
-    from rps_perception.hand_finder import _joined_runs
+    from rps_perception.image_kernels import joined_runs
 
     img = np.tile(np.array([1, 2], np.uint8), (5, 7))  # every pixel a run of its own value
-    run_y, run_x0, run_x1, run_v, root = _joined_runs(img, np.ones(256, np.bool_), True)
+    run_y, run_x0, run_x1, run_v, root = joined_runs(img, np.ones(256, np.bool_), True)
     assert len(run_y) == img.size and (run_x0 == run_x1).all()
     # each column of 1s is a part of its own: the 2s between keep them apart
     _, labels = cv2.connectedComponents((img == 1).astype(np.uint8), connectivity=8)
     parts_of_1 = {int(r) for r, v in zip(root, run_v, strict=True) if v == 1}
     assert len(parts_of_1) == labels.max()
-    run_y, *_ = _joined_runs(img, np.ones(256, np.bool_), False)
+    run_y, *_ = joined_runs(img, np.ones(256, np.bool_), False)
     assert len(run_y) == img.shape[0]  # by no value: one run a row
 
 
@@ -888,7 +888,7 @@ def test_members_sharing_a_layer_are_taken_together_with_the_same_activations():
 
 
 def test_largest_components_are_opencvs_regions_in_its_order():
-    from rps_perception.hand_finder import _largest_components
+    from rps_perception.image_kernels import largest_components
 
     rng = np.random.default_rng(27)
     for trial in range(300):
@@ -902,7 +902,7 @@ def test_largest_components_are_opencvs_regions_in_its_order():
         max_regions, min_area = int(rng.integers(1, 6)), int(rng.integers(1, 4))
         n, labels, st, _ = cv2.connectedComponentsWithStatsWithAlgorithm(mask, 8, cv2.CV_32S, cv2.CCL_GRANA)
         order = [lab for lab in np.argsort(-st[1:, 4], kind="stable")[:max_regions] + 1 if st[lab, 4] >= min_area]
-        picked, stats = _largest_components(mask, max_regions, min_area)
+        picked, stats = largest_components(mask, max_regions, min_area)
         assert stats.tolist() == [st[lab].tolist() for lab in order]
         for k, lab in enumerate(order, start=1):
             assert np.array_equal(picked == k, labels == lab)
@@ -910,7 +910,8 @@ def test_largest_components_are_opencvs_regions_in_its_order():
 
 
 def test_linear_warp_is_opencvs_warp_affine_to_the_bit():
-    from rps_perception.features import _patch_pair, _warp_linear
+    from rps_perception.features import _patch_pair
+    from rps_perception.image_kernels import warp_linear
 
     rng = np.random.default_rng(28)
     src = rng.integers(0, 256, (120, 160), dtype=np.uint8)
@@ -921,19 +922,19 @@ def test_linear_warp_is_opencvs_warp_affine_to_the_bit():
         if trial % 10 == 0:  # whole-pixel shifts, and patches reaching past the frame's edge
             m = np.array([[1.0, 0.0, -float(rng.integers(-20, 150))], [0.0, 1.0, -float(rng.integers(-20, 110))]])
         ref = cv2.warpAffine(src, m, (64, 64), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        assert np.array_equal(_warp_linear(src, m, 64), ref)
+        assert np.array_equal(warp_linear(src, m, 64), ref)
         pair = _patch_pair(src, m, 32)
         assert np.array_equal(pair[:, :32], cv2.resize(ref, (32, 32), interpolation=cv2.INTER_AREA))
         assert np.array_equal(pair[:, 32:], ref[16:48, 16:48])
 
 
 def test_count_parts_counts_what_opencv_labels():
-    from rps_perception.features import _count_parts
+    from rps_perception.image_kernels import count_parts
 
     rng = np.random.default_rng(24)
     for _ in range(100):
         img = (rng.random(tuple(int(v) for v in rng.integers(1, 40, 2))) < rng.uniform(0.05, 0.7)).astype(np.uint8)
-        assert _count_parts(img) == cv2.connectedComponents(img, connectivity=8)[0] - 1
+        assert count_parts(img) == cv2.connectedComponents(img, connectivity=8)[0] - 1
 
 
 def _claim_four_columns(header: dict, arrays: dict) -> None:

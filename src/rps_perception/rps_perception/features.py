@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 from numba import njit
 
+from rps_perception import image_kernels as K
 from rps_perception.hand_finder import CROP_RADII, Candidate
 
 RING_RADII = np.linspace(1.2, 3.6, 13)  # in R: from just outside the palm to past the fingertips
@@ -225,7 +226,7 @@ def _shape_block(mask: np.ndarray, holes: np.ndarray, cx: float, cy: float, r: f
         hull_area = max(hull_area, 1.0)
     else:
         perimeter = 1.0
-    n_holes = _count_parts(holes) if hole_px else 0
+    n_holes = K.count_parts(holes) if hole_px else 0
     elong = 1.0
     if m00 > 0:
         mu20, mu02, mu11 = mu20 / m00, mu02 / m00, mu11 / m00
@@ -244,35 +245,6 @@ def _shape_block(mask: np.ndarray, holes: np.ndarray, cx: float, cy: float, r: f
     region[10] = cand_area * scale**2 / max(area, 1.0)
     region[11] = r / scale / image_side
     return _shape_vector(profile, region, hu), moments
-
-
-@njit(cache=True, nogil=True)
-def _count_parts(img: np.ndarray) -> int:
-    """The number of 8-connected parts of the non-zero pixels of ``img`` (what
-    cv2.connectedComponents(img, connectivity=8) counts, less the background)."""
-    h, w = img.shape
-    seen = np.zeros((h, w), np.bool_)
-    stack = np.empty((h * w, 2), np.int64)
-    n = 0
-    for y0 in range(h):
-        for x0 in range(w):
-            if img[y0, x0] == 0 or seen[y0, x0]:
-                continue
-            n += 1
-            seen[y0, x0] = True
-            stack[0, 0], stack[0, 1] = y0, x0
-            top = 1
-            while top > 0:
-                top -= 1
-                y, x = stack[top, 0], stack[top, 1]
-                for dy in range(-1, 2):
-                    for dx in range(-1, 2):
-                        yy, xx = y + dy, x + dx
-                        if 0 <= yy < h and 0 <= xx < w and img[yy, xx] != 0 and not seen[yy, xx]:
-                            seen[yy, xx] = True
-                            stack[top, 0], stack[top, 1] = yy, xx
-                            top += 1
-    return n
 
 
 @functools.lru_cache(maxsize=128)
@@ -539,7 +511,7 @@ def turned_patch(grey: np.ndarray, cand: Candidate, crop_to_frame: np.ndarray, h
     """The grey frame over [-half_width R, half_width R]^2 about the palm, in the turned frame of
     :func:`orientation` (``crop_to_frame``), sampled to size x size (bilinear, the frame's edge
     replicated: what cv2.warpAffine gives)."""
-    return _warp_linear(grey, _to_patch(cand, crop_to_frame, half_width, size), size)
+    return K.warp_linear(grey, _to_patch(cand, crop_to_frame, half_width, size), size)
 
 
 def _to_patch(cand: Candidate, crop_to_frame: np.ndarray, half_width: float, size: int) -> np.ndarray:
@@ -559,53 +531,10 @@ def _to_patch(cand: Candidate, crop_to_frame: np.ndarray, half_width: float, siz
 
 
 @njit(cache=True, nogil=True)
-def _warp_linear(src: np.ndarray, m: np.ndarray, size: int) -> np.ndarray:
-    """cv2.warpAffine(src, m, (size, size), flags=INTER_LINEAR, borderMode=BORDER_REPLICATE) of a
-    uint8 image (INTER_AREA, which the warp does not have, is taken as INTER_LINEAR), to the bit,
-    without its call (15 against 25-37 us for 64 x 64): the map inverted as OpenCV inverts it, each patch
-    pixel's source position in OpenCV's fixed point (1/1024 px rounded to 1/32, the rounding
-    offsets its own), and its 2x2 neighbours weighted in 1/32768 and rounded (tested on random
-    maps)."""
-    m0, m1, m2, m3, m4, m5 = m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2]
-    det = m0 * m4 - m1 * m3
-    det = 1.0 / det if det != 0 else 0.0
-    a11, a22 = m4 * det, m0 * det
-    m0, m1, m3, m4 = a11, m1 * -det, m3 * -det, a22
-    m2, m5 = -m0 * m2 - m1 * m5, -m3 * m2 - m4 * m5
-    h, w = src.shape
-    out = np.empty((size, size), np.uint8)
-    adelta = np.empty(size, np.int64)
-    bdelta = np.empty(size, np.int64)
-    for x in range(size):
-        adelta[x] = np.int64(np.rint(m0 * x * 1024))
-        bdelta[x] = np.int64(np.rint(m3 * x * 1024))
-    for y in range(size):
-        x0 = np.int64(np.rint((m1 * y + m2) * 1024)) + 16
-        y0 = np.int64(np.rint((m4 * y + m5) * 1024)) + 16
-        for x in range(size):
-            fx = (x0 + adelta[x]) >> 5  # in 1/32 px
-            fy = (y0 + bdelta[x]) >> 5
-            sx, sy = fx >> 5, fy >> 5
-            tx, ty = np.int32(fx & 31), np.int32(fy & 31)
-            w00, w01 = (32 - ty) * (32 - tx) * 32, (32 - ty) * tx * 32
-            w10, w11 = ty * (32 - tx) * 32, ty * tx * 32
-            if 0 <= sx < w - 1 and 0 <= sy < h - 1:
-                v = (np.int32(src[sy, sx]) * w00 + np.int32(src[sy, sx + 1]) * w01
-                     + np.int32(src[sy + 1, sx]) * w10 + np.int32(src[sy + 1, sx + 1]) * w11)  # fmt: skip
-            else:
-                xa, xb = min(max(sx, 0), w - 1), min(max(sx + 1, 0), w - 1)
-                ya, yb = min(max(sy, 0), h - 1), min(max(sy + 1, 0), h - 1)
-                v = (np.int32(src[ya, xa]) * w00 + np.int32(src[ya, xb]) * w01
-                     + np.int32(src[yb, xa]) * w10 + np.int32(src[yb, xb]) * w11)  # fmt: skip
-            out[y, x] = min(max((v + 16384) >> 15, 0), 255)
-    return out
-
-
-@njit(cache=True, nogil=True)
 def _patch_pair(src: np.ndarray, m: np.ndarray, half: int) -> np.ndarray:
-    """(half, 2 half): the 2 half x 2 half warp of :func:`_warp_linear` averaged over 2x2 (as
+    """(half, 2 half): the 2 half x 2 half warp of :func:`image_kernels.warp_linear` averaged over 2x2 (as
     cv2.resize's area average halves it: the rounded mean), then its middle half x half."""
-    fine = _warp_linear(src, m, 2 * half)
+    fine = K.warp_linear(src, m, 2 * half)
     out = np.empty((half, 2 * half), np.uint8)
     q = half // 2
     for y in range(half):

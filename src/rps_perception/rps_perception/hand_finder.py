@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 from numba import njit
 
+from rps_perception import image_kernels as K
 from rps_perception.kmeans import kmeans_pp
 
 CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm centre:
@@ -99,7 +100,7 @@ class Region:
 
 def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) -> list[Region]:
     """The ``max_regions`` largest connected regions of at least ``min_area`` pixels of a skin mask."""
-    picked, stats = _largest_components(mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8),
+    picked, stats = K.largest_components(mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8),
                                         max_regions, min_area)  # fmt: skip
     h, w = mask.shape
     out: list[Region] = []
@@ -111,124 +112,6 @@ def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) ->
             region = (cv2.resize(region * 255, size, interpolation=cv2.INTER_AREA) > 127).astype(np.uint8)
         out.append(Region(region, (x, y), (bw, bh), s, area, (x == 0, y == 0, x + bw == w, y + bh == h)))
     return out
-
-
-_ANY_VALUE = np.ones(256, np.bool_)  # _joined_runs: every non-zero value counts
-
-
-@njit(cache=True, nogil=True)
-def _joined_runs(img: np.ndarray, wanted: np.ndarray, by_value: bool) -> tuple:
-    """The runs of non-zero values ``v`` with ``wanted[v]`` along the rows of the uint8 ``img``
-    (row, first and last column, value; in row order), and for each the index of the first run of
-    its 8-connected part (runs joined by union-find, the smaller index the root).  With
-    ``by_value``, a run and a part hold one value (a run ends where the value changes); without,
-    all non-zero values are one (and a run's value is 1).  The first run of a part holds the
-    first of its pixels a row-by-row scan meets."""
-    h, w = img.shape
-    cap = h * w + 1 if by_value else h * ((w + 1) // 2) + 1  # runs a row can hold at most
-    run_y = np.empty(cap, np.int64)
-    run_x0 = np.empty(cap, np.int64)
-    run_x1 = np.empty(cap, np.int64)
-    run_v = np.empty(cap, np.int64)
-    root = np.empty(cap, np.int64)
-    n = 0
-    prev_lo = prev_hi = 0  # the previous row's runs: [prev_lo, prev_hi)
-    for y in range(h):
-        row_lo = n
-        x = 0
-        while x < w:
-            v = img[y, x]
-            if v == 0 or not wanted[v]:
-                x += 1
-                continue
-            x0 = x
-            if by_value:
-                while x < w and img[y, x] == v:
-                    x += 1
-            else:
-                v = 1
-                while x < w and img[y, x] != 0:
-                    x += 1
-            run_y[n], run_x0[n], run_x1[n], run_v[n], root[n] = y, x0, x - 1, v, n
-            for q in range(prev_lo, prev_hi):  # 8-connected: the previous row's runs from x0 - 1 to x
-                if run_x0[q] > x:
-                    break
-                if run_x1[q] >= x0 - 1 and run_v[q] == v:
-                    a, b = n, q
-                    while root[a] != a:
-                        root[a] = root[root[a]]
-                        a = root[a]
-                    while root[b] != b:
-                        root[b] = root[root[b]]
-                        b = root[b]
-                    if a < b:
-                        root[b] = a
-                    elif b < a:
-                        root[a] = b
-            n += 1
-        prev_lo, prev_hi = row_lo, n
-    for r in range(n):  # every run straight to its root (roots come before their runs)
-        root[r] = root[root[r]]
-    return run_y[:n], run_x0[:n], run_x1[:n], run_v[:n], root[:n]
-
-
-@njit(cache=True, nogil=True)
-def _largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tuple[np.ndarray, np.ndarray]:
-    """The ``max_regions`` largest 8-connected parts of the non-zero pixels of ``mask`` that have
-    at least ``min_area`` pixels: an image of their numbers (1 = the largest, 0 elsewhere) and
-    their (x, y, w, h, area), largest first.  Parts of equal area keep the order OpenCV's block-
-    based labelling (Grana's, cv2.CCL_GRANA) numbers them in: that of the first 2x2 block, in
-    row order of blocks, that holds a pixel of theirs.  The same regions as
-    cv2.connectedComponentsWithStats and a stable sort by area (tested), from runs of pixels
-    joined by union-find, without a label per pixel or statistics for every speck."""
-    h, w = mask.shape
-    run_y, run_x0, run_x1, _, root = _joined_runs(mask, _ANY_VALUE, False)
-    n = run_y.shape[0]
-    area = np.zeros(n, np.int64)
-    x_lo = np.full(n, w, np.int64)
-    x_hi = np.full(n, -1, np.int64)
-    y_lo = np.full(n, h, np.int64)
-    y_hi = np.full(n, -1, np.int64)
-    first_block = np.full(n, h * w, np.int64)
-    bw_blocks = (w + 1) // 2
-    for r in range(n):
-        c = root[r]
-        area[c] += run_x1[r] - run_x0[r] + 1
-        x_lo[c] = min(x_lo[c], run_x0[r])
-        x_hi[c] = max(x_hi[c], run_x1[r])
-        y_lo[c] = min(y_lo[c], run_y[r])
-        y_hi[c] = max(y_hi[c], run_y[r])
-        first_block[c] = min(first_block[c], (run_y[r] // 2) * bw_blocks + run_x0[r] // 2)
-    chosen = np.empty(max_regions, np.int64)
-    k = 0
-    while k < max_regions:  # the largest left (the first block first on a tie), if large enough
-        best = -1
-        for r in range(n):
-            if root[r] != r or area[r] < min_area:
-                continue
-            taken = False
-            for j in range(k):
-                taken = taken or chosen[j] == r
-            if taken:
-                continue
-            if best < 0 or area[r] > area[best] or (area[r] == area[best] and first_block[r] < first_block[best]):
-                best = r
-        if best < 0:
-            break
-        chosen[k] = best
-        k += 1
-    picked = np.zeros((h, w), np.uint8)
-    stats = np.empty((k, 5), np.int64)
-    for j in range(k):
-        c = chosen[j]
-        stats[j, 0], stats[j, 1] = x_lo[c], y_lo[c]
-        stats[j, 2], stats[j, 3], stats[j, 4] = x_hi[c] - x_lo[c] + 1, y_hi[c] - y_lo[c] + 1, area[c]
-    for r in range(n):
-        for j in range(k):
-            if root[r] == chosen[j]:
-                for x in range(run_x0[r], run_x1[r] + 1):
-                    picked[run_y[r], x] = j + 1
-    return picked, stats
 
 
 def region_candidates(regions: list[Region]) -> list[Candidate]:
@@ -296,75 +179,20 @@ def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,
     )  # fmt: skip
 
 
-_DT_HV = np.float32(0.955)  # OpenCV's 3x3 L2 chamfer steps (distanceTransform, DIST_L2, mask 3)
-_DT_DIAG = np.float32(1.3693)
-_DT_FAR = np.float32(3.4028234663852886e38)  # FLT_MAX: the distance beyond the crop's edge
-
-
-@njit(cache=True, nogil=True)
-def _chamfer_distance(filled: np.ndarray) -> np.ndarray:
-    """cv2.distanceTransform(filled, DIST_L2, 3) without its call: the two float32 chamfer passes
-    with OpenCV's steps.  Equal to OpenCV 4.13's at every pixel but a few, where paths of the same
-    steps in another order meet and OpenCV keeps a sum 1 ulp larger (on 2889 rendered candidates
-    33 got another palm radius or centre; frame accuracy on four sets of 2000 was unchanged)."""
-    h, w = filled.shape
-    t = np.empty((h + 2, w + 2), np.float32)  # one border of _DT_FAR all round
-    t[0, :] = _DT_FAR
-    t[h + 1, :] = _DT_FAR
-    for y in range(h):
-        t[y + 1, 0] = _DT_FAR
-        t[y + 1, w + 1] = _DT_FAR
-        for x in range(w):
-            if filled[y, x] == 0:
-                t[y + 1, x + 1] = 0
-            else:
-                d = t[y, x] + _DT_DIAG
-                u = t[y, x + 1] + _DT_HV
-                if d > u:
-                    d = u
-                u = t[y, x + 2] + _DT_DIAG
-                if d > u:
-                    d = u
-                u = t[y + 1, x] + _DT_HV
-                if d > u:
-                    d = u
-                t[y + 1, x + 1] = d
-    out = np.empty((h, w), np.float32)
-    for y in range(h - 1, -1, -1):
-        for x in range(w - 1, -1, -1):
-            d = t[y + 1, x + 1]
-            if d > _DT_HV:
-                u = t[y + 2, x + 2] + _DT_DIAG
-                if d > u:
-                    d = u
-                u = t[y + 2, x + 1] + _DT_HV
-                if d > u:
-                    d = u
-                u = t[y + 2, x] + _DT_DIAG
-                if d > u:
-                    d = u
-                u = t[y + 1, x + 2] + _DT_HV
-                if d > u:
-                    d = u
-                t[y + 1, x + 1] = d
-            out[y, x] = d
-    return out
-
-
 @njit(cache=True, nogil=True)
 def _palm(region: np.ndarray, pad: int, tie: float, other_separation: float, left: bool, top: bool, right: bool,
           bottom: bool) -> tuple:  # fmt: skip
-    """The padded, hole-filled region, its holes and their pixel counts (:func:`_filled_crop`),
+    """The padded, hole-filled region, its holes and their pixel counts (:func:`image_kernels.filled_crop`),
     its palm (x, y, R) and its widest point (x, y, R) when the palm was moved off it (x = y = R
     = -1 otherwise): in one compiled call.  The palm is the first maximum of the distance
     transform in row order (as cv2.minMaxLoc gives it) or, for a region that reaches the given
     image edges, the point :func:`_farthest_from_contact` finds among those within ``tie`` of it
     (PALM_TIE); the widest point is kept when the two are more than ``other_separation`` (times
     the larger R) apart."""
-    filled, holes, filled_px, hole_px = _filled_crop(region, pad)
+    filled, holes, filled_px, hole_px = K.filled_crop(region, pad)
     if filled_px == 0:
         return filled, holes, filled_px, hole_px, (0.0, 0.0, 0.0), (-1.0, -1.0, -1.0)
-    dist = _chamfer_distance(filled)
+    dist = K.chamfer_distance(filled)
     h, w = dist.shape
     at = 0
     for i in range(1, h * w):
@@ -496,7 +324,7 @@ def _opened_parts(cluster: np.ndarray, wanted: np.ndarray, s: float, min_area: f
                                          or (x > 0 and eroded[y, x - 1] and cluster[y, x - 1] == k)
                                          or (x < w - 1 and eroded[y, x + 1] and cluster[y, x + 1] == k)):  # fmt: skip
                 opened[y, x] = k
-    run_y, run_x0, run_x1, run_v, root = _joined_runs(opened, wanted_values, True)
+    run_y, run_x0, run_x1, run_v, root = K.joined_runs(opened, wanted_values, True)
     runs = run_y.shape[0]
     size = np.zeros(runs, np.int64)
     for r in range(runs):
@@ -609,46 +437,6 @@ def compile_kernels() -> None:
     _nearest_centre(np.zeros((3, 3, 3), np.uint8), np.ones((3, 3), np.uint8), 0.5, np.zeros((2, 3), np.float32))
     kmeans_pp(np.arange(12, dtype=np.float32).reshape(4, 3), 2, 10, 1.0, 1)
     _opened_parts(np.ones((3, 3), np.uint8), np.ones(2, np.bool_), 1.0, 1.0, 10.0)
-    _filled_crop(np.zeros((3, 3), np.uint8), 2)
+    K.filled_crop(np.zeros((3, 3), np.uint8), 2)
     _palm(np.ones((3, 3), np.uint8), 2, 0.8, 0.5, True, False, False, False)
-    _largest_components(np.ones((3, 3), np.uint8), 3, 1)
-
-
-@njit(cache=True, nogil=True)
-def _filled_crop(region: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """The region (non-zero pixels) padded by ``pad`` zero pixels on every side with its interior
-    holes filled, uint8 0/1; its holes alone; and the pixel counts of both.  A pixel is outside
-    when it is 4-connected to the padded corner through zero pixels (cv2.copyMakeBorder and
-    cv2.floodFill's fill from (0, 0), without their call costs); every other pixel is the
-    filled region, and those of them that are zero in ``region`` are its holes."""
-    h, w = region.shape
-    hp, wp = h + 2 * pad, w + 2 * pad
-    out = np.ones((hp, wp), np.uint8)
-    stack = np.empty((hp * wp, 2), np.int32)
-    out[0, 0] = 0
-    stack[0, 0], stack[0, 1] = 0, 0
-    top = 1
-    while top > 0:
-        top -= 1
-        y, x = int(stack[top, 0]), int(stack[top, 1])
-        for k in range(4):
-            yy = y + (k == 1) - (k == 0)
-            xx = x + (k == 3) - (k == 2)
-            if 0 <= yy < hp and 0 <= xx < wp and out[yy, xx] == 1:
-                ry, rx = yy - pad, xx - pad
-                if 0 <= ry < h and 0 <= rx < w and region[ry, rx] != 0:
-                    continue
-                out[yy, xx] = 0
-                stack[top, 0], stack[top, 1] = yy, xx
-                top += 1
-    holes = np.zeros((hp, wp), np.uint8)
-    filled_px = hole_px = 0
-    for y in range(hp):
-        for x in range(wp):
-            if out[y, x]:
-                filled_px += 1
-                ry, rx = y - pad, x - pad
-                if not (0 <= ry < h and 0 <= rx < w and region[ry, rx] != 0):
-                    holes[y, x] = 1
-                    hole_px += 1
-    return out, holes, filled_px, hole_px
+    K.largest_components(np.ones((3, 3), np.uint8), 3, 1)
