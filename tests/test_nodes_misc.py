@@ -1,4 +1,10 @@
-"""The remaining nodes in-process: parameters refused by name, the clock, the driver and the tutor."""
+"""The remaining nodes in-process: parameters refused by name, the clock, the driver and the tutor;
+and node_main's shutdown watchdog (in a subprocess)."""
+
+import os
+import subprocess
+import sys
+import time
 
 import pytest
 from rclpy.node import Node
@@ -14,7 +20,7 @@ from rps_tutor_sim.tutor_node import TutorNode
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32MultiArray, String
 
-from rps_interfaces import topics
+from rps_interfaces import node_main, topics
 
 
 @pytest.mark.parametrize(
@@ -82,3 +88,25 @@ def test_driver_counts_raises_and_plays_and_the_tutor_shows_and_presses():
         assert len(tutor.tutor.log) == 1 and got["skin"], tutor.tutor.log
         for n in (game, tutor, probe, clock.node):
             n.destroy_node()
+
+
+_HUNG_TEARDOWN = """
+import time, rclpy
+from rclpy.node import Node
+from rps_interfaces import node_main
+rclpy.try_shutdown = lambda *a, **k: time.sleep(60)  # the middleware's teardown hangs
+code = node_main.spin_node(lambda: Node("hung_teardown"), name="hung", until=lambda node: True)
+print("returned", code)
+"""
+
+
+def test_a_node_whose_middleware_teardown_hangs_ends_itself_and_says_so():
+    started = time.monotonic()
+    proc = subprocess.run([sys.executable, "-c", _HUNG_TEARDOWN], capture_output=True, text=True, timeout=60,
+                          env=os.environ.copy())  # fmt: skip
+    took = time.monotonic() - started
+    assert proc.returncode == 0, proc.stderr  # cleaned up first: nothing lost, so not a failure
+    assert "hung: the middleware's shutdown did not finish" in proc.stderr
+    assert "returned" not in proc.stdout  # it did not wait out the hang
+    assert node_main.TEARDOWN_GRACE_S <= took < node_main.TEARDOWN_GRACE_S + 20  # well before 60 s
+    assert node_main.TEARDOWN_GRACE_S < 10  # session.sh SIGKILLs 10 s after SIGTERM

@@ -19,7 +19,12 @@ from typing import Any
 
 from rps_interfaces.ros_params import ParameterValueError
 
-SHUTDOWN_GRACE_S = 20.0  # s the DDS teardown may take after the node's own cleanup; then exit anyway
+CLEANUP_GRACE_S = 20.0  # s the node's own cleanup (bag closed, checkpoint written) may take; then
+#   exit anyway, with code 1
+TEARDOWN_GRACE_S = 3.0  # s the middleware's teardown may take after that cleanup; then exit with
+#   code 0 (nothing is lost by then).  Under session.sh's 10 s before SIGKILL: a session's last
+#   run (2026-12-17, session 13) had one node killed there, with the bag closed and the checkpoint
+#   written, and no word in its log of which one or why; now it says so and exits itself
 SPIN_TIMEOUT_S = 0.1  # s the main loop waits for work before it looks for a stop signal again: the
 #   longest a SIGINT or SIGTERM waits to be acted on (a wake-up costs some microseconds)
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -57,19 +62,31 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
     finally:
         # the node's own cleanup (bag closed, checkpoint written) runs first; if the middleware's
         # teardown then hangs (seen once under heavy load), a watchdog ends the process
-        cleaned = threading.Event()
-        watchdog = threading.Timer(SHUTDOWN_GRACE_S, _force_exit, args=(name, cleaned))
-        watchdog.daemon = True
+        cleaned, done = threading.Event(), threading.Event()
+        watchdog = threading.Thread(target=_watch_shutdown, args=(name, cleaned, done), daemon=True)
         watchdog.start()
-        if node is not None:
-            node.destroy_node()
-        cleaned.set()
-        rclpy.try_shutdown()
+        try:
+            if node is not None:
+                node.destroy_node()
+        finally:
+            cleaned.set()
+            try:
+                rclpy.try_shutdown()
+            finally:
+                done.set()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     return 0
 
 
-def _force_exit(name: str, cleaned: threading.Event) -> None:
-    print(f"{name}: shutdown did not finish within {SHUTDOWN_GRACE_S:g} s; exiting", file=sys.stderr, flush=True)
-    os._exit(0 if cleaned.is_set() else 1)
+def _watch_shutdown(name: str, cleaned: threading.Event, done: threading.Event) -> None:
+    """End the process if its cleanup takes over CLEANUP_GRACE_S (exit 1), or the teardown after
+    it (``done`` not set) over TEARDOWN_GRACE_S (exit 0), saying which node and which stage."""
+    if not cleaned.wait(CLEANUP_GRACE_S):
+        print(f"{name}: its cleanup did not finish within {CLEANUP_GRACE_S:g} s; exiting", file=sys.stderr, flush=True)
+        os._exit(1)
+    if done.wait(TEARDOWN_GRACE_S):
+        return  # shut down in time: the caller goes on
+    print(f"{name}: the middleware's shutdown did not finish within {TEARDOWN_GRACE_S:g} s of the node's "
+          "cleanup; exiting", file=sys.stderr, flush=True)  # fmt: skip
+    os._exit(0)
