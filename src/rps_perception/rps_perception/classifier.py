@@ -57,13 +57,9 @@ MIN_PALM_RADIUS = 8.0  # camera px: regions whose widest inscribed circle is sma
 #   described at all; the smallest rendered palm has 9.3 (a 24 px palm), and this drops 18 %
 #   of the other candidates (speckle, thin arms, bits of clutter)
 WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
-MIN_MARGIN = 0.3  # a candidate is a hand when its best hand score beats its none score by more
+MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its none score by more
 #   than this.  Least-squares scores lean to none, the class of most training regions; the class
-#   weights (training.CLASS_BALANCE = 0.7) correct that in the fit.  With the model of session 13
-#   (2026-12-17), means over seeds 2, 3, 4 and unseen seed-1 frames (2000 each), with the
-#   retries: 0 / 0.1 / 0.2 / 0.3 / 0.4 / 0.5 gave 0.9541 / 0.9547 / 0.9557 / 0.9564 / 0.9566 /
-#   0.9551, and a fresh seed 5 0.9515 / - / - / 0.9525 / 0.9530 at 0.1 / 0.3 / 0.4, with none
-#   recall 0.986 -> 0.990 from 0.1 to 0.3: 0.3, the plateau's low end (0.1 until then).  With the joint output layer
+#   weights (training.CLASS_BALANCE = 0.7) correct that in the fit.  With the joint output layer
 #   (training.JOINT_OUTPUT), on 2000 seed-1 frames the model never saw (frames 40000-79999, every
 #   20th), with the retries: 0 / 0.1 / 0.2 gave 0.9410 / 0.9430 / 0.9435 at the retry margin 0.4,
 #   and seeds 2, 3 and 4 agreed within a frame or two (0.9410 / 0.9420 / 0.9418 on average).
