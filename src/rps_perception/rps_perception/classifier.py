@@ -66,7 +66,11 @@ MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its non
 #   0.1 keeps a frame without a hand called so about 98 times in 100 (the robot sees no hand
 #   most of the time, and every false hand is a move that was not made).  (With the mean of the
 #   members' scores, 0 / -0.1 gave 0.8995 / 0.9003 at none recall 0.979 / 0.968.)  Re-check after
-#   a retrain, with RETRY_MIN_MARGIN
+#   a retrain, with RETRY_MIN_MARGIN.  With the model of session 13 (2026-12-17), four-set means
+#   (seeds 2, 3, 4, unseen seed 1) 0 / 0.1 / 0.2 / 0.3 / 0.4 / 0.5 gave 0.9541 / 0.9547 / 0.9557 /
+#   0.9564 / 0.9566 / 0.9551 a frame; but the README's session at 0.3 left 9 trials unperceived
+#   in both of two runs against 6 in both at 0.1 (a showing needs stable_frames frames above it):
+#   0.1 stays
 SPLIT_SKIP_MARGIN = 1.0  # a region that is a hand by this margin is not split by colour: its parts
 #   are a hand merged with a wall or face only when the region itself is not clearly a hand.
 #   Chosen on 2000 rendered frames the shipped model never saw (seed 1, frames 40000-79999, every
