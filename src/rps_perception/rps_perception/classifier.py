@@ -396,8 +396,6 @@ class GestureClassifier:
 
     def decide_scores(self, scores: np.ndarray) -> tuple[str, int | None, float, np.ndarray | None]:
         """(label, chosen candidate, margin, its scores) for a frame's candidates' ELM scores."""
-        if len(scores) == 0:
-            return NONE, None, -np.inf, None
         return self._decided(scores, *self.margins(scores))
 
     def _decided(self, scores: np.ndarray, cls: np.ndarray,

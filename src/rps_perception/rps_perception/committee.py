@@ -118,9 +118,9 @@ class ELMCommittee:
         targets = sw = None
         for member, spec in zip(self.members, self.specs, strict=True):
             _, targets, sw = member.init_layer(x[:, spec.start : spec.stop], y, classes, sample_weight)
+        _share_random_layers(self.members)  # before the Gram matrix: its hidden layers read one copy
         units = np.cumsum([0] + [s.n_hidden for s in self.specs])
         gram, rhs = weighted_gram(self._all_hidden, x, targets, sw, int(units[-1]))
-        _share_random_layers(self.members)
         for i, member in enumerate(self.members):  # each member's own layer: its block of the Gram matrix
             a, b = units[i], units[i + 1]
             member.output_weights_ = ridge_solve(gram[a:b, a:b], rhs[a:b], self.alpha)

@@ -325,40 +325,23 @@ def _opened_parts(cluster: np.ndarray, wanted: np.ndarray, s: float, min_area: f
                                          or (x < w - 1 and eroded[y, x + 1] and cluster[y, x + 1] == k)):  # fmt: skip
                 opened[y, x] = k
     run_y, run_x0, run_x1, run_v, root = K.joined_runs(opened, wanted_values, True)
+    size, x_lo, x_hi, y_lo, y_hi = K.part_boxes(run_y, run_x0, run_x1, root, h, w)
     runs = run_y.shape[0]
-    size = np.zeros(runs, np.int64)
-    for r in range(runs):
-        size[root[r]] += run_x1[r] - run_x0[r] + 1
-    number = np.zeros(runs, np.int64)  # each kept part's number, at its root
+    number = np.zeros(runs, np.int64)  # each kept part's number, at its root run
+    stats = np.empty((runs, 5), np.int64)
     n = 0
     for k in range(1, wanted.shape[0]):  # cluster by cluster, each in the order a scan meets them
         if not wanted[k]:
             continue
         for r in range(runs):
             if root[r] == r and run_v[r] == k and size[r] / (s * s) >= min_area and size[r] < max_px:
+                stats[n, 0], stats[n, 1] = x_lo[r], y_lo[r]
+                stats[n, 2], stats[n, 3], stats[n, 4] = x_hi[r] - x_lo[r] + 1, y_hi[r] - y_lo[r] + 1, size[r]
                 n += 1
                 number[r] = n
     labels = np.zeros((h, w), np.int32)
-    stats = np.empty((n, 5), np.int64)
-    x_lo = np.full(n, w, np.int64)
-    x_hi = np.full(n, -1, np.int64)
-    y_lo = np.full(n, h, np.int64)
-    y_hi = np.full(n, -1, np.int64)
-    for r in range(runs):
-        lab = number[root[r]]
-        if lab == 0:
-            continue
-        i = lab - 1
-        x_lo[i], x_hi[i] = min(x_lo[i], run_x0[r]), max(x_hi[i], run_x1[r])
-        y_lo[i], y_hi[i] = min(y_lo[i], run_y[r]), max(y_hi[i], run_y[r])
-        for x in range(run_x0[r], run_x1[r] + 1):
-            labels[run_y[r], x] = lab
-    for r in range(runs):
-        if root[r] == r and number[r] > 0:
-            i = number[r] - 1
-            stats[i, 0], stats[i, 1] = x_lo[i], y_lo[i]
-            stats[i, 2], stats[i, 3], stats[i, 4] = x_hi[i] - x_lo[i] + 1, y_hi[i] - y_lo[i] + 1, size[r]
-    return labels, stats
+    K.paint_parts(run_y, run_x0, run_x1, root, number, labels)
+    return labels, stats[:n].copy()
 
 
 @njit(cache=True, nogil=True)

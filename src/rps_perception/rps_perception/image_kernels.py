@@ -5,8 +5,9 @@ set-up and cold caches than in work.  These give OpenCV's results (to the bit, b
 ``chamfer_distance``: tested against OpenCV in tests/test_perception_core.py) in one compiled
 pass each, and are called from other compiled kernels without a Python round trip:
 
-- ``joined_runs`` / ``largest_components``: 8-connected parts from row runs joined by union-find
-  (cv2.connectedComponentsWithStats, in the order OpenCV's Grana labelling numbers them);
+- ``joined_runs`` / ``part_boxes`` / ``paint_parts`` / ``largest_components``: 8-connected parts
+  from row runs joined by union-find (cv2.connectedComponentsWithStats, in the order OpenCV's
+  Grana labelling numbers them);
 - ``filled_crop``: a region padded, its holes filled (cv2.copyMakeBorder + cv2.floodFill);
 - ``count_parts``: how many 8-connected parts (cv2.connectedComponents);
 - ``chamfer_distance``: cv2.distanceTransform(DIST_L2, 3), to 1 ulp;
@@ -78,6 +79,39 @@ def joined_runs(img: np.ndarray, wanted: np.ndarray, by_value: bool) -> tuple:
 
 
 @njit(cache=True, nogil=True)
+def part_boxes(run_y: np.ndarray, run_x0: np.ndarray, run_x1: np.ndarray, root: np.ndarray, h: int,
+               w: int) -> tuple:  # fmt: skip
+    """For the parts of :func:`joined_runs`' runs (in an h x w image), at each part's root run:
+    its pixel count and its first and last column and row (area, x_lo, x_hi, y_lo, y_hi)."""
+    n = run_y.shape[0]
+    area = np.zeros(n, np.int64)
+    x_lo = np.full(n, w, np.int64)
+    x_hi = np.full(n, -1, np.int64)
+    y_lo = np.full(n, h, np.int64)
+    y_hi = np.full(n, -1, np.int64)
+    for r in range(n):
+        c = root[r]
+        area[c] += run_x1[r] - run_x0[r] + 1
+        x_lo[c] = min(x_lo[c], run_x0[r])
+        x_hi[c] = max(x_hi[c], run_x1[r])
+        y_lo[c] = min(y_lo[c], run_y[r])
+        y_hi[c] = max(y_hi[c], run_y[r])
+    return area, x_lo, x_hi, y_lo, y_hi
+
+
+@njit(cache=True, nogil=True)
+def paint_parts(run_y: np.ndarray, run_x0: np.ndarray, run_x1: np.ndarray, root: np.ndarray, number: np.ndarray,
+                out: np.ndarray) -> None:  # fmt: skip
+    """Write ``number[root]`` into ``out`` at the pixels of every run whose part (root run) has a
+    number above 0."""
+    for r in range(run_y.shape[0]):
+        v = number[root[r]]
+        if v > 0:
+            for x in range(run_x0[r], run_x1[r] + 1):
+                out[run_y[r], x] = v
+
+
+@njit(cache=True, nogil=True)
 def largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tuple[np.ndarray, np.ndarray]:
     """The ``max_regions`` largest 8-connected parts of the non-zero pixels of ``mask`` that have
     at least ``min_area`` pixels: an image of their numbers (1 = the largest, 0 elsewhere) and
@@ -89,51 +123,31 @@ def largest_components(mask: np.ndarray, max_regions: int, min_area: int) -> tup
     h, w = mask.shape
     run_y, run_x0, run_x1, _, root = joined_runs(mask, ANY_VALUE, False)
     n = run_y.shape[0]
-    area = np.zeros(n, np.int64)
-    x_lo = np.full(n, w, np.int64)
-    x_hi = np.full(n, -1, np.int64)
-    y_lo = np.full(n, h, np.int64)
-    y_hi = np.full(n, -1, np.int64)
+    area, x_lo, x_hi, y_lo, y_hi = part_boxes(run_y, run_x0, run_x1, root, h, w)
     first_block = np.full(n, h * w, np.int64)
     bw_blocks = (w + 1) // 2
     for r in range(n):
         c = root[r]
-        area[c] += run_x1[r] - run_x0[r] + 1
-        x_lo[c] = min(x_lo[c], run_x0[r])
-        x_hi[c] = max(x_hi[c], run_x1[r])
-        y_lo[c] = min(y_lo[c], run_y[r])
-        y_hi[c] = max(y_hi[c], run_y[r])
         first_block[c] = min(first_block[c], (run_y[r] // 2) * bw_blocks + run_x0[r] // 2)
-    chosen = np.empty(max_regions, np.int64)
+    number = np.zeros(n, np.int64)  # 1 + each chosen part's rank, at its root run
+    stats = np.empty((max_regions, 5), np.int64)
     k = 0
     while k < max_regions:  # the largest left (the first block first on a tie), if large enough
         best = -1
         for r in range(n):
-            if root[r] != r or area[r] < min_area:
-                continue
-            taken = False
-            for j in range(k):
-                taken = taken or chosen[j] == r
-            if taken:
+            if root[r] != r or area[r] < min_area or number[r] > 0:
                 continue
             if best < 0 or area[r] > area[best] or (area[r] == area[best] and first_block[r] < first_block[best]):
                 best = r
         if best < 0:
             break
-        chosen[k] = best
+        number[best] = k + 1
+        stats[k, 0], stats[k, 1] = x_lo[best], y_lo[best]
+        stats[k, 2], stats[k, 3], stats[k, 4] = x_hi[best] - x_lo[best] + 1, y_hi[best] - y_lo[best] + 1, area[best]
         k += 1
     picked = np.zeros((h, w), np.uint8)
-    stats = np.empty((k, 5), np.int64)
-    for j in range(k):
-        c = chosen[j]
-        stats[j, 0], stats[j, 1] = x_lo[c], y_lo[c]
-        stats[j, 2], stats[j, 3], stats[j, 4] = x_hi[c] - x_lo[c] + 1, y_hi[c] - y_lo[c] + 1, area[c]
-    for r in range(n):
-        for j in range(k):
-            if root[r] == chosen[j]:
-                for x in range(run_x0[r], run_x1[r] + 1):
-                    picked[run_y[r], x] = j + 1
-    return picked, stats
+    paint_parts(run_y, run_x0, run_x1, root, number, picked)
+    return picked, stats[:k].copy()
 
 
 DT_HV = np.float32(0.955)  # OpenCV's 3x3 L2 chamfer steps (distanceTransform, DIST_L2, mask 3)
