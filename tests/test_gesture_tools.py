@@ -183,3 +183,62 @@ def test_a_masked_hand_is_chosen_between_its_own_palm_and_its_other_palm():
     assert training._choice_pool(plain).tolist() == [0, 1, 2, 3]
     masked_old = training.Sample("a.png", "rock", feats[:2], boxes[:2], np.array([0.7, 0.1]))  # no other palms
     assert training._choice_pool(masked_old).tolist() == [0]
+
+
+def test_example_weights_scale_their_class_and_leave_unweighted_fits_as_they_were():
+    from rps_perception import training
+
+    y = np.array(["rock", "rock", "rock", "none"])
+    plain = training.class_weights(y, 0.7)
+    assert np.array_equal(training.class_weights(y, 0.7, np.ones(4)), plain)
+    w = training.class_weights(y, 1.0, np.array([1.0, 1.0, 4.0, 1.0]))
+    # a class's frequency is its weights' sum (6 for rock), and each example keeps its own weight
+    assert np.allclose(w, [1 / 6, 1 / 6, 4 / 6, 1.0])
+    assert np.isclose(w[:3].sum(), w[3])  # balance 1: rock and none count the same in total
+
+
+def test_the_heavier_folder_wins_where_two_folders_disagree():
+    """Two sets of images with the same features but other labels: the weighted one decides."""
+    from rps_perception.features import N_FEATURES
+
+    from rps_perception import training
+
+    rng = np.random.default_rng(7)
+    centre = rng.normal(size=N_FEATURES)
+
+    def images(label: str, weight: float, n: int = 30) -> list:
+        return [training.Sample(f"{label}{i}.png", label, (centre + 0.05 * rng.normal(size=N_FEATURES))[None],
+                                np.zeros((1, 4)), np.ones(1), weight=weight) for i in range(n)]  # fmt: skip
+
+    none = [training.Sample(f"n{i}.png", "none", rng.normal(size=(1, N_FEATURES)), np.zeros((1, 4)))
+            for i in range(40)]  # fmt: skip
+    small = [training.MemberSpec(s.name, s.start, s.stop, 60, s.n_components) for s in training.COMMITTEE]
+    probe = centre[None].astype(np.float32)
+    picked = []
+    for w_rock, w_paper in ((5.0, 1.0), (1.0, 5.0)):
+        model = training.fit(images("rock", w_rock) + images("paper", w_paper) + none, small)
+        picked.append(model.classes_[np.argmax(model.decision_function(probe))])
+    assert picked == ["rock", "paper"]
+
+
+def test_training_on_two_folders_holds_out_from_each_and_weighs_them(rendered, tmp_path, capsys):
+    second = tmp_path / "photos"
+    render_dataset(second, 40, seed=33, workers=1, quiet=True)
+    out = tmp_path / "two.npz"
+    argv = ["--data", str(rendered), "--data", str(second), "--weights", "1,3", "--out", str(out),
+            "--hidden", "120,100,100", "--quiet", "--workers", "1"]  # fmt: skip
+    assert train_elm.main(argv) == 0
+    printed = capsys.readouterr().out
+    report = json.loads([line for line in printed.splitlines() if line.startswith("{")][-1])
+    assert report["images"] == 200 and report["held_out"] == 40  # 32 of the first folder, 8 of the second
+    assert {k: v["n"] for k, v in report["per_folder"].items()} == {str(rendered): 32, str(second): 8}
+    assert f"{second}: held-out accuracy" in printed
+    meta = load_model(out).meta
+    assert meta["data"] == [str(rendered), str(second)] and meta["weights"] == [1.0, 3.0]
+    for bad in ("1", "1,0", "1,x", "1,nan"):
+        with pytest.raises(SystemExit):
+            train_elm.main(["--data", str(rendered), "--data", str(second), "--weights", bad, "--out", str(out)])
+        assert "--weights" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # the same images twice would be held out and trained on at once
+        train_elm.main(["--data", str(rendered), "--data", str(rendered), "--out", str(out), "--quiet"])
+    assert "more than one --data folder" in capsys.readouterr().err

@@ -1,16 +1,19 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
-    rps-train-elm --data DIR --out MODEL [--groups shape+hog+inner] [--hidden 2500,2500,2500]
-                  [--components 0,64,64] [--alpha 1e-2] [--balance 0.7] [--separate-outputs] [--seed 0]
-                  [--holdout 0.2]
+    rps-train-elm --data DIR [--data DIR2 ...] [--weights 1,10] --out MODEL [--groups shape+hog+inner]
+                  [--hidden 2500,2500,2500] [--components 0,64,64] [--alpha 1e-2] [--balance 0.7]
+                  [--separate-outputs] [--seed 0] [--holdout 0.2]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
-model.  ``--refit-all`` then retrains on every image before saving.  The model is a committee of
-ELMs on feature groups (``--groups shape+hog+inner``, the default: one ELM on the shape measures,
-one on the HOG of the whole crop, one on the HOG of its inner patch; ``shape+hog``: the first two)
-or one ELM on every feature (``--groups all``); ``--hidden`` and ``--components`` give one value
-per group.
+model.  Several ``--data`` folders are trained on together (for example rendered frames and
+photos of your own hand), each held out from separately and its held-out accuracy printed;
+``--weights`` makes each example of a folder count that many times (a hundred photos beside
+forty thousand rendered frames need a weight to be heard).  ``--refit-all`` then retrains on
+every image before saving.  The model is a committee of ELMs on feature groups (``--groups
+shape+hog+inner``, the default: one ELM on the shape measures, one on the HOG of the whole crop,
+one on the HOG of its inner patch; ``shape+hog``: the first two) or one ELM on every feature
+(``--groups all``); ``--hidden`` and ``--components`` give one value per group.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from rps_perception import training
@@ -93,9 +97,25 @@ def _defaults(field: str) -> str:
     )
 
 
+def _folder_weights(text: str | None, n_folders: int) -> list[float]:
+    """``--weights`` as one weight per --data folder (all 1 without it)."""
+    if text is None:
+        return [1.0] * n_folders
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != n_folders or not all(np.isfinite(v) and v > 0 for v in values):
+        raise ValueError(f"--weights {text!r}: one number > 0 per --data folder ({n_folders})")
+    return values
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
-    ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
+    ap.add_argument("--data", required=True, type=Path, action="append",
+                    help="image folder with rock/ paper/ scissors/ none/ (repeat it to train on several)")
+    ap.add_argument("--weights", default=None,
+                    help="how much each --data folder's examples count, comma-separated, > 0 (default all 1)")
     ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
     ap.add_argument("--groups", choices=sorted(training.GROUPS), default=training.DEFAULT_GROUPS,
                     help=f"feature groups, one ELM each (default {training.DEFAULT_GROUPS}; all: one ELM on all)")
@@ -125,19 +145,31 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(str(exc))
     if not 0.0 <= args.balance <= 1.0:
         ap.error("--balance must be in [0, 1]")
+    try:
+        weights = _folder_weights(args.weights, len(args.data))
+    except ValueError as exc:
+        ap.error(str(exc))
     t0 = time.perf_counter()
     try:
-        items = list_images(args.data)
+        folders = [list_images(d) for d in args.data]
     except DatasetError as exc:
         print(f"rps-train-elm: {exc}", file=sys.stderr)
         return 2
+    items = [it for folder in folders for it in folder]
+    if len({str(p) for p, _ in items}) < len(items):
+        ap.error("an image is in more than one --data folder")
     bar = tqdm(total=len(items), unit="img", desc="features", disable=args.quiet)
     samples = training.extract(items, args.workers, bar.update)
     bar.close()
+    weight_of = {str(p): w for folder, w in zip(folders, weights, strict=True) for p, _ in folder}
+    samples = [replace(s, weight=weight_of[s.path]) for s in samples]
     by_path = {s.path: s for s in samples}
-    train_items, test_items = training.split(items, args.holdout, args.seed)
-    train = [by_path[str(p)] for p, _ in train_items]
-    test = [by_path[str(p)] for p, _ in test_items]
+    train, test, tests = [], [], []  # tests: each folder's held-out samples
+    for folder in folders:  # each folder split on its own, so that each has its held-out share
+        train_items, test_items = training.split(folder, args.holdout, args.seed)
+        train += [by_path[str(p)] for p, _ in train_items]
+        tests.append([by_path[str(p)] for p, _ in test_items])
+        test += tests[-1]
     joint = not args.separate_outputs
     try:
         model = training.fit(train, members, args.alpha, args.seed, balance=args.balance, joint=joint,
@@ -148,16 +180,25 @@ def main(argv: list[str] | None = None) -> int:
     fit_s = time.perf_counter() - t0
     report: dict = {"images": len(items), "train": len(train), "held_out": len(test), "train_s": round(fit_s, 2)}
     if test:
-        result = training.evaluate(GestureClassifier(model), test)
+        clf = GestureClassifier(model)
+        result = training.evaluate(clf, test)
         report.update(accuracy=result["accuracy"], per_class=result["per_class"])
         print(f"held-out accuracy {result['accuracy']:.4f} on {len(test)} images")
         print(format_confusion(result))
-        png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {args.data.name}")
+        names = ", ".join(d.name for d in args.data)
+        png = confusion_png(result, args.out.with_suffix(".confusion.png"), f"held-out, {names}")
         print(f"confusion matrix: {png}")
+        if len(folders) > 1:
+            report["per_folder"] = {}
+            for d, held in zip(args.data, tests, strict=True):
+                if held:
+                    own = training.evaluate(clf, held)
+                    report["per_folder"][str(d)] = {"accuracy": own["accuracy"], "n": own["n"]}
+                    print(f"  {d}: held-out accuracy {own['accuracy']:.4f} on {own['n']} images")
     if args.refit_all:
         model = training.fit(samples, members, args.alpha, args.seed, balance=args.balance, joint=joint,
                              none_share=args.none_share)
-    model.meta.update(data=str(args.data), report=report)
+    model.meta.update(data=[str(d) for d in args.data], weights=weights, report=report)
     model.save(args.out)
     print(json.dumps(report))
     print(f"model: {args.out} (trained in {fit_s:.1f} s)")

@@ -101,6 +101,8 @@ class Sample:
     ious: np.ndarray | None = None  # (k,) overlap of each candidate with the image's hand mask, if it has one
     alt_of: np.ndarray | None = None  # (k,) for a row that is another candidate's other palm, that
     #   candidate's row, -1 for the others (classifier.frame_candidates); None: no other palms
+    weight: float = 1.0  # how much each of its examples counts in the fit, against other images'
+    #   (rps-train-elm --weights: a few photos of one's own hand beside thousands of rendered frames)
 
 
 JOINT_OUTPUT = True  # the committee's scores from one output layer fitted over all the members'
@@ -189,11 +191,17 @@ def extract(
         return out
 
 
-def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE) -> np.ndarray:
+def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE, weight: np.ndarray | None = None) -> np.ndarray:
     """Per-example weights (1 / class frequency) ** ``balance``: 0 = plain least squares, 1 = every
-    class counts the same in total."""
-    classes, inverse, counts = np.unique(y, return_inverse=True, return_counts=True)
-    return (1.0 / counts[inverse].astype(np.float64)) ** balance
+    class counts the same in total.  With ``weight`` (each example's own, :attr:`Sample.weight`),
+    a class's frequency is the sum of its examples' weights, and each weight multiplies its
+    example's: a class then counts as much whichever images it comes from."""
+    classes, inverse = np.unique(y, return_inverse=True)
+    if weight is None:
+        return (1.0 / np.bincount(inverse).astype(np.float64))[inverse] ** balance
+    weight = np.asarray(weight, np.float64)
+    totals = np.bincount(inverse, weights=weight)
+    return weight * (1.0 / totals[inverse]) ** balance
 
 
 def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, alpha: float = ALPHA, seed: int = 0,
@@ -223,33 +231,13 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
         final = rnd == last
         model = ELMCommittee(members if final else chooser, alpha=alpha, random_state=seed,
                              joint_output=joint and len(members) > 1 and final)  # fmt: skip
-        xs, ys = [], []
+        xs, ys, ws = [], [], []
         for s, ch in zip(samples, choice, strict=True):
-            if s.label == NONE:
-                xs.append(s.feats)
-                ys += [NONE] * len(s.feats)
-                continue
-            if s.ious is not None:  # labelled by the mask: far from the hand is none, near is left
-                #   out (and so is the hand's palm not chosen: both rows have the hand's IoU)
-                if ch is not None:
-                    xs.append(s.feats[ch : ch + 1])
-                    ys.append(s.label)
-                others = s.feats[s.ious < MASK_NONE_IOU]
-                xs.append(others)
-                ys += [NONE] * len(others)
-                continue
-            if ch is None:
-                continue
-            xs.append(s.feats[ch : ch + 1])
-            ys.append(s.label)
-            if rnd > 0 and len(s.feats) > 1:
-                # regions apart from the hand are examples of none (a face, a wall); regions that
-                # overlap it (the hand merged with a wall, or a part of it) are left out
-                others = s.feats[~_overlaps(s.boxes, ch)]
-                xs.append(others)
-                ys += [NONE] * len(others)
+            n_rows = len(ys)
+            _examples_of(s, ch, rnd, xs, ys)
+            ws += [s.weight] * (len(ys) - n_rows)
         y = np.array(ys)
-        keep, weights = _some_of_none(y, class_weights(y, balance), none_share, rng)
+        keep, weights = _some_of_none(y, class_weights(y, balance, np.array(ws)), none_share, rng)
         model.fit(np.concatenate(xs)[keep], y[keep], classes=classes, sample_weight=weights)
         if rnd == last:
             break
@@ -264,6 +252,34 @@ def fit(samples: Sequence[Sample], members: Sequence[MemberSpec] = COMMITTEE, al
             choice[i] = int(pools[i][np.argmax(sc[:, idx[s.label]] - sc[:, idx[NONE]])])
     model.meta = {"trained_on": len(samples), "rounds": rnd + 1}
     return model
+
+
+def _examples_of(s: Sample, ch: int | None, rnd: int, xs: list, ys: list) -> None:
+    """Append one image's examples in round ``rnd`` (its hand chosen as row ``ch``) to the
+    feature blocks ``xs`` and labels ``ys``."""
+    if s.label == NONE:
+        xs.append(s.feats)
+        ys += [NONE] * len(s.feats)
+        return
+    if s.ious is not None:  # labelled by the mask: far from the hand is none, near is left out
+        #   (and so is the hand's palm not chosen: both rows have the hand's IoU)
+        if ch is not None:
+            xs.append(s.feats[ch : ch + 1])
+            ys.append(s.label)
+        others = s.feats[s.ious < MASK_NONE_IOU]
+        xs.append(others)
+        ys += [NONE] * len(others)
+        return
+    if ch is None:
+        return
+    xs.append(s.feats[ch : ch + 1])
+    ys.append(s.label)
+    if rnd > 0 and len(s.feats) > 1:
+        # regions apart from the hand are examples of none (a face, a wall); regions that overlap
+        # it (the hand merged with a wall, or a part of it) are left out
+        others = s.feats[~_overlaps(s.boxes, ch)]
+        xs.append(others)
+        ys += [NONE] * len(others)
 
 
 def _some_of_none(y: np.ndarray, weights: np.ndarray, share: float,
