@@ -242,3 +242,24 @@ def test_training_on_two_folders_holds_out_from_each_and_weighs_them(rendered, t
     with pytest.raises(SystemExit):  # the same images twice would be held out and trained on at once
         train_elm.main(["--data", str(rendered), "--data", str(rendered), "--out", str(out), "--quiet"])
     assert "more than one --data folder" in capsys.readouterr().err
+
+
+def test_hands_only_reads_every_frame_of_a_hand_as_its_clearest_hand(rendered, tmp_path, capsys):
+    hands = tmp_path / "moves"
+    hands.mkdir()
+    for c in ("rock", "paper", "scissors"):
+        (hands / c).symlink_to(rendered / c, target_is_directory=True)
+    res = {}
+    for flag in ([], ["--hands-only"]):
+        assert eval_gestures.main(["--data", str(hands), "--json", *flag]) == 0
+        res[bool(flag)] = json.loads(capsys.readouterr().out)
+    free, forced = res[False], res[True]
+    assert forced["hands_only"] and not free["hands_only"] and forced["n"] == free["n"] == 120
+    conf_free, conf_forced = np.array(free["confusion"]), np.array(forced["confusion"])
+    assert free["predicted_classes"][-1] == "none" and conf_free[:, 3].sum() > 0  # some hands missed
+    # a frame read as a hand keeps its answer; those read as none now get their clearest hand
+    assert (conf_forced[:, :3] >= conf_free[:, :3]).all() and forced["accuracy"] > free["accuracy"]
+    missed = conf_forced[:, 3].sum() if forced["predicted_classes"][-1:] == ["none"] else 0
+    assert missed < conf_free[:, 3].sum()  # none is left only to frames without any candidate
+    assert eval_gestures.main(["--data", str(rendered), "--hands-only"]) == 2  # none/ has images
+    assert "--hands-only" in capsys.readouterr().err

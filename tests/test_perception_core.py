@@ -370,6 +370,28 @@ def test_which_look_answers_a_frame_with_and_without_a_relook():
     assert relook.choose(clear, later(clearer)) is clear  # not weak: answered at once
 
 
+def test_forced_choice_gives_the_clearest_hand_where_classify_gives_none():
+    from rps_perception import classifier
+
+    strict = GestureClassifier(min_margin=50.0)  # no candidate is a hand by 50: every frame is none
+    plain = GestureClassifier()
+    for i, c in enumerate(["rock", "paper", "scissors", "none"] * 3):
+        img = render_scene(c, scene_rng(83, i)).image
+        found = plain.classify(img)
+        assert plain.classify_hand(img) == found or found.label == "none"  # a hand found stays the answer
+        assert strict.classify(img).label == "none"
+        forced = strict.classify_hand(img)
+        # the best row over every look, read as its best hand class however small its margin
+        looks = [strict._look(frame) for frame in strict.looks(img)]
+        clearest = max((g for g in looks if g.scores), key=lambda g: g.margin, default=None)
+        if clearest is None:
+            assert forced.label == "none"
+            continue
+        assert forced.margin == clearest.margin and forced.box is not None
+        hands = {k: v for k, v in clearest.scores.items() if k != classifier.NONE}
+        assert forced.label == max(hands, key=hands.get)
+
+
 def test_the_retry_boxes_widen_and_narrow_the_default_box():
     from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, NARROW_SKIN_FILTER, WIDE_SKIN_FILTER
 

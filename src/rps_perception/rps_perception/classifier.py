@@ -420,6 +420,22 @@ class GestureClassifier:
         first = self._look(next(looks))
         return self.choose(first, (self._look(frame) for frame in looks))
 
+    def classify_hand(self, rgb: np.ndarray) -> GestureResult:
+        """Classify a frame known to show a hand (forced choice among the hand classes): the answer
+        of :meth:`classify` when it finds a hand; otherwise the hand class of the candidate, over
+        all looks, whose best hand score beats its none score by the widest margin, however small.
+        None only for a frame with no candidate at all.  For data sets where every image shows a
+        move (``rps-eval-gestures --hands-only``); the gesture node keeps :meth:`classify`."""
+        found = self.classify(rgb)
+        if found.label != NONE:
+            return found
+        best: GestureResult | None = None
+        for frame in self.looks(rgb):
+            guess = self._look(frame, forced=True)
+            if guess.label != NONE and (best is None or guess.margin > best.margin):
+                best = guess
+        return best or found
+
     def choose(self, first: GestureResult, later: Iterable[GestureResult]) -> GestureResult:
         """The frame's answer from its first look's and (taken only as needed) its later looks'
         answers (only their ``label`` and ``margin`` are read).  A hand at the first look is the answer,
@@ -473,8 +489,9 @@ class GestureClassifier:
         return (cands + others, np.concatenate([scores, other_scores]), np.concatenate([cls, other_cls]),
                 np.concatenate([margin, other_margin]))  # fmt: skip
 
-    def _look(self, frame: FrameRegions) -> GestureResult:
-        """The answer from one skin mask's regions (and their colour parts if needed)."""
+    def _look(self, frame: FrameRegions, forced: bool = False) -> GestureResult:
+        """The answer from one skin mask's regions (and their colour parts if needed); ``forced``:
+        the best candidate's hand class even when its margin is not above ``min_margin``."""
         cands, scores, cls, margin = self._palms_scored(region_candidate_list(frame), frame)
         confident = len(scores) > 0 and float(margin.max()) > SPLIT_SKIP_MARGIN
         if not confident and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
@@ -484,6 +501,8 @@ class GestureClassifier:
                 scores = np.concatenate([scores, part_scores])
                 cls, margin = np.concatenate([cls, part_cls]), np.concatenate([margin, part_margin])
         label, k, best_margin, best = self._decided(scores, cls, margin)
+        if forced and label == NONE and k is not None:
+            label = str(self.model.classes_[cls[k]])
         named = {} if best is None else {c: float(v) for c, v in zip(self.model.classes_.tolist(), best, strict=True)}
         box = None
         if label != NONE and k is not None:

@@ -1,7 +1,7 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
     rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--relook-margin R]
-                      [--json] [--errors PNG]
+                      [--hands-only] [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
 Prints accuracy, per-class recall, the confusion matrix (rows true, columns predicted, in the
@@ -12,7 +12,10 @@ quickest way to see why a model fails on your own photos.  ``--min-margin`` is t
 margin a frame must beat to show a hand (the gesture node's ``min_margin``): lower finds more
 hands and calls more empty frames hands.  ``--no-retry`` gives one look per frame (the node's
 ``retry_skin_boxes:=false``); ``--relook-margin R`` looks again at hands found by a margin under R
-and takes the clearest (the node's ``relook_margin``: more accurate, slower).
+and takes the clearest (the node's ``relook_margin``: more accurate, slower).  ``--hands-only``,
+for a folder without none/ (photos that all show a move), reads each image as its clearest hand
+(a forced choice among the hand classes) instead of allowing "none": the accuracy of the gesture
+given that a hand is shown.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rps_perception.classifier import MIN_MARGIN, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
+from rps_perception.classifier import MIN_MARGIN, NONE, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
 from rps_perception.train_elm import format_confusion
@@ -33,11 +36,16 @@ from rps_perception.train_elm import format_confusion
 MAX_ERRORS_SHOWN = 48  # misread images on the --errors sheet (8 columns)
 
 
-def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = None) -> dict:
+def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = None, hands_only: bool = False) -> dict:
     """Classify every image of ``data``; the dict printed by ``--json``.  Misread frames are
-    appended to ``errors`` as (frame, true class, GestureResult) when it is given."""
+    appended to ``errors`` as (frame, true class, GestureResult) when it is given.  With
+    ``hands_only`` every image must show a hand, and is read as its clearest hand
+    (:meth:`GestureClassifier.classify_hand`)."""
     items = list_images(data)
     classes = [c for c in CLASSES if any(lab == c for _, lab in items)]
+    if hands_only and NONE in classes:
+        raise DatasetError(f"{data}: --hands-only is for images that all show a hand, and {NONE}/ has some")
+    classify = clf.classify_hand if hands_only else clf.classify
     conf = np.zeros((len(classes), len(CLASSES)), np.int64)
     spent = 0.0
     unreadable = 0
@@ -48,7 +56,7 @@ def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = No
             unreadable += 1
             continue
         t0 = time.perf_counter()
-        result = clf.classify(frame)
+        result = classify(frame)
         spent += time.perf_counter() - t0
         pred = result.label
         conf[classes.index(label), CLASSES.index(pred)] += 1
@@ -66,6 +74,7 @@ def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = No
         "n": n,
         "unreadable": unreadable,
         "ms_per_frame": spent * 1000.0 / max(n, 1),
+        "hands_only": hands_only,
     }
 
 
@@ -106,6 +115,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--relook-margin", type=float, default=RELOOK_MARGIN,
                     help="look again through the retry boxes at hands found by a margin under this and take "
                          f"the clearest (default {RELOOK_MARGIN}: never)")  # fmt: skip
+    ap.add_argument("--hands-only", action="store_true",
+                    help="every image shows a hand (no none/ folder): read each as its clearest hand, never none")
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
     ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
@@ -114,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
         retries = () if args.no_retry else RETRY_SKIN_FILTERS
         clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries,
                                 relook_margin=args.relook_margin)
-        result = evaluate_folder(clf, args.data, errors)
+        result = evaluate_folder(clf, args.data, errors, args.hands_only)
         if args.errors:
             error_sheet(errors, args.errors)
     except (DatasetError, ModelFileError, OSError) as exc:
