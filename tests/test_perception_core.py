@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 from rps_perception.classifier import GestureClassifier, default_model_path
-from rps_perception.dataset import DatasetError, fit_to_camera, list_images
+from rps_perception.dataset import DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ExtremeLearningMachine, ModelFileError
 from rps_perception.features import N_FEATURES, candidate_features
 from rps_perception.hand_finder import find_candidates
@@ -266,6 +266,22 @@ def test_shipped_model_loads_and_classifies_rendered_frames():
     truth = ["rock", "paper", "scissors", "none"] * 10
     acc = np.mean([a == b for a, b in zip(labels, truth, strict=True)])
     assert acc > 0.5  # far above chance (0.25) on frames the model never saw
+
+
+def test_a_real_photograph_of_a_face_is_not_a_hand():
+    """The one real photograph at hand: matplotlib's sample portrait (Grace Hopper, in uniform).
+    Her face and neck are skin regions, and none of them may be read as a move."""
+    import matplotlib.cbook
+
+    from rps_perception import classifier
+
+    photo = fit_to_camera(read_rgb(matplotlib.cbook.get_sample_data("grace_hopper.jpg", asfileobj=False)))
+    clf = GestureClassifier()
+    looks = list(clf.looks(photo))
+    assert max(r.area for r in looks[0].regions) > 1000  # the face is found as skin, and is a candidate
+    assert any(classifier.region_candidate_list(f) for f in looks)
+    result = clf.classify(photo)
+    assert result.label == "none" and result.margin < clf.min_margin
 
 
 def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypatch):
