@@ -29,13 +29,12 @@ from rps_perception.classifier import (
     GestureClassifier,
     described_candidates,
     half_frame,
+    region_candidate_list,
     with_other_palms,
 )
 from rps_perception.dataset import fit_to_camera, list_images, read_rgb
-from rps_perception.hand_finder import region_candidates, skin_regions
+from rps_perception.hand_finder import skin_regions
 from rps_perception.skin_filter import DEFAULT_SKIN_FILTER, WIDE_SKIN_FILTER, filtered_mask
-
-from rps_perception import classifier
 
 WAYS = ("true mask", "mask within the default box", "mask within the wide box")
 
@@ -43,7 +42,7 @@ WAYS = ("true mask", "mask within the default box", "mask within the wide box")
 def read_region(clf: GestureClassifier, small: np.ndarray, region: np.ndarray) -> tuple[str, str]:
     """(answer, forced answer) for the half-resolution frame ``small`` with ``region`` its only region."""
     frame = FrameRegions(small, skin_regions(region, 1, 1), 1)
-    cands = classifier._palm_sized(region_candidates(frame.regions))
+    cands = region_candidate_list(frame)
     if not cands:
         return NONE, NONE
     rows, alt_of = with_other_palms(cands)

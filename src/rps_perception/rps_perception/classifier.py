@@ -12,7 +12,7 @@ clearer hand can be the answer.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 
@@ -425,16 +425,25 @@ class GestureClassifier:
         of :meth:`classify` when it finds a hand; otherwise the hand class of the candidate, over
         all looks, whose best hand score beats its none score by the widest margin, however small.
         None only for a frame with no candidate at all.  For data sets where every image shows a
-        move (``rps-eval-gestures --hands-only``); the gesture node keeps :meth:`classify`."""
-        found = self.classify(rgb)
+        move (``rps-eval-gestures --hands-only``); the gesture node keeps :meth:`classify`.
+        Each look is made and scored once: its unforced answer (what :meth:`classify` reads) is
+        its forced one with "none" wherever the margin is not above ``min_margin``."""
+        forced: list[GestureResult] = []
+
+        def answers(frames: Iterable[FrameRegions]) -> Iterator[GestureResult]:
+            for frame in frames:
+                guess = self._look(frame, forced=True)
+                forced.append(guess)
+                yield guess if guess.margin > self.min_margin else replace(guess, label=NONE, box=None)
+
+        looks = answers(self.looks(rgb))
+        found = self.choose(next(looks), looks)
         if found.label != NONE:
             return found
-        best: GestureResult | None = None
-        for frame in self.looks(rgb):
-            guess = self._look(frame, forced=True)
-            if guess.label != NONE and (best is None or guess.margin > best.margin):
-                best = guess
-        return best or found
+        for _ in looks:  # the looks choose did not need
+            pass
+        hands = [g for g in forced if g.label != NONE]
+        return max(hands, key=lambda g: g.margin) if hands else found
 
     def choose(self, first: GestureResult, later: Iterable[GestureResult]) -> GestureResult:
         """The frame's answer from its first look's and (taken only as needed) its later looks'

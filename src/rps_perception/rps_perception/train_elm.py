@@ -8,12 +8,12 @@ Holds out a stratified share of the images, trains on the rest, prints the held-
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
 model.  Several ``--data`` folders are trained on together (for example rendered frames and
 photos of your own hand), each held out from separately and its held-out accuracy printed;
-``--weights`` makes each example of a folder count that many times (a hundred photos beside
-forty thousand rendered frames need a weight to be heard).  ``--refit-all`` then retrains on
-every image before saving.  The model is a committee of ELMs on feature groups (``--groups
-shape+hog+inner``, the default: one ELM on the shape measures, one on the HOG of the whole crop,
-one on the HOG of its inner patch; ``shape+hog``: the first two) or one ELM on every feature
-(``--groups all``); ``--hidden`` and ``--components`` give one value per group.
+``--weights`` makes each example of a folder count that many times (whether a few photos beside
+many rendered frames gain from a weight is for their own held-out figure to say).
+``--refit-all`` then retrains on every image before saving.  The model is a committee of ELMs on
+feature groups (``--groups shape+hog+inner``, the default: one ELM on the shape measures, one on
+the HOG of the whole crop, one on the HOG of its inner patch; ``shape+hog``: the first two) or one
+ELM on every feature (``--groups all``); ``--hidden`` and ``--components`` give one value per group.
 """
 
 from __future__ import annotations

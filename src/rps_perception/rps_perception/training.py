@@ -196,11 +196,9 @@ def class_weights(y: np.ndarray, balance: float = CLASS_BALANCE, weight: np.ndar
     class counts the same in total.  With ``weight`` (each example's own, :attr:`Sample.weight`),
     a class's frequency is the sum of its examples' weights, and each weight multiplies its
     example's: a class then counts as much whichever images it comes from."""
-    classes, inverse = np.unique(y, return_inverse=True)
-    if weight is None:
-        return (1.0 / np.bincount(inverse).astype(np.float64))[inverse] ** balance
-    weight = np.asarray(weight, np.float64)
-    totals = np.bincount(inverse, weights=weight)
+    _, inverse = np.unique(y, return_inverse=True)
+    weight = np.ones(len(inverse)) if weight is None else np.asarray(weight, np.float64)
+    totals = np.bincount(inverse, weights=weight)  # with weights of 1: the counts, exactly
     return weight * (1.0 / totals[inverse]) ** balance
 
 
