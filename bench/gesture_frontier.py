@@ -33,7 +33,8 @@ BLOCK = 50  # frames a setting classifies before the next one's turn
 TARGET_ACCURACY = 0.98  # issue 3's targets
 TARGET_MS = 2.0
 SETTINGS = (  # (name, GestureClassifier keyword arguments)
-    ("one look", {"retry_skins": ()}),
+    ("one look", {"retry_skins": (), "segments": False}),
+    ("no segments", {"segments": False}),
     ("default", {}),
     ("relook 0.5", {"relook_margin": 0.5}),
     ("relook 0.8", {"relook_margin": 0.8}),

@@ -58,6 +58,9 @@ def test_frames_in_one_move_out_per_showing():
         spin_until(ex, lambda: False, timeout=0.3)
         assert got == ["rock", "paper"]
         assert node.counts["published"] == 2 and node.counts["rejected"] == 0
+        # a frame the same as the one before gets its answer without being classified again:
+        # four runs of one frame each, so four frames classified
+        assert node.counts["repeated_frames"] == node.counts["frames"] - 4 > 0
         node.destroy_node()
         helper.destroy_node()
 

@@ -139,7 +139,10 @@ def test_elm_fits_separable_toy_problem_exactly():
     rng = np.random.default_rng(0)
     x = np.concatenate([rng.normal(-2, 0.5, (40, 5)), rng.normal(2, 0.5, (40, 5))])
     y = np.array(["a"] * 40 + ["b"] * 40)
-    elm = ExtremeLearningMachine(n_hidden=100, alpha=1e-6, random_state=1).fit(x, y)
+    # alpha 1e-4, not less: 100 units on 80 samples leave the system rank-deficient, and at 1e-6
+    # the output weights grow to a norm of 3e4, so that float32 rounding differences of 1e-7
+    # between BLAS kernels (seen on an AMD EPYC machine) flip answers; at 1e-4 their norm is 1.5
+    elm = ExtremeLearningMachine(n_hidden=100, alpha=1e-4, random_state=1).fit(x, y)
     assert (elm.predict(x) == y).all()
     # more hidden units than samples and no ridge: the targets are interpolated
     big = ExtremeLearningMachine(n_hidden=200, alpha=0.0, random_state=1).fit(x, y)
@@ -287,7 +290,7 @@ def test_a_real_photograph_of_a_face_is_not_a_hand():
 def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypatch):
     from rps_perception import classifier
 
-    clf = GestureClassifier(retry_skins=())  # one look per frame (the retries have a test of their own)
+    clf = GestureClassifier(retry_skins=(), segments=False)  # one look per frame (the retries have a test of their own)
     calls = []
     real = classifier.part_candidate_list
     monkeypatch.setattr(classifier, "part_candidate_list", lambda frame: calls.append(1) or real(frame))
@@ -327,8 +330,8 @@ def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monke
     from rps_perception import classifier
 
     blind = SkinFilterParams(cr_min=200, cr_max=255, cb_min=0, cb_max=60)  # takes no skin: finds nothing
-    one_look = GestureClassifier(retry_skins=())
-    rescued = GestureClassifier(skin=blind, retry_skins=(blind, classifier.DEFAULT_SKIN_FILTER))
+    one_look = GestureClassifier(retry_skins=(), segments=False)
+    rescued = GestureClassifier(skin=blind, retry_skins=(blind, classifier.DEFAULT_SKIN_FILTER), segments=False)
     boxes, looked = [], []
     real_regions, real_look = classifier.regions_of, rescued._look
     monkeypatch.setattr(classifier, "regions_of", lambda small, box, *a: boxes.append(box) or real_regions(small, box, *a))  # noqa: E501
@@ -350,7 +353,7 @@ def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monke
             assert result.box == reference.box and result.margin == pytest.approx(reference.margin)
         outcomes.add(found)
     assert outcomes == {True, False}
-    default = GestureClassifier()  # a hand found on the first look is the answer: no second look
+    default = GestureClassifier()  # a hand found on the first look is the answer: no second look, no segments
     hands = [i for i in range(8) if one_look.classify(render_scene("paper", scene_rng(97, i)).image).label == "paper"]
     assert hands
     boxes.clear()
@@ -1227,3 +1230,50 @@ def test_a_fit_sees_a_share_of_the_none_examples_weighted_up_and_all_of_a_few(mo
     assert keep.all() and np.array_equal(taken, training.class_weights(few))
     with pytest.raises(ValueError, match="none_share"):
         training.fit([training.Sample("a.png", "none", np.zeros((1, 3)), np.zeros((1, 4)))], none_share=0.0)
+
+
+def test_graph_segments_cut_a_mask_along_colour_edges_and_never_leave_it():
+    from rps_perception.graph_segments import segment_mask
+
+    img = np.zeros((40, 60, 3), np.float32)
+    img[:, :30] = (200, 150, 120)  # a wall
+    img[:, 30:] = (150, 100, 80)  # a hand of another tone, touching it
+    img[10, 10] = (210, 160, 130)  # a speck on the wall: merged into it (min_size)
+    mask = np.ones((40, 60), np.uint8)
+    mask[:, 58:] = 0
+    mask[20, :] = 0  # a gap the segments may not cross
+    for eight in (False, True):
+        labels, stats, first = segment_mask(img, mask, 300.0, 10, eight)
+        assert (labels[mask == 0] == 0).all()
+        parts = {(int(labels[5, 5]), int(labels[5, 40])), (int(labels[30, 5]), int(labels[30, 40]))}
+        assert len({v for p in parts for v in p}) == 4, "two tones on each side of the gap: four segments"
+        assert len(stats) == 4
+        for j, (x, y, w, h, area) in enumerate(stats.tolist(), start=1):
+            ys, xs = np.nonzero(labels == j)
+            assert (x, y, w, h, area) == (xs.min(), ys.min(), np.ptp(xs) + 1, np.ptp(ys) + 1, len(xs))
+            assert first[j - 1] == np.flatnonzero(labels.ravel() == j)[0]
+        assert labels[0, 0] == 1 and labels[0, 30] == 2, "numbered in the order a row scan meets them"
+    # a smooth gradient is one segment at a large k, many at a tiny one
+    ramp = np.repeat(np.linspace(0, 120, 60, dtype=np.float32)[None, :, None], 40, 0).repeat(3, 2)
+    assert len(segment_mask(ramp, np.ones((40, 60), np.uint8), 500.0, 1, False)[1]) == 1
+    assert len(segment_mask(ramp, np.ones((40, 60), np.uint8), 0.5, 1, False)[1]) > 10
+
+
+def test_segment_look_finds_a_hand_merged_with_a_wall_of_another_skin_tone():
+    from rps_perception import classifier
+
+    small = np.zeros((120, 160, 3), np.uint8)
+    small[:] = (225, 175, 140)  # a skin-coloured wall: the default box takes all of it
+    cv2.circle(small, (80, 60), 18, (150, 95, 70), -1)  # a darker palm on it
+    ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb)
+    assert filtered_mask(small).all(), "wall and palm are one skin region"
+    look = classifier.segment_look(small, ycrcb)
+    assert not look.split
+    areas = sorted(r.area for r in look.regions)
+    disc = int((cv2.circle(np.zeros((120, 160), np.uint8), (80, 60), 18, 1, -1) > 0).sum())
+    assert len(areas) == 2 and abs(areas[0] - disc) <= 4 and areas[0] + areas[1] == 120 * 160
+    flat = np.zeros_like(small)
+    flat[:] = (225, 175, 140)  # a wall alone is left whole: no segment (the first look had it)
+    assert classifier.segment_look(flat, cv2.cvtColor(flat, cv2.COLOR_RGB2YCrCb)).regions == []
+    blank = np.zeros_like(small)  # no skin: no segment
+    assert classifier.segment_look(blank, cv2.cvtColor(blank, cv2.COLOR_RGB2YCrCb)).regions == []

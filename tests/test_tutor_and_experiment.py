@@ -117,3 +117,28 @@ def test_experiment_refuses_bad_params_file(tmp_path):
     bad.write_text("nonsense: 1\n")
     with pytest.raises(SystemExit, match="unknown section"):
         experiment.main(["--params", str(bad), "--out", str(tmp_path / "x")])
+
+
+def test_tutor_renders_while_the_robot_counts_and_holds_the_hand_up_until_seen():
+    from rps_tutor_sim.tutor_core import SimulatedTutor, TutorTiming
+
+    tutor = SimulatedTutor(seed=3, timing=TutorTiming(show_duration=1.5, min_show_frames=5))
+    counted = SimulatedTutor(seed=3, timing=TutorTiming(show_duration=1.5, min_show_frames=5))
+    for word, t in (("one", 0.0), ("two", 0.5), ("three", 1.0)):
+        counted.hear(word, t)
+    assert counted._next is not None  # picked and rendered during the count
+    tutor.hear("go", 1.5)  # no count heard: made at "go", the same draws in the same order
+    counted.hear("go", 1.5)
+    assert tutor.move == counted.move and np.array_equal(tutor.hand_frame, counted.hand_frame)
+    assert counted._next is None
+    hand, empty = counted.hand_frame, counted.empty_frame
+    assert not np.array_equal(hand, empty)
+    # within show_duration the hand is shown; after it, until 5 frames of it were taken
+    assert all(np.array_equal(counted.frame(t), hand) for t in (1.6, 2.0))
+    late = [counted.frame(10.0) for _ in range(5)]  # a node that fell behind asks late
+    assert sum(np.array_equal(f, hand) for f in late) == 3 and np.array_equal(late[-1], empty)
+    assert not counted.showing(10.0)
+    # a tutor that got its frames in time ends the showing at show_duration
+    tutor_frames = [tutor.frame(1.5 + 0.1 * k) for k in range(8)]
+    assert all(np.array_equal(f, hand) for f in tutor_frames)
+    assert not tutor.showing(3.1) and np.array_equal(tutor.frame(3.1), tutor.empty_frame)

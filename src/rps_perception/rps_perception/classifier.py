@@ -6,7 +6,8 @@ that margin is above ``MIN_MARGIN``, or "none" when no candidate's is (a face, a
 arm, or no skin at all).  A candidate with another palm (``Candidate.other_palm``: a region
 leaving the image, whose palm was moved off its widest point) that is not a clear hand already
 is scored about that palm too, as one more row (screened like any other): whichever reads as the
-clearer hand can be the answer.
+clearer hand can be the answer.  A frame without a hand is looked at again through wider and
+narrower skin boxes, and last as the graph segments of its skin mask, cut along colour edges.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from rps_perception.hand_finder import (
     Region,
     colour_part_candidates,
     region_candidates,
+    segment_regions,
     skin_regions,
 )
 from rps_perception.skin_filter import (
@@ -139,6 +141,17 @@ RETRY_MIN_MARGIN = 0.4  # a hand found only by a retry box must beat its none sc
 #   0.9393 / 0.9383 on those sets, margin 0.)
 
 
+SEGMENT_SKIN_FILTER = DEFAULT_SKIN_FILTER  # the last look (``segments``) cuts the large regions of
+#   this box's mask into graph segments along colour edges (hand_finder.segment_regions): a hand
+#   merged with a skin-coloured wall, face or forearm of another tone comes apart from it.  It is
+#   made only at frames in which no other look found a hand (those looks' answers come first, as
+#   a retry's do: a hand by more than RETRY_MIN_MARGIN).  On the 2000 frames of seed 2 (every
+#   2nd), with the wide box's mask instead: the same accuracy, on more pixels
+SEGMENT_MAX_REGIONS = 3  # graph segments of that look that become candidates (the largest).  On the
+#   2000 frames of seed 2: 2 / 3 / 5 gave 0.9565 / 0.9600 / 0.9600 against 0.9535 without the
+#   look; 3 costs half the time of 5 (+7 % against +15 % of a frame's time)
+
+
 RELOOK_MARGIN = 0.0  # a hand found at the first look by a margin under this is looked at again
 #   through the retry boxes too, and the clearest hand over all looks (a retry's by more than
 #   RETRY_MIN_MARGIN) is the answer; 0 or less (the default): never, a first-look hand is the answer.  An
@@ -189,6 +202,7 @@ class FrameRegions:
     regions: list[Region]
     min_area: int  # the smallest region or part kept, in half-resolution pixels
     _grey: np.ndarray | None = None
+    split: bool = True  # large regions may be split by colour (not graph segments: already cut)
 
     @property
     def grey(self) -> np.ndarray:
@@ -230,6 +244,16 @@ def regions_of(small: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, 
     min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
     mask = filtered_mask(small, skin) if ycrcb is None else clean_mask(box_mask(ycrcb, skin), skin)
     return FrameRegions(small, skin_regions(mask, max_candidates, min_small), min_small, grey)
+
+
+def segment_look(small: np.ndarray, ycrcb: np.ndarray, grey: np.ndarray | None = None,
+                 min_area: int = MIN_AREA) -> FrameRegions:  # fmt: skip
+    """A frame already at WORK_SCALE (and in YCrCb) as the SEGMENT_MAX_REGIONS largest graph segments
+    of its SEGMENT_SKIN_FILTER mask (hand_finder.segment_regions), not to be split by colour."""
+    min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
+    mask = clean_mask(box_mask(ycrcb, SEGMENT_SKIN_FILTER), SEGMENT_SKIN_FILTER)
+    regions = segment_regions(small, mask, SEGMENT_MAX_REGIONS, min_small)
+    return FrameRegions(small, regions, min_small, grey, split=False)
 
 
 def same_regions(a: FrameRegions, b: FrameRegions) -> bool:
@@ -292,7 +316,8 @@ class GestureClassifier:
                  skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
                  min_area: int = MIN_AREA, min_margin: float = MIN_MARGIN,
                  retry_skins: tuple[SkinFilterParams, ...] = RETRY_SKIN_FILTERS,
-                 retry_margin: float = RETRY_MIN_MARGIN, relook_margin: float = RELOOK_MARGIN) -> None:  # fmt: skip
+                 retry_margin: float = RETRY_MIN_MARGIN, relook_margin: float = RELOOK_MARGIN,
+                 segments: bool = True) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = load_model(model or default_model_path())
         self.model = model
@@ -316,6 +341,7 @@ class GestureClassifier:
         self.retry_skins = tuple(retry_skins)
         self.retry_margin = retry_margin
         self.relook_margin = relook_margin
+        self.segments = segments
         classes = model.classes_.tolist()
         # the columns the margins kernel reads: the hand classes', and none's (-1 without one)
         self._hand_cols = np.array([classes.index(c) for c in HAND_CLASSES if c in classes], np.int64)
@@ -413,8 +439,9 @@ class GestureClassifier:
 
         The skin regions are scored first; their colour-split parts only when no region is
         already a hand by more than SPLIT_SKIP_MARGIN (see there).  A frame in which no hand is
-        found is looked at again through each of ``retry_skins`` in turn (RETRY_SKIN_FILTERS):
-        the first hand found by more than ``retry_margin`` is the answer (see :meth:`choose`).
+        found is looked at again through each of ``retry_skins`` in turn (RETRY_SKIN_FILTERS),
+        then (``segments``) as the graph segments of its skin mask (SEGMENT_SKIN_FILTER): the
+        first hand found by more than ``retry_margin`` is the answer (see :meth:`choose`).
         """
         looks = self.looks(rgb)
         first = self._look(next(looks))
@@ -464,10 +491,12 @@ class GestureClassifier:
 
     def looks(self, rgb: np.ndarray) -> Iterator[FrameRegions]:
         """The frame's regions through the skin box, then (made as they are asked for) through
-        each retry box whose regions differ from every earlier look's: the same regions would
-        give the same candidates, and the same answer."""
+        each retry box whose regions differ from every earlier look's (the same regions would
+        give the same candidates, and the same answer), then, with ``segments``, the graph
+        segments of the large regions of its SEGMENT_SKIN_FILTER mask (:func:`segment_look`)
+        when there are any."""
         small = half_frame(rgb)
-        ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb) if self.retry_skins else None
+        ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb) if self.retry_skins or self.segments else None
         frame = regions_of(small, self.skin, self.max_candidates, self.min_area, None, ycrcb)
         yield frame
         seen = [frame]
@@ -476,6 +505,10 @@ class GestureClassifier:
             if not any(same_regions(retry, f) for f in seen):
                 seen.append(retry)
                 yield retry
+        if self.segments:
+            segmented = segment_look(small, ycrcb, frame.grey, self.min_area)
+            if segmented.regions:
+                yield segmented
 
     def takes(self, look: int, label: str, margin: float) -> bool:
         """Whether look number ``look``'s answer is the frame's: a hand on the first look, or a
@@ -503,7 +536,7 @@ class GestureClassifier:
         the best candidate's hand class even when its margin is not above ``min_margin``."""
         cands, scores, cls, margin = self._palms_scored(region_candidate_list(frame), frame)
         confident = len(scores) > 0 and float(margin.max()) > SPLIT_SKIP_MARGIN
-        if not confident and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
+        if not confident and frame.split and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
             parts, part_scores, part_cls, part_margin = self._palms_scored(part_candidate_list(frame), frame)
             if parts:
                 cands = cands + parts

@@ -1,6 +1,7 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
-    rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--relook-margin R]
+    rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--no-segments]
+                      [--relook-margin R]
                       [--hands-only] [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
@@ -11,7 +12,9 @@ contact sheet, each with its true and read class and the region the answer came 
 quickest way to see why a model fails on your own photos.  ``--min-margin`` is the hand-over-none
 margin a frame must beat to show a hand (the gesture node's ``min_margin``): lower finds more
 hands and calls more empty frames hands.  ``--no-retry`` gives one look per frame (the node's
-``retry_skin_boxes:=false``); ``--relook-margin R`` looks again at hands found by a margin under R
+``retry_skin_boxes:=false segment_look:=false``); ``--no-segments`` keeps the retry boxes but not
+the last look, which cuts the skin mask along colour edges (``segment_look:=false``);
+``--relook-margin R`` looks again at hands found by a margin under R
 and takes the clearest (the node's ``relook_margin``: more accurate, slower).  ``--hands-only``,
 for a folder without none/ (photos that all show a move), reads each image as its clearest hand
 (a forced choice among the hand classes) instead of allowing "none": the accuracy of the gesture
@@ -112,6 +115,8 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"hand-over-none margin a frame must beat to show a hand (default {MIN_MARGIN})")  # fmt: skip
     ap.add_argument("--no-retry", action="store_true",
                     help="one look per frame, none through the retry skin boxes (faster, less accurate)")  # fmt: skip
+    ap.add_argument("--no-segments", action="store_true",
+                    help="no last look cutting the skin mask along colour edges (faster, less accurate)")  # fmt: skip
     ap.add_argument("--relook-margin", type=float, default=RELOOK_MARGIN,
                     help="look again through the retry boxes at hands found by a margin under this and take "
                          f"the clearest (default {RELOOK_MARGIN}: never)")  # fmt: skip
@@ -124,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         retries = () if args.no_retry else RETRY_SKIN_FILTERS
         clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries,
-                                relook_margin=args.relook_margin)
+                                relook_margin=args.relook_margin, segments=not (args.no_retry or args.no_segments))
         result = evaluate_folder(clf, args.data, errors, args.hands_only)
         if args.errors:
             error_sheet(errors, args.errors)

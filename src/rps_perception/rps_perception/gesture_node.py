@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rps_interfaces.images import (
@@ -26,7 +27,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from rps_interfaces import topics
-from rps_perception.classifier import MIN_MARGIN, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
+from rps_perception.classifier import MIN_MARGIN, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier, GestureResult
 from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
 from rps_perception.stability import GestureDebouncer
@@ -50,6 +51,11 @@ class GestureNode(Node):
             self, "retry_skin_boxes", True,
             "look again through a wider and a narrower skin box at a frame without a hand (more accurate, slower)",
         )
+        segments = declare(
+            self, "segment_look", True,
+            "last, cut the skin mask along colour edges (graph segments) at a frame without a hand"
+            " (more accurate, slower)",
+        )
         relook = declare(
             self, "relook_margin", RELOOK_MARGIN,
             "look again through the retry boxes at a hand found by a margin under this, and take the clearest"
@@ -62,7 +68,7 @@ class GestureNode(Node):
         try:
             self.classifier = GestureClassifier(
                 model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
-                relook_margin=relook,
+                relook_margin=relook, segments=segments,
             )
         except (ModelFileError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None
@@ -75,6 +81,7 @@ class GestureNode(Node):
         )
         self.create_subscription(Image, topics.CAMERA_LEFT, self.on_image, topics.qos_profile(topics.CAMERA_LEFT))
         self.create_timer(2.0, self.publish_diagnostics)
+        self._last: tuple[np.ndarray, GestureResult] | None = None  # the last frame classified, its answer
 
     def on_image(self, msg: Image) -> None:
         """Classify one frame; publish the move when a showing becomes stable."""
@@ -87,7 +94,12 @@ class GestureNode(Node):
         except Exception as exc:  # noqa: BLE001 - a frame must never kill the node
             self.health.reject("bad_frame", f"dropped an undecodable camera frame: {type(exc).__name__}: {exc}")
             return
-        result = self.classifier.classify(rgb)
+        if self._last is not None and np.array_equal(rgb, self._last[0]):
+            result = self._last[1]  # a frame the same as the last (a frozen or simulated camera, a
+            self.counts["repeated_frames"] += 1  # replayed still): the same answer, not made again
+        else:
+            result = self.classifier.classify(rgb)
+            self._last = (rgb.copy(), result)
         self.counts[f"seen_{result.label}"] += 1
         move = self.debouncer.update(result.label)
         if move is not None:

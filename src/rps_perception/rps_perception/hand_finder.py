@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from rps_perception import image_kernels as K
+from rps_perception.graph_segments import segment_mask
 from rps_perception.kmeans import kmeans_pp
 
 CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm centre:
@@ -52,6 +53,16 @@ SPLIT_SAMPLE = 200  # pixels k-means is fitted on (every n-th of the region); th
 #   100 (the model trained at 400), and k-means takes half the time
 SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the farthest colour centres for a split to count
 SPLIT_MAX_SHARE = 0.9  # a part with this share of its region or more is the region again: skipped
+SEGMENT_EIGHT = False  # graph segmentation joins each pixel to its 4 neighbours (True: 8): half the
+#   edges, and as accurate (below)
+SEGMENT_K = 1000.0  # graph segmentation (segment_regions): Felzenszwalb & Huttenlocher's k, in colour
+#   units times pixels (larger: larger segments).  On the 2000 frames of seed 2 (every 2nd), as a
+#   fourth look at frames in which no other look found a hand: 300 / 600 / 1000 / 2000 gave
+#   0.957 / 0.959 / 0.959 / 0.956 against 0.951 without
+SEGMENT_MIN_PX = 20  # segments smaller than this (half-resolution px) are merged into a neighbour
+SEGMENT_BLUR_SIGMA = 0.0  # px: the frame is blurred this much before its edges are weighed (0: not).
+#   The authors blur by 0.8 against noise; the half-resolution frame is averaged already, and
+#   0.8 gave 0.959 against 0.962 unblurred (K 600, 8 neighbours)
 
 
 @dataclass
@@ -102,9 +113,36 @@ def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) ->
     """The ``max_regions`` largest connected regions of at least ``min_area`` pixels of a skin mask."""
     picked, stats = K.largest_components(mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8),
                                         max_regions, min_area)  # fmt: skip
-    h, w = mask.shape
+    return _regions_of(picked, stats)
+
+
+def segment_regions(rgb: np.ndarray, mask: np.ndarray, max_regions: int, min_area: int) -> list[Region]:
+    """The ``max_regions`` largest graph segments (:mod:`graph_segments`) of at least ``min_area``
+    pixels of the regions of a skin mask large enough to be split (SPLIT_MIN_AREA; the three
+    largest), cut along the colour edges of the (H, W, 3) uint8 ``rgb`` image the mask was made
+    from (SEGMENT_K, SEGMENT_MIN_PX).  None when no region is that large (smaller ones are
+    candidates as they are), and none that the segmentation leaves whole."""
+    large, found = K.largest_components(mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8),
+                                        3, SPLIT_MIN_AREA)  # fmt: skip
+    if len(found) == 0:
+        return []
+    img = cv2.GaussianBlur(rgb, (0, 0), SEGMENT_BLUR_SIGMA) if SEGMENT_BLUR_SIGMA > 0 else rgb
+    labels, stats, first = segment_mask(img.astype(np.float32), large, SEGMENT_K, SEGMENT_MIN_PX, SEGMENT_EIGHT)
+    # a region the segmentation left whole is a candidate of the look that found it already
+    of_region = large.ravel()[first]
+    whole = np.bincount(of_region, minlength=len(found) + 1)[of_region] == 1
+    order = [j for j in np.argsort(-stats[:, 4], kind="stable") if stats[j, 4] >= min_area and not whole[j]]
+    order = order[:max_regions]
+    number = np.zeros(len(stats) + 1, np.uint8)
+    number[np.array(order, np.int64) + 1] = np.arange(1, len(order) + 1)
+    return _regions_of(number[labels], stats[order])
+
+
+def _regions_of(picked: np.ndarray, stats: np.ndarray) -> list[Region]:
+    """Regions from an image of region numbers (1 .., 0 elsewhere) and each one's (x, y, w, h, area)."""
+    h, w = picked.shape
     out: list[Region] = []
-    for k, (x, y, bw, bh, area) in enumerate(stats.tolist(), start=1):
+    for k, (x, y, bw, bh, area) in enumerate(np.asarray(stats).tolist(), start=1):
         s = min(1.0, MAX_CROP / max(bw, bh))
         region = (picked[y : y + bh, x : x + bw] == k).astype(np.uint8)
         if s < 1.0:
@@ -423,3 +461,4 @@ def compile_kernels() -> None:
     K.filled_crop(np.zeros((3, 3), np.uint8), 2)
     _palm(np.ones((3, 3), np.uint8), 2, 0.8, 0.5, True, False, False, False)
     K.largest_components(np.ones((3, 3), np.uint8), 3, 1)
+    segment_mask(np.zeros((3, 3, 3), np.float32), np.ones((3, 3), np.uint8), 1.0, 1, False)

@@ -51,7 +51,7 @@ class FrameScores:
 def look_scores(clf: GestureClassifier, frame: clf_module.FrameRegions) -> LookScores:
     """Every candidate of one skin mask's regions, scored by the shape member and by the committee."""
     regions, region_alt = clf_module.with_other_palms(clf_module.region_candidate_list(frame))
-    parts, part_alt = clf_module.with_other_palms(clf_module.part_candidate_list(frame))
+    parts, part_alt = clf_module.with_other_palms(clf_module.part_candidate_list(frame) if frame.split else [])
     alt_of = np.concatenate([region_alt, np.where(part_alt < 0, -1, part_alt + len(regions))])
     feats = clf_module.described_candidates(regions + parts, frame)[1]
     if len(feats) == 0:

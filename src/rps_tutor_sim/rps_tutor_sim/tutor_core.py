@@ -1,12 +1,14 @@
 """The simulated person at the table (no ROS): hears, shows, sees, judges, touches.
 
-At "go" the tutor picks a move and shows it to the robot's eye for ``show_duration`` (one
-rendered scene, re-published every camera frame); otherwise the eye sees the scene without
-a hand.  It reads the robot's move from the hand joints, judges the spoken answer by the rules
-(Table I), and after the feedback delay presses the left forearm (right answer) or the right one
-(wrong answer), following :class:`TutorPolicy`: delays, missing and wrong feedback, varying
-intensity, habituation.  A touch of strength |r| presses a patch of taxels at pressure
-min(|r|, 1) for max(|r|, 1) x ``press_duration`` s, so the skin reader's reward is |r|.
+At "go" the tutor shows a move to the robot's eye for ``show_duration``, and for at least
+``min_show_frames`` camera frames (one rendered scene, re-published every camera frame);
+otherwise the eye sees the scene without a hand.  The move is picked and its scene rendered
+while the robot counts ("one", "two", "three"), so that the showing starts at "go" at once.
+It reads the robot's move from the hand joints, judges the spoken answer by the rules (Table I),
+and after the feedback delay presses the left forearm (right answer) or the right one (wrong
+answer), following :class:`TutorPolicy`: delays, missing and wrong feedback, varying intensity,
+habituation.  A touch of strength |r| presses a patch of taxels at pressure min(|r|, 1) for
+max(|r|, 1) x ``press_duration`` s, so the skin reader's reward is |r|.
 """
 
 from __future__ import annotations
@@ -16,12 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 from rps_interfaces.topics import SKIN_TAXEL_VALUES as N_TAXEL_VALUES
 from rps_interfaces.vocabulary import N_MOVES, Move, Outcome
+from rps_motion.choreography import COUNT_WORDS as ROBOT_WORDS
 
 from rps_tutor_sim import rules
 from rps_tutor_sim.hand_renderer import render_scene
 from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
 
 PATCH_TAXELS = 24  # taxels under a fingertip press (two triangles of 12)
+COUNT_WORDS = tuple(w for w in ROBOT_WORDS if w != "go")  # the robot's count before "go"
 
 
 @dataclass
@@ -40,6 +44,10 @@ class TutorTiming:
     """How the simulated person acts (seconds)."""
 
     show_duration: float = 1.5  # the hand is held up about 1.5 s (DESIGN.md, the game loop)
+    min_show_frames: int = 8  # and until the eye has been sent this many frames of it: a person keeps
+    #   the hand up until the robot has seen it.  On a loaded 2-core machine at 10x the tutor node's
+    #   camera timer fell so far behind that a showing of 1.5 s got one frame (session 15), and the
+    #   gesture node needs 4 in a row (stable_frames); 8 leaves room for a misread frame or two
     press_duration: float = 1.0  # a touch of |r| = 1 lasts 1 s at full pressure
 
 
@@ -55,7 +63,10 @@ class SimulatedTutor:
         self.robot_move: Move | None = None
         self.show_until = -1.0
         self.hand_frame: np.ndarray | None = None
+        self.frames_shown = 0  # camera frames of the current showing so far
         self.empty_frame = render_scene(None, self.rng).image
+        self._next: tuple[Move, np.ndarray, np.ndarray] | None = None  # the move and scenes of the
+        #   next showing (hand, then the empty scene after it), made while the robot counts
         self.presses: list[Press] = []
         self.judged = True
         self.log: list[dict] = []
@@ -63,12 +74,14 @@ class SimulatedTutor:
     def hear(self, text: str, t: float) -> None:
         """Something was said on /iSpeak at ``t``."""
         word = text.strip().lower()
+        if word in COUNT_WORDS and self._next is None:
+            self._next = self._prepare()
+            return
         if word == "go":
-            self.move = Move(int(self.rng.integers(N_MOVES)))
-            scene = render_scene(self.move, self.rng)
-            self.hand_frame = scene.image
-            self.empty_frame = render_scene(None, self.rng).image
+            self.move, self.hand_frame, self.empty_frame = self._next or self._prepare()
+            self._next = None
             self.show_until = t + self.timing.show_duration
+            self.frames_shown = 0
             self.judged = False
             self.robot_move = None
             return
@@ -93,17 +106,30 @@ class SimulatedTutor:
                     )  # fmt: skip
                 )
 
+    def _prepare(self) -> tuple[Move, np.ndarray, np.ndarray]:
+        """Pick the next move and render its scene and the empty scene after it (tens of ms: done
+        while the robot counts, not at "go")."""
+        move = Move(int(self.rng.integers(N_MOVES)))
+        hand = render_scene(move, self.rng).image
+        return move, hand, render_scene(None, self.rng).image
+
     def see_robot_hand(self, move: Move) -> None:
         """The robot's hand shows ``move`` (read from /joint_states after "go")."""
         self.robot_move = move
 
     def showing(self, t: float) -> bool:
-        """The hand is held up to the camera at ``t``."""
-        return t <= self.show_until and self.hand_frame is not None
+        """The hand is held up to the camera at ``t``: within ``show_duration`` of "go", or until
+        ``min_show_frames`` frames of it have been taken (:meth:`frame`)."""
+        return self.hand_frame is not None and (
+            t <= self.show_until or self.frames_shown < self.timing.min_show_frames
+        )  # fmt: skip
 
     def frame(self, t: float) -> np.ndarray:
-        """What the robot's eye sees at ``t`` (rgb8, 240 x 320)."""
-        return self.hand_frame if self.showing(t) else self.empty_frame
+        """What the robot's eye sees at ``t`` (rgb8, 240 x 320); a frame of the hand counts as shown."""
+        if self.showing(t):
+            self.frames_shown += 1
+            return self.hand_frame
+        return self.empty_frame
 
     def skin(self, t: float) -> list[tuple[str, np.ndarray]]:
         """Forearm arrays being pressed at ``t`` (none when nobody touches the robot)."""
