@@ -147,9 +147,11 @@ SEGMENT_SKIN_FILTER = DEFAULT_SKIN_FILTER  # the last look (``segments``) cuts t
 #   made only at frames in which no other look found a hand (those looks' answers come first, as
 #   a retry's do: a hand by more than RETRY_MIN_MARGIN).  On the 2000 frames of seed 2 (every
 #   2nd), with the wide box's mask instead: the same accuracy, on more pixels
-SEGMENT_MAX_REGIONS = 3  # graph segments of that look that become candidates (the largest).  On the
+SEGMENT_MAX_REGIONS = 5  # graph segments of that look that become candidates (the largest).  On the
 #   2000 frames of seed 2: 2 / 3 / 5 gave 0.9565 / 0.9600 / 0.9600 against 0.9535 without the
-#   look; 3 costs half the time of 5 (+7 % against +15 % of a frame's time)
+#   look; over four sets (seeds 2, 3, 4, unseen seed-1 frames) 3 / 5 gave 0.9586 / 0.9608 against
+#   0.9540.  The two cost the same within this machine's noise (+13 to +23 % of a frame's time,
+#   timed in turns in one process)
 
 
 RELOOK_MARGIN = 0.0  # a hand found at the first look by a margin under this is looked at again

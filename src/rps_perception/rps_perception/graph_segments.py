@@ -124,6 +124,8 @@ def segment_mask(img: np.ndarray, mask: np.ndarray, k: float, min_size: int,
     for a in range(n):
         seg_size[seg[a]] += 1
     for i in range(m if min_size > 1 else 0):
+        if seg[sa[i]] == seg[sb[i]]:  # most edges lie within a segment: no look-up needed
+            continue
         a, b = _find(seg_parent, seg[sa[i]]), _find(seg_parent, seg[sb[i]])
         if a != b and (seg_size[a] < min_size or seg_size[b] < min_size):
             if seg_size[a] < seg_size[b] or (seg_size[a] == seg_size[b] and b < a):
