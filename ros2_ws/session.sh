@@ -166,7 +166,7 @@ died_early() {  # a node that exits before the end (a refused parameter, a crash
     done
     return 1
 }
-for _ in $(seq 1 600); do
+for _ in $(seq 1 3000); do  # up to 300 s: nodes compiling their kernels on a cold cache take a while
     [ -e "$out/ready" ] && break
     kill -0 "$monitor" 2>/dev/null || break
     died_early && exit 1

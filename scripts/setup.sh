@@ -23,6 +23,15 @@ echo "[setup] colcon build --symlink-install in ros2_ws" >&2
 (cd ros2_ws && AMENT_PREFIX_PATH="$root/.venv" PATH="$root/.venv/bin:$PATH" \
     ../.venv/bin/colcon --log-base log build --symlink-install >build.log 2>&1) \
     || { echo "[setup] colcon build failed, see ros2_ws/build.log" >&2; exit 1; }
+# numba compiles the gesture classifier's and the learner's kernels on first use and caches them
+# beside the sources: do it now (about a minute on a slow machine), not while a session starts
+echo "[setup] compiling the numba kernels" >&2
+AMENT_PREFIX_PATH="$root/.venv" .venv/bin/python -c '
+from rps_perception.classifier import GestureClassifier
+from rps_learner.network import RCHPNetwork
+GestureClassifier()
+RCHPNetwork(seed=0).advance(5)
+' >>.venv/setup.log 2>&1 || { echo "[setup] compiling the kernels failed, see .venv/setup.log" >&2; exit 1; }
 rm -f .venv/.rps-setup-*
 touch "$stamp"
 echo "[setup] done" >&2

@@ -25,6 +25,12 @@ from rps_interfaces import topics
 from rps_tutor_sim import rules
 
 READY_SETTLE_S = 1.0  # wall s between seeing every node and subscription and starting the clock
+READY_SUBSCRIPTION = {  # a node's name shows in the graph as soon as it is made, before its set-up
+    "gesture": topics.CAMERA_LEFT,  # (the gesture classifier compiles its kernels, 50 s on a cold
+    "learner": topics.REWARD,  #   numba cache on a slow machine); it is up once it subscribes to
+    "skin_reader": topics.SKIN_RIGHT_FOREARM,  #  this topic, the last thing each of these does
+    "tutor": topics.JOINT_STATES,
+}
 
 
 class MonitorNode(Node):
@@ -62,6 +68,11 @@ class MonitorNode(Node):
             return
         up = {name for name, _ in self.get_node_names_and_namespaces()}
         missing = [n for n in self.wait_for if n and n not in up]
+        for name, topic in READY_SUBSCRIPTION.items():
+            if name in self.wait_for and name in up and not any(
+                info.node_name == name for info in self.get_subscriptions_info_by_topic(topic)
+            ):  # fmt: skip
+                missing.append(f"{name}'s subscription to {topic}")
         if "record" in self.wait_for:  # the recorder's subscriptions must be known too, or the
             # first messages of the session could go out before it listens (volatile QoS)
             missing += [t for t in topics.CONTRACT if self.count_subscribers(t) == 0]
