@@ -29,7 +29,10 @@ echo "[setup] compiling the numba kernels" >&2
 AMENT_PREFIX_PATH="$root/.venv" .venv/bin/python -c '
 from rps_perception.classifier import GestureClassifier
 from rps_learner.network import RCHPNetwork
-GestureClassifier()
+from rps_tutor_sim.hand_renderer import render_scene, scene_rng
+classifier = GestureClassifier()  # and every kernel a frame can reach: frames of each kind
+for i in range(24):
+    classifier.classify(render_scene(("rock", "paper", "scissors", None)[i % 4], scene_rng(12345, i)).image)
 RCHPNetwork(seed=0).advance(5)
 ' >>.venv/setup.log 2>&1 || { echo "[setup] compiling the kernels failed, see .venv/setup.log" >&2; exit 1; }
 rm -f .venv/.rps-setup-*
