@@ -3,8 +3,8 @@ segmentation (IJCV 2004), restricted to the mask's pixels.
 
 A hand held before a skin-coloured wall, a face or a forearm of another tone is one region of
 the skin mask, but its outline is a colour edge.  The graph joins each mask pixel to its mask
-neighbours (8-connected), weighted by their colour difference (Euclidean, in the frame's
-channels after a slight Gaussian blur); edges are taken in increasing weight, and two segments
+neighbours (4- or 8-connected), weighted by their colour difference (Euclidean, in the image's
+channels, as the caller gives it: blurred or not); edges are taken in increasing weight, and two segments
 merge when the edge between them is no heavier than either's internal difference plus
 ``k / size``.  Segments smaller than ``min_size`` are then merged into a neighbour.
 
@@ -30,6 +30,17 @@ def _find(parent: np.ndarray, a: int) -> int:
     while parent[a] != a:
         parent[a] = parent[parent[a]]
         a = parent[a]
+    return a
+
+
+@njit(cache=True, nogil=True)
+def _join(parent: np.ndarray, size: np.ndarray, a: int, b: int) -> int:
+    """Join the sets of roots ``a`` and ``b`` (the smaller under the larger); the new root.  Which
+    of two equal sets becomes the root does not change any later merge: those read sizes only."""
+    if size[a] < size[b]:
+        a, b = b, a
+    parent[b] = a
+    size[a] += size[b]
     return a
 
 
@@ -103,11 +114,8 @@ def segment_mask(img: np.ndarray, mask: np.ndarray, k: float, min_size: int,
     for i in range(m):
         a, b = _find(parent, sa[i]), _find(parent, sb[i])
         if a != b and sw[i] <= threshold[a] and sw[i] <= threshold[b]:
-            if size[a] < size[b]:
-                a, b = b, a
-            parent[b] = a
-            size[a] += size[b]
-            threshold[a] = sw[i] + kf / size[a]
+            r = _join(parent, size, a, b)
+            threshold[r] = sw[i] + kf / size[r]
     # each pixel's segment (numbered in scan order), then small segments merged into the neighbour
     # they differ least from, on the segments' own (small) union-find
     seg = np.empty(n, np.int32)
@@ -128,10 +136,7 @@ def segment_mask(img: np.ndarray, mask: np.ndarray, k: float, min_size: int,
             continue
         a, b = _find(seg_parent, seg[sa[i]]), _find(seg_parent, seg[sb[i]])
         if a != b and (seg_size[a] < min_size or seg_size[b] < min_size):
-            if seg_size[a] < seg_size[b] or (seg_size[a] == seg_size[b] and b < a):
-                a, b = b, a
-            seg_parent[b] = a
-            seg_size[a] += seg_size[b]
+            _join(seg_parent, seg_size, a, b)
     final = np.full(s, -1, np.int64)
     stats = np.empty((s, 5), np.int64)
     first = np.empty(s, np.int64)

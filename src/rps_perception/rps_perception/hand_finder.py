@@ -111,8 +111,7 @@ class Region:
 
 def skin_regions(mask: np.ndarray, max_regions: int = 3, min_area: int = 120) -> list[Region]:
     """The ``max_regions`` largest connected regions of at least ``min_area`` pixels of a skin mask."""
-    picked, stats = K.largest_components(mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8),
-                                        max_regions, min_area)  # fmt: skip
+    picked, stats = K.largest_components(_uint8_mask(mask), max_regions, min_area)
     return _regions_of(picked, stats)
 
 
@@ -122,8 +121,7 @@ def segment_regions(rgb: np.ndarray, mask: np.ndarray, max_regions: int, min_are
     largest), cut along the colour edges of the (H, W, 3) uint8 ``rgb`` image the mask was made
     from (SEGMENT_K, SEGMENT_MIN_PX).  None when no region is that large (smaller ones are
     candidates as they are), and none that the segmentation leaves whole."""
-    large, found = K.largest_components(mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8),
-                                        3, SPLIT_MIN_AREA)  # fmt: skip
+    large, found = K.largest_components(_uint8_mask(mask), 3, SPLIT_MIN_AREA)
     if len(found) == 0:
         return []
     img = cv2.GaussianBlur(rgb, (0, 0), SEGMENT_BLUR_SIGMA) if SEGMENT_BLUR_SIGMA > 0 else rgb
@@ -136,6 +134,11 @@ def segment_regions(rgb: np.ndarray, mask: np.ndarray, max_regions: int, min_are
     number = np.zeros(len(stats) + 1, np.uint8)
     number[np.array(order, np.int64) + 1] = np.arange(1, len(order) + 1)
     return _regions_of(number[labels], stats[order])
+
+
+def _uint8_mask(mask: np.ndarray) -> np.ndarray:
+    """A mask as the uint8 the region kernels take (non-zero: inside)."""
+    return mask if mask.dtype == np.uint8 else (mask > 0).astype(np.uint8)
 
 
 def _regions_of(picked: np.ndarray, stats: np.ndarray) -> list[Region]:
