@@ -295,7 +295,7 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
     real = classifier.part_candidate_list
     monkeypatch.setattr(classifier, "part_candidate_list", lambda frame: calls.append(1) or real(frame))
     branches = set()
-    other_palms = 0
+    other_palms = parts_won = 0
     for i, c in enumerate(["rock", "paper", "scissors", "none"] * 8):
         img = render_scene(c, scene_rng(91, i)).image
         calls.clear()
@@ -318,12 +318,18 @@ def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypat
         split = bool(calls)
         assert split == (large and region_margin <= classifier.SPLIT_SKIP_MARGIN)
         if split or not large:  # then every candidate was scored: the same answer as scoring them all
-            assert result.label == clf.decide(*classifier.frame_candidates(img)[1:])[0]
+            _, feats_all, alt_all = classifier.frame_candidates(img)
+            label, k, _, _ = clf.decide(feats_all, alt_all)
+            assert result.label == label
+            # the answer is a colour part when its row (or the row it is the other palm of) is one
+            own_row = k if k is None or alt_all[k] < 0 else int(alt_all[k])
+            assert result.part == (label != "none" and own_row >= len(own))
+            parts_won += result.part
         else:  # the split was skipped for a region that is a hand by more than the skip margin
             assert result.label != "none" and result.margin > classifier.SPLIT_SKIP_MARGIN
         branches.add((split, large))
     assert {(True, True), (False, True)} <= branches  # both ways were taken
-    assert other_palms > 0
+    assert other_palms > 0 and parts_won > 0
 
 
 def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monkeypatch):
@@ -364,6 +370,8 @@ def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monke
 def test_which_look_answers_a_frame_with_and_without_a_relook():
     from rps_perception.classifier import GestureResult as A
 
+    from rps_perception import classifier
+
     plain, relook = GestureClassifier(), GestureClassifier(relook_margin=1.0)
     taken = []
 
@@ -387,6 +395,16 @@ def test_which_look_answers_a_frame_with_and_without_a_relook():
     assert relook.choose(weak, later(clear, faint, clearer)) is clearer and len(taken) == 3
     assert relook.choose(weak, later(faint, A(label="none", margin=-3.0))) is weak
     assert relook.choose(clear, later(clearer)) is clear  # not weak: answered at once
+    # a first-look hand that is a colour part of a region is weak under part_relook_margin alone
+    part, clear_part = A(label="rock", margin=0.5, part=True), A(label="rock", margin=1.5, part=True)
+    no_part = GestureClassifier(part_relook_margin=0.0)
+    assert plain.part_relook_margin == classifier.PART_RELOOK_MARGIN == 1.0 and plain.relook_margin == 0
+    taken.clear()
+    assert plain.choose(part, later(faint, clear)) is clear and taken == [faint, clear]
+    assert plain.choose(part, later(faint)) is part  # nothing clearer: the part stays the answer
+    assert plain.choose(clear_part, later(clearer)) is clear_part  # clear enough: answered at once
+    taken.clear()
+    assert no_part.choose(part, later(clear)) is part and taken == []
 
 
 def test_forced_choice_gives_the_clearest_hand_where_classify_gives_none():
@@ -1029,7 +1047,11 @@ def test_threshold_check_replays_what_classify_answers(relook):
     assert any(len(f.looks) > 1 for f in table)  # some frames were looked at again through a retry box
 
     def every_candidate(f):  # every candidate of every look scored and described, none screened
-        answers = [classifier.GestureResult(d[0], d[2]) for d in map(clf.decide_scores, (k.full for k in f.looks))]
+        answers = []
+        for look in f.looks:
+            label, k, margin, _ = clf.decide_scores(look.full)
+            part = k is not None and k >= look.n_regions
+            answers.append(classifier.GestureResult(label, margin, part=part))
         return clf.choose(answers[0], answers[1:]).label if answers else "none"
 
     every = [thresholds.replay(clf, f, math.inf, -math.inf) for f in table]

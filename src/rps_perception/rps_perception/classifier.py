@@ -162,6 +162,19 @@ RELOOK_MARGIN = 0.0  # a hand found at the first look by a margin under this is 
 #   1.63 / 1.78 / 2.03 looks per frame (each look about as costly as the first)
 
 
+PART_RELOOK_MARGIN = 1.0  # a first-look hand that is a colour-split part of a region (not a whole
+#   region), found by a margin under this, is looked at again as RELOOK_MARGIN's hands are: the
+#   clearest hand over all looks is the answer.  A part is the first look's guess at a hand merged
+#   with a wall, face or arm; the later looks (other boxes, graph segments) often cut the same
+#   hand out whole.  On seed 2, 15 of the 80 misread frames had a part win at a margin of 0.2-1.1
+#   while a later look held the hand (IoU >= 0.8) at 1.3-2.2.  On 2000 frames each of seeds 2 /
+#   3 / 4 / unseen seed-1 frames: 0.9600 / 0.9585 / 0.9625 / 0.9620 (mean 0.9608) without; at
+#   0.6, 1.1-1.5 % of frames looked at again; at 1.0, 0.9665 / 0.9610 / 0.9655 / 0.9680 (mean
+#   0.9653) with 3.2-4.3 % looked at again, no slower within the noise; at 1.2, mean 0.9655 with
+#   5-6 %; at 1.5, 0.9670 on seed 2 with 10.6 %.  It never makes a hand out of a frame's none
+#   (the first look's hand stays the answer when no later look finds a clearer one)
+
+
 @njit(cache=True, nogil=True)
 def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.ndarray, np.ndarray]:
     """For each row of ``scores``: the column among ``hand`` with the highest score (the first on
@@ -194,6 +207,7 @@ class GestureResult:
     margin: float  # best hand score minus the none score of the chosen candidate (<= min_margin: none)
     box: tuple[int, int, int, int] | None = None  # (x, y, w, h) of the chosen candidate
     scores: dict[str, float] = field(default_factory=dict)
+    part: bool = False  # the hand's candidate (where ``box`` is) is a colour-split part of a region
 
 
 @dataclass
@@ -319,7 +333,7 @@ class GestureClassifier:
                  min_area: int = MIN_AREA, min_margin: float = MIN_MARGIN,
                  retry_skins: tuple[SkinFilterParams, ...] = RETRY_SKIN_FILTERS,
                  retry_margin: float = RETRY_MIN_MARGIN, relook_margin: float = RELOOK_MARGIN,
-                 segments: bool = True) -> None:  # fmt: skip
+                 segments: bool = True, part_relook_margin: float = PART_RELOOK_MARGIN) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = load_model(model or default_model_path())
         self.model = model
@@ -343,6 +357,7 @@ class GestureClassifier:
         self.retry_skins = tuple(retry_skins)
         self.retry_margin = retry_margin
         self.relook_margin = relook_margin
+        self.part_relook_margin = part_relook_margin
         self.segments = segments
         classes = model.classes_.tolist()
         # the columns the margins kernel reads: the hand classes', and none's (-1 without one)
@@ -476,10 +491,14 @@ class GestureClassifier:
 
     def choose(self, first: GestureResult, later: Iterable[GestureResult]) -> GestureResult:
         """The frame's answer from its first look's and (taken only as needed) its later looks'
-        answers (only their ``label`` and ``margin`` are read).  A hand at the first look is the answer,
-        unless its margin is under ``relook_margin``: then the clearest hand over all looks is.
+        answers (only their ``label``, ``margin`` and ``part`` are read).  A hand at the first look is
+        the answer, unless it is weak: its margin is under ``relook_margin``, or it is a colour part
+        (``part``) by a margin under ``part_relook_margin``; then the clearest hand over all looks is.
         Otherwise the first hand a retry finds by more than ``retry_margin`` is; none without."""
-        weak = first.label != NONE and self.relook_margin > 0 and first.margin < self.relook_margin
+        weak = first.label != NONE and (
+            (self.relook_margin > 0 and first.margin < self.relook_margin)
+            or (first.part and first.margin < self.part_relook_margin)
+        )
         if first.label != NONE and not weak:
             return first
         best = first
@@ -537,6 +556,7 @@ class GestureClassifier:
         """The answer from one skin mask's regions (and their colour parts if needed); ``forced``:
         the best candidate's hand class even when its margin is not above ``min_margin``."""
         cands, scores, cls, margin = self._palms_scored(region_candidate_list(frame), frame)
+        n_regions = len(cands)  # the regions' rows (and their other palms'); the parts' come after
         confident = len(scores) > 0 and float(margin.max()) > SPLIT_SKIP_MARGIN
         if not confident and frame.split and any(r.area >= SPLIT_MIN_AREA for r in frame.regions):
             parts, part_scores, part_cls, part_margin = self._palms_scored(part_candidate_list(frame), frame)
@@ -551,4 +571,4 @@ class GestureClassifier:
         box = None
         if label != NONE and k is not None:
             box = tuple(int(round(v / WORK_SCALE)) for v in cands[k].box)
-        return GestureResult(label, best_margin, box, named)
+        return GestureResult(label, best_margin, box, named, part=box is not None and k >= n_regions)

@@ -1,7 +1,7 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
     rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--no-segments]
-                      [--relook-margin R]
+                      [--relook-margin R] [--part-relook-margin P]
                       [--hands-only] [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
@@ -15,7 +15,9 @@ hands and calls more empty frames hands.  ``--no-retry`` gives one look per fram
 ``retry_skin_boxes:=false segment_look:=false``); ``--no-segments`` keeps the retry boxes but not
 the last look, which cuts the skin mask along colour edges (``segment_look:=false``);
 ``--relook-margin R`` looks again at hands found by a margin under R
-and takes the clearest (the node's ``relook_margin``: more accurate, slower).  ``--hands-only``,
+and takes the clearest (the node's ``relook_margin``: more accurate, slower);
+``--part-relook-margin P`` does so for hands that are a colour-split part of a region, found by a
+margin under P (the node's ``part_relook_margin``; 0: never).  ``--hands-only``,
 for a folder without none/ (photos that all show a move), reads each image as its clearest hand
 (a forced choice among the hand classes) instead of allowing "none": the accuracy of the gesture
 given that a hand is shown.
@@ -31,7 +33,14 @@ from pathlib import Path
 
 import numpy as np
 
-from rps_perception.classifier import MIN_MARGIN, NONE, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier
+from rps_perception.classifier import (
+    MIN_MARGIN,
+    NONE,
+    PART_RELOOK_MARGIN,
+    RELOOK_MARGIN,
+    RETRY_SKIN_FILTERS,
+    GestureClassifier,
+)
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
 from rps_perception.train_elm import format_confusion
@@ -120,6 +129,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--relook-margin", type=float, default=RELOOK_MARGIN,
                     help="look again through the retry boxes at hands found by a margin under this and take "
                          f"the clearest (default {RELOOK_MARGIN}: never)")  # fmt: skip
+    ap.add_argument("--part-relook-margin", type=float, default=PART_RELOOK_MARGIN,
+                    help="look again at hands that are a colour-split part of a region, found by a margin under "
+                         f"this, and take the clearest (default {PART_RELOOK_MARGIN}; 0: never)")  # fmt: skip
     ap.add_argument("--hands-only", action="store_true",
                     help="every image shows a hand (no none/ folder): read each as its clearest hand, never none")
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -129,7 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         retries = () if args.no_retry else RETRY_SKIN_FILTERS
         clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries,
-                                relook_margin=args.relook_margin, segments=not (args.no_retry or args.no_segments))
+                                relook_margin=args.relook_margin, segments=not (args.no_retry or args.no_segments),
+                                part_relook_margin=args.part_relook_margin)
         result = evaluate_folder(clf, args.data, errors, args.hands_only)
         if args.errors:
             error_sheet(errors, args.errors)

@@ -27,7 +27,14 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from rps_interfaces import topics
-from rps_perception.classifier import MIN_MARGIN, RELOOK_MARGIN, RETRY_SKIN_FILTERS, GestureClassifier, GestureResult
+from rps_perception.classifier import (
+    MIN_MARGIN,
+    PART_RELOOK_MARGIN,
+    RELOOK_MARGIN,
+    RETRY_SKIN_FILTERS,
+    GestureClassifier,
+    GestureResult,
+)
 from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
 from rps_perception.stability import GestureDebouncer
@@ -62,13 +69,19 @@ class GestureNode(Node):
             " (0: never; more accurate, slower)",
             lo=0.0, hi=5.0,
         )
+        part_relook = declare(
+            self, "part_relook_margin", PART_RELOOK_MARGIN,
+            "look again as relook_margin does at a hand that is a colour-split part of a region, found by a"
+            " margin under this (0: never)",
+            lo=0.0, hi=5.0,
+        )
         self.fit_other_sizes = declare(
             self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
         )
         try:
             self.classifier = GestureClassifier(
                 model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
-                relook_margin=relook, segments=segments,
+                relook_margin=relook, segments=segments, part_relook_margin=part_relook,
             )
         except (ModelFileError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None

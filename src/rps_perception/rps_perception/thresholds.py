@@ -69,8 +69,9 @@ def frame_scores(clf: GestureClassifier, rgb: np.ndarray, label: str) -> FrameSc
 
 
 def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
-                 screen_margin: float) -> tuple[str, float, bool, int, int]:  # fmt: skip
-    """(answer, its margin, split, candidates scored, of those screened out) of one look."""
+                 screen_margin: float) -> tuple[str, float, bool, bool, int, int]:  # fmt: skip
+    """(answer, its margin, whether it is a colour part, split, candidates scored, of those
+    screened out) of one look."""
     full, shape, alt_of = look.full, look.shape, look.alt_of
     kept = clf.margins(shape)[1] >= screen_margin if len(full) else np.zeros(0, bool)
     scores = np.where(kept[:, None], full, shape)
@@ -79,9 +80,10 @@ def _replay_look(clf: GestureClassifier, look: LookScores, skip_margin: float,
     confident = n > 0 and float(clf.margins(scores[:n][valid[:n]])[1].max(initial=-np.inf)) > skip_margin
     used = n if confident else len(scores)
     rows = np.flatnonzero(valid[:used])
-    label, _, margin, _ = clf.decide_scores(scores[rows])
+    label, k, margin, _ = clf.decide_scores(scores[rows])
     screened = int(np.count_nonzero(~kept[rows]))
-    return label, margin, not confident and used > n, len(rows), screened
+    part = label != NONE and bool(rows[k] >= n)
+    return label, margin, part, not confident and used > n, len(rows), screened
 
 
 def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
@@ -94,10 +96,10 @@ def replay(clf: GestureClassifier, f: FrameScores, skip_margin: float,
     tally = [0, 0, 0, 0]  # looks split, candidates scored, screened out, looks taken
 
     def answer(look: LookScores) -> clf_module.GestureResult:
-        label, margin, was_split, n_used, n_screened = _replay_look(clf, look, skip_margin, screen_margin)
+        label, margin, part, was_split, n_used, n_screened = _replay_look(clf, look, skip_margin, screen_margin)
         for i, v in enumerate((was_split, n_used, n_screened, 1)):
             tally[i] += v
-        return clf_module.GestureResult(label, margin)
+        return clf_module.GestureResult(label, margin, part=part)
 
     chosen = clf.choose(answer(f.looks[0]), (answer(look) for look in f.looks[1:]))
     return chosen.label, tally[0], tally[1], tally[2], tally[3]
