@@ -95,13 +95,28 @@ def test_the_hand_over_none_margin_moves_frames_between_none_and_the_hands(rende
 
 def test_retries_only_turn_frames_read_as_none_into_hands(rendered, capsys):
     conf = {}
-    for flag in ([], ["--no-retry"]):
-        assert eval_gestures.main(["--data", str(rendered), "--json", *flag]) == 0
+    for flag in ([], ["--no-retry"]):  # no second look at a weak colour part: that may change a hand
+        assert eval_gestures.main(["--data", str(rendered), "--json", "--part-relook-margin", "0", *flag]) == 0
         conf[bool(flag)] = np.array(json.loads(capsys.readouterr().out)["confusion"])
     one, retried = conf[True], conf[False]
     assert (retried[:, :3] >= one[:, :3]).all()  # a hand read on the first look stays that hand
     assert (retried.sum(axis=1) == one.sum(axis=1)).all() and (retried[:, 3] <= one[:, 3]).all()
     assert retried[:3, 3].sum() < one[:3, 3].sum()  # and some hands missed on the first look are found
+
+
+def test_frames_are_classified_on_one_blas_thread_and_the_limit_is_lifted_after(rendered, monkeypatch, capsys):
+    from threadpoolctl import threadpool_info
+
+    def blas_threads():
+        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    seen = []
+    real = eval_gestures.evaluate_folder
+    monkeypatch.setattr(eval_gestures, "evaluate_folder", lambda *a: seen.append(blas_threads()) or real(*a))
+    before = blas_threads()
+    assert eval_gestures.main(["--data", str(rendered), "--json"]) == 0
+    assert seen == [{1}] and blas_threads() == before
+    assert json.loads(capsys.readouterr().out)["n"] == 160
 
 
 def test_a_model_of_another_feature_version_is_refused_clearly(rendered, tmp_path, capsys):

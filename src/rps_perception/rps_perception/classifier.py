@@ -20,6 +20,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 from numba import njit
+from threadpoolctl import threadpool_limits
 
 from rps_perception import features, hand_finder
 from rps_perception.committee import ELMCommittee, GestureModel, load_model
@@ -192,6 +193,21 @@ def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.n
         cls[i] = best
         margin[i] = scores[i, best] - scores[i, none] if none >= 0 else scores[i, best]
     return cls, margin
+
+
+FRAME_BLAS_THREADS = 1  # numpy's BLAS threads in a process that classifies frames (the gesture node,
+#   rps-eval-gestures): a frame's products are a few rows by 2500 units, too small to share out.
+#   On 2 cores, the whole pipeline on the 2000 frames of seed 2, one and two threads in turns of 50
+#   frames, two runs: 4.55 / 4.55 ms a frame with one, 4.78 / 4.73 with OpenBLAS's default of two
+#   (session 16, a slow hour), and the robot loop's other nodes keep the second core.  Training
+#   keeps every thread (its Gram matrices gain)
+
+
+def limit_blas_threads(threads: int = FRAME_BLAS_THREADS) -> threadpool_limits:
+    """Run numpy's BLAS in this process on ``threads`` threads (FRAME_BLAS_THREADS) from now on,
+    or within ``with limit_blas_threads():`` only (the limit is lifted on leaving it).  For
+    processes that classify frames, not for training."""
+    return threadpool_limits(limits=threads, user_api="blas")
 
 
 def default_model_path() -> Path:

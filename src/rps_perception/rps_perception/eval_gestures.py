@@ -40,6 +40,7 @@ from rps_perception.classifier import (
     RELOOK_MARGIN,
     RETRY_SKIN_FILTERS,
     GestureClassifier,
+    limit_blas_threads,
 )
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
@@ -143,7 +144,8 @@ def main(argv: list[str] | None = None) -> int:
         clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries,
                                 relook_margin=args.relook_margin, segments=not (args.no_retry or args.no_segments),
                                 part_relook_margin=args.part_relook_margin)
-        result = evaluate_folder(clf, args.data, errors, args.hands_only)
+        with limit_blas_threads():  # as the gesture node runs (classifier.FRAME_BLAS_THREADS)
+            result = evaluate_folder(clf, args.data, errors, args.hands_only)
         if args.errors:
             error_sheet(errors, args.errors)
     except (DatasetError, ModelFileError, OSError) as exc:

@@ -34,6 +34,7 @@ from rps_perception.classifier import (
     RETRY_SKIN_FILTERS,
     GestureClassifier,
     GestureResult,
+    limit_blas_threads,
 )
 from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
@@ -135,6 +136,7 @@ class GestureNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``ros2 run rps_perception gesture``."""
+    limit_blas_threads()  # a frame's products are too small to share out (classifier.FRAME_BLAS_THREADS)
     return spin_node(GestureNode, args, "gesture")
 
 if __name__ == "__main__":
