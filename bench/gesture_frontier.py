@@ -5,8 +5,9 @@
 
 Each setting is one way of running the shipped model that trades time for accuracy: one look
 per frame (no retry boxes, no segments), the retries without the last look that cuts the skin
-mask into graph segments (``no segments``), the default (both), and a second look at weak hands
-at several ``relook_margin`` values.  Every setting classifies the same held-out frames (``--n`` rendered
+mask into graph segments (``no segments``), the default without its second look at weak colour
+parts (``no part relook``), the default, and a second look at weak hands at several
+``relook_margin`` values.  Every setting classifies the same held-out frames (``--n`` rendered
 scenes of seed ``--seed``, or the folder ``--data``), and all settings are timed in one process,
 on one core, in turns over blocks of 50 frames, so that a change of the machine's speed during
 the run touches them all alike.  Prints one line per setting (ms per frame, best pass, and
@@ -36,6 +37,7 @@ TARGET_MS = 2.0
 SETTINGS = (  # (name, GestureClassifier keyword arguments)
     ("one look", {"retry_skins": (), "segments": False}),
     ("no segments", {"segments": False}),
+    ("no part relook", {"part_relook_margin": 0.0}),
     ("default", {}),
     ("relook 0.5", {"relook_margin": 0.5}),
     ("relook 0.8", {"relook_margin": 0.8}),
@@ -43,7 +45,8 @@ SETTINGS = (  # (name, GestureClassifier keyword arguments)
     ("relook 2.0", {"relook_margin": 2.0}),
 )
 
-LABEL_AT = {"default": (-40, -4), "relook 0.5": (8, -10), "relook 0.8": (-58, 6), "relook 2.0": (-20, 8)}  # points:
+LABEL_AT = {"default": (-48, -4), "relook 0.5": (6, -12), "relook 0.8": (-62, 8), "no segments": (-75, 6),
+            "no part relook": (6, -12), "relook 2.0": (-20, 8)}  # points:
 #   the settings near the knee sit close together
 
 
