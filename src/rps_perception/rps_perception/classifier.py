@@ -170,10 +170,12 @@ PART_RELOOK_MARGIN = 1.0  # a first-look hand that is a colour-split part of a r
 #   hand out whole.  On seed 2, 15 of the 80 misread frames had a part win at a margin of 0.2-1.1
 #   while a later look held the hand (IoU >= 0.8) at 1.3-2.2.  On 2000 frames each of seeds 2 /
 #   3 / 4 / unseen seed-1 frames: 0.9600 / 0.9585 / 0.9625 / 0.9620 (mean 0.9608) without; at
-#   0.6, 1.1-1.5 % of frames looked at again; at 1.0, 0.9665 / 0.9610 / 0.9655 / 0.9680 (mean
-#   0.9653) with 3.2-4.3 % looked at again, no slower within the noise; at 1.2, mean 0.9655 with
-#   5-6 %; at 1.5, 0.9670 on seed 2 with 10.6 %.  It never makes a hand out of a frame's none
-#   (the first look's hand stays the answer when no later look finds a clearer one)
+#   0.6, mean 0.9630 with 1.1-1.5 % of frames looked at again; at 1.0, 0.9665 / 0.9610 / 0.9655 /
+#   0.9680 (mean 0.9653) with 3.2-4.3 %; at 1.2, mean 0.9655 with 5-6 %; at 1.5, 0.9659 with 10.6 %
+#   on seed 2.  At 1.0 it costs +7 to +10 % of a frame's time (those frames have large merged
+#   regions, whose later looks cost the most): 3.63 against 3.40 ms in the bench, 3.51 against
+#   3.16 in the frontier (session 16).  It never makes a hand out of a frame's none (the first
+#   look's hand stays the answer when no later look finds a clearer one)
 
 
 @njit(cache=True, nogil=True)
