@@ -132,3 +132,18 @@ def test_retry_skin_boxes_parameter_sets_the_classifier_looks(retry):
         assert node.classifier.relook_margin == relook and RELOOK_MARGIN == 0.0
         assert node.classifier.part_relook_margin == part_relook
         node.destroy_node()
+
+
+def test_the_node_process_classifies_on_one_blas_thread(monkeypatch):
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from rps_perception import gesture_node
+
+    def blas_threads():
+        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    seen = []
+    monkeypatch.setattr(gesture_node, "spin_node", lambda cls, _, name: seen.append((cls, name, blas_threads())) or 0)
+    with threadpool_limits(limits=None):  # restores this process's threads after main's limit
+        assert gesture_node.main([]) == 0
+    assert seen == [(GestureNode, "gesture", {1})]
