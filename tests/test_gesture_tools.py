@@ -47,6 +47,43 @@ def test_train_then_evaluate_a_folder(rendered, tmp_path, capsys):
     assert img.shape[0] == 240 * max(1, -(-min(wrong, 48) // 8))
 
 
+def test_a_feature_cache_skips_the_extraction_of_unchanged_images(rendered, tmp_path, monkeypatch, capsys):
+    import os
+
+    from rps_perception import feature_cache, training
+
+    cache = tmp_path / "features.npz"
+    base = ["--data", str(rendered), "--hidden", "120,80,60", "--quiet", "--workers", "1", "--cache", str(cache)]
+    extracted = []
+    real = training.extract
+    monkeypatch.setattr(training, "extract", lambda items, *a: extracted.append(len(items)) or real(items, *a))
+
+    def train(name):
+        extracted.clear()
+        assert train_elm.main([*base, "--out", str(tmp_path / name)]) == 0
+        return load_model(tmp_path / name), capsys.readouterr()
+
+    first, out = train("a.npz")
+    assert extracted == [160] and cache.is_file() and "0 images from" in out.out
+    again, out = train("b.npz")  # nothing extracted, the same model
+    assert extracted == [] and "160 images from" in out.out
+    x = np.random.default_rng(0).normal(size=(5, first.n_features_in_)).astype(np.float32)
+    assert np.array_equal(first.decision_function(x), again.decision_function(x))
+    image = sorted((rendered / "paper").glob("*.png"))[0]  # a changed image is extracted again, alone
+    os.utime(image, ns=(image.stat().st_atime_ns, image.stat().st_mtime_ns + 10**9))
+    train("c.npz")
+    assert extracted == [1]
+    monkeypatch.setattr(feature_cache, "fingerprint", lambda: "other feature code")
+    _, out = train("d.npz")
+    assert extracted == [160] and "other feature code" in out.err
+    cache.write_bytes(b"not a zip file")  # a spoiled cache is rebuilt, not fatal
+    _, out = train("e.npz")
+    assert extracted == [160] and "unreadable" in out.err and feature_cache.load(cache)
+    monkeypatch.setattr(feature_cache, "fingerprint", lambda: None)  # no source to fingerprint: no cache
+    _, out = train("f.npz")
+    assert extracted == [160] and "not used" in out.err
+
+
 def test_training_options_are_checked(rendered, tmp_path, capsys):
     with pytest.raises(SystemExit):
         train_elm.main(["--data", str(rendered), "--out", str(tmp_path / "m.npz"), "--balance", "2"])

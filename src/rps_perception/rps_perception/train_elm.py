@@ -2,7 +2,7 @@
 
     rps-train-elm --data DIR [--data DIR2 ...] [--weights 1,10] --out MODEL [--groups shape+hog+inner]
                   [--hidden 2500,2500,2500] [--components 0,64,64] [--alpha 1e-2] [--balance 0.7]
-                  [--separate-outputs] [--seed 0] [--holdout 0.2]
+                  [--separate-outputs] [--seed 0] [--holdout 0.2] [--cache FEATURES.npz]
 
 Holds out a stratified share of the images, trains on the rest, prints the held-out accuracy
 and confusion matrix (also drawn to ``MODEL`` with suffix ``.confusion.png``), and saves the
@@ -10,7 +10,10 @@ model.  Several ``--data`` folders are trained on together (for example rendered
 photos of your own hand), each held out from separately and its held-out accuracy printed;
 ``--weights`` makes each example of a folder count that many times (whether a few photos beside
 many rendered frames gain from a weight is for their own held-out figure to say).
-``--refit-all`` then retrains on every image before saving.  The model is a committee of ELMs on
+``--refit-all`` then retrains on every image before saving.  ``--cache FILE`` keeps the extracted
+candidates and features in FILE and takes those of unchanged images from it on the next run
+(trying other ``--hidden``, ``--alpha`` or ``--balance`` on the same images skips the extraction,
+most of a retrain's time); it is rebuilt when the feature code changes.  The model is a committee of ELMs on
 feature groups (``--groups shape+hog+inner``, the default: one ELM on the shape measures, one on
 the HOG of the whole crop, one on the HOG of its inner patch; ``shape+hog``: the first two) or one
 ELM on every feature (``--groups all``); ``--hidden`` and ``--components`` give one value per group.
@@ -28,7 +31,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from rps_perception import training
+from rps_perception import feature_cache, training
 from rps_perception.classifier import GestureClassifier
 from rps_perception.committee import MemberSpec
 from rps_perception.dataset import DatasetError, list_images
@@ -135,6 +138,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--holdout", type=float, default=0.2, help="share held out for the accuracy (default 0.2)")
     ap.add_argument("--workers", type=int, default=0, help="processes for feature extraction (default: all cores)")
     ap.add_argument("--refit-all", action="store_true", help="after measuring, retrain on every image")
+    ap.add_argument("--cache", type=Path, default=None,
+                    help="file (.npz) to keep the extracted features in and reuse for unchanged images")  # fmt: skip
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     if not 0.0 <= args.holdout < 1.0:
@@ -159,8 +164,10 @@ def main(argv: list[str] | None = None) -> int:
     if len({str(p) for p, _ in items}) < len(items):
         ap.error("an image is in more than one --data folder")
     bar = tqdm(total=len(items), unit="img", desc="features", disable=args.quiet)
-    samples = training.extract(items, args.workers, bar.update)
+    samples, cached = feature_cache.extract(items, args.cache, args.workers, bar.update)
     bar.close()
+    if args.cache is not None:
+        print(f"features: {cached} images from {args.cache}, {len(items) - cached} extracted")
     weight_of = {str(p): w for folder, w in zip(folders, weights, strict=True) for p, _ in folder}
     samples = [replace(s, weight=weight_of[s.path]) for s in samples]
     by_path = {s.path: s for s in samples}
