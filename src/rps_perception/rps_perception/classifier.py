@@ -275,16 +275,21 @@ def regions_of(small: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, 
                ycrcb: np.ndarray | None = None) -> FrameRegions:  # fmt: skip
     """The largest skin regions of a frame already at WORK_SCALE (``min_area`` in camera px);
     ``grey`` and ``ycrcb``, the frame in grey levels and in YCrCb if made already."""
-    min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
+    min_small = _work_area(min_area)
     mask = filtered_mask(small, skin) if ycrcb is None else clean_mask(box_mask(ycrcb, skin), skin)
     return FrameRegions(small, skin_regions(mask, max_candidates, min_small), min_small, grey)
+
+
+def _work_area(min_area: int) -> int:
+    """An area in camera px as half-resolution (WORK_SCALE) px, at least 1."""
+    return max(1, int(min_area * WORK_SCALE * WORK_SCALE))
 
 
 def segment_look(small: np.ndarray, ycrcb: np.ndarray, grey: np.ndarray | None = None,
                  min_area: int = MIN_AREA) -> FrameRegions:  # fmt: skip
     """A frame already at WORK_SCALE (and in YCrCb) as the SEGMENT_MAX_REGIONS largest graph segments
     of its SEGMENT_SKIN_FILTER mask (hand_finder.segment_regions), not to be split by colour."""
-    min_small = max(1, int(min_area * WORK_SCALE * WORK_SCALE))
+    min_small = _work_area(min_area)
     mask = clean_mask(box_mask(ycrcb, SEGMENT_SKIN_FILTER), SEGMENT_SKIN_FILTER)
     regions = segment_regions(small, mask, SEGMENT_MAX_REGIONS, min_small)
     return FrameRegions(small, regions, min_small, grey, split=False)

@@ -65,15 +65,15 @@ def image_key(path: str | Path, label: str) -> str:
     return json.dumps(key)
 
 
-def load(path: Path) -> dict[str, training.Sample]:
+def load(path: Path, code: str | None = None) -> dict[str, training.Sample]:
     """The samples in a cache file by image key; empty (and a word on stderr) when the file is
-    missing, unreadable or made by other feature code."""
+    missing, unreadable or made by other feature code (``code``: :func:`fingerprint`, if made already)."""
     if not path.is_file():
         return {}
     try:
         with np.load(path, allow_pickle=False) as f:
             header = json.loads(str(f["header"]))
-            if header.get("fingerprint") != fingerprint():
+            if header.get("fingerprint") != (code or fingerprint()):
                 print(f"feature cache {path}: made by other feature code or libraries; extracting again",
                       file=sys.stderr)  # fmt: skip
                 return {}
@@ -90,8 +90,9 @@ def load(path: Path) -> dict[str, training.Sample]:
     return out
 
 
-def save(path: Path, samples: dict[str, training.Sample]) -> None:
-    """Write samples by image key to a cache file (atomically)."""
+def save(path: Path, samples: dict[str, training.Sample], code: str | None = None) -> None:
+    """Write samples by image key to a cache file (atomically), marked with ``code``
+    (:func:`fingerprint`, made here if not given)."""
     keys = list(samples)
     items = [samples[k] for k in keys]
     start = np.zeros(len(items) + 1, np.int64)
@@ -102,7 +103,7 @@ def save(path: Path, samples: dict[str, training.Sample]) -> None:
         parts = [np.asarray(get(s), dtype).reshape((-1,) + shape[1:]) for s in items]
         return np.concatenate(parts) if parts else np.zeros(shape, dtype)
 
-    header = {"fingerprint": fingerprint(), "keys": keys, "paths": [s.path for s in items],
+    header = {"fingerprint": code or fingerprint(), "keys": keys, "paths": [s.path for s in items],
               "labels": [s.label for s in items]}  # fmt: skip
     tmp = path.with_name(path.name + ".tmp.npz")
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -121,13 +122,14 @@ def extract(items: Sequence[tuple[Path, str]], cache: Path | None, workers: int 
     """Samples of ``items`` as :func:`training.extract` gives them, those of unchanged images taken
     from the file ``cache`` (None: no cache), which is then rewritten to hold exactly these
     images; and how many were taken from it."""
-    if cache is not None and fingerprint() is None:
+    code = fingerprint() if cache is not None else None  # read once: it hashes the modules' source
+    if cache is not None and code is None:
         print(f"feature cache {cache}: the feature code's source is not readable here; not used", file=sys.stderr)
         cache = None
     if cache is None:
         return training.extract(items, workers, progress), 0
     keys = [image_key(p, c) for p, c in items]
-    known = load(cache)
+    known = load(cache, code)
     todo = [i for i, k in enumerate(keys) if k not in known]
     if progress and len(todo) < len(items):
         progress(len(items) - len(todo))
@@ -139,7 +141,7 @@ def extract(items: Sequence[tuple[Path, str]], cache: Path | None, workers: int 
                for (p, _), s in zip(items, samples, strict=True)]  # fmt: skip
     if todo or len(known) != len(keys):
         try:
-            save(cache, dict(zip(keys, samples, strict=True)))
+            save(cache, dict(zip(keys, samples, strict=True)), code)
         except OSError as exc:  # the features are in hand: training goes on without the cache
             print(f"feature cache {cache}: not written ({exc})", file=sys.stderr)
     return samples, len(items) - len(todo)
