@@ -8,21 +8,26 @@ from rclpy.parameter import Parameter
 from rosutil import ros_context
 from rps_learner.learner_node import LearnerNode
 from rps_motion.game_driver_node import GameDriverNode
+from rps_perception.camera_node import CameraNode
 from rps_perception.gesture_node import GestureNode
 from rps_perception.skin_reader_node import SkinReaderNode
 from rps_tutor_sim.tutor_node import TutorNode
 
 PARAMS = Path(__file__).resolve().parents[1] / "ros2_ws" / "params"
 NODES = {"learner": LearnerNode, "gesture": GestureNode, "skin_reader": SkinReaderNode,
-         "game_driver": GameDriverNode, "tutor": TutorNode}  # fmt: skip
+         "game_driver": GameDriverNode, "tutor": TutorNode, "camera": CameraNode}  # fmt: skip
 IMPLICIT = {"use_sim_time", "start_type_description_service"}
+# values the tests need in place of a file's: this machine has no webcam ("0" cannot be opened)
+PHOTOS = str(Path(__file__).resolve().parent / "data" / "real_photos")
+TEST_OVERRIDES = {"camera": {"source": PHOTOS}}
 
 
 @pytest.mark.parametrize("name", sorted(NODES))
 def test_params_file_matches_the_node(name):
     values = yaml.safe_load((PARAMS / f"{name}.yaml").read_text())[name]["ros__parameters"]
+    given = {**values, **TEST_OVERRIDES.get(name, {})}
     with ros_context() as (ctx, _):
-        node = NODES[name](context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in values.items()])
+        node = NODES[name](context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in given.items()])
         declared = {p for p in node._parameters if p not in IMPLICIT}
         assert declared == set(values), f"in the node, not the file: {declared - set(values)}; " \
             f"in the file, not the node: {set(values) - declared}"  # fmt: skip
@@ -30,7 +35,8 @@ def test_params_file_matches_the_node(name):
 
 
 # parameters that take any text: paths and names (a range or a fixed set would make no sense)
-FREE_TEXT = {"checkpoint_path", "output", "ready_file", "input_topic", "wait_for", "model", "model_path"}
+FREE_TEXT = {"checkpoint_path", "output", "ready_file", "input_topic", "wait_for", "model", "model_path", "source",
+             "frame_id"}
 
 
 def all_node_classes():
@@ -47,7 +53,8 @@ def all_node_classes():
 def test_every_declared_parameter_has_a_range_or_allowed_values(name, tmp_path):
     from rcl_interfaces.msg import ParameterType
 
-    overrides = [Parameter("output", value=str(tmp_path / "bag"))] if name == "record" else []
+    given = {"output": str(tmp_path / "bag")} if name == "record" else TEST_OVERRIDES.get(name, {})
+    overrides = [Parameter(k, value=v) for k, v in given.items()]
     with ros_context() as (ctx, _):
         node = all_node_classes()[name](context=ctx, parameter_overrides=overrides)
         for pname, param in node._parameters.items():

@@ -16,11 +16,12 @@ setup(
     zip_safe=False,
     maintainer="rps team",
     maintainer_email="rps@example.org",
-    description="Skin-colour filter + extreme learning machine gesture recognition; gesture and skin nodes.",
+    description="Skin-colour filter + extreme learning machine gesture recognition; gesture, camera and skin nodes.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
             "gesture = rps_perception.gesture_node:main",
+            "camera = rps_perception.camera_node:main",
             "skin_reader = rps_perception.skin_reader_node:main",
             "rps-train-elm = rps_perception.train_elm:main",
             "rps-eval-gestures = rps_perception.eval_gestures:main",
