@@ -180,6 +180,21 @@ def test_phone_photos_are_turned_by_their_exif_orientation(tmp_path):
     assert shown[:15].mean() > 200 and shown[25:].mean() < 60  # the band is now at the top
 
 
+def test_a_frame_from_farther_away_is_the_same_frame_shrunk_about_its_centre():
+    from rps_perception.dataset import farther
+
+    frame = np.zeros((240, 320, 3), np.uint8)
+    frame[80:160, 120:200] = 200  # an 80 px square in the middle
+    half = farther(frame, 0.5)
+    assert half.shape == frame.shape
+    ys, xs = np.nonzero(half[..., 0] > 100)
+    assert (ys.min(), ys.max(), xs.min(), xs.max()) == (100, 139, 140, 179)  # 40 px, same centre
+    assert np.array_equal(farther(frame, 1.0), frame)
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match="scale"):
+            farther(frame, bad)
+
+
 def test_masks_label_the_regions_of_rendered_frames(tmp_path):
     from rps_perception.dataset import list_images
 

@@ -47,6 +47,18 @@ def fit_to_camera(rgb: np.ndarray, width: int = CAMERA_WIDTH, height: int = CAME
     return cv2.copyMakeBorder(small, top, height - nh - top, left, width - nw - left, cv2.BORDER_REPLICATE)
 
 
+def farther(rgb: np.ndarray, scale: float) -> np.ndarray:
+    """A camera frame as if taken from farther away: shrunk by ``scale`` (<= 1) about its centre,
+    its edges replicated out to its size again (as :func:`fit_to_camera` pads)."""
+    if not 0.0 < scale <= 1.0:
+        raise ValueError(f"scale must be in (0, 1], got {scale}")
+    h, w = rgb.shape[:2]
+    small = cv2.resize(rgb, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA) if scale < 1 else rgb
+    top, left = (h - small.shape[0]) // 2, (w - small.shape[1]) // 2
+    return cv2.copyMakeBorder(small, top, h - small.shape[0] - top, left, w - small.shape[1] - left,
+                              cv2.BORDER_REPLICATE)  # fmt: skip
+
+
 def read_rgb(path: str | Path) -> np.ndarray:
     """Read an image file as rgb8 (grey and alpha converted); ``DatasetError`` if unreadable."""
     data = np.fromfile(str(path), dtype=np.uint8)

@@ -1,0 +1,71 @@
+"""Real photographs at several distances, for any classifier settings side by side.
+
+    .venv/bin/python bench/real_photos.py [--data DIR] [--scales 1,0.7,0.5,0.35]
+                                          [--setting NAME=KEY:VALUE,KEY:VALUE ...]
+
+Every photo of ``DIR/<class>/`` (default: tests/data/real_photos, the eleven real photos we have)
+is fitted to the camera's 320x240 and shrunk about its centre to each scale (a hand farther from
+the camera, ``dataset.farther``), then classified by each setting (GestureClassifier keyword
+arguments; ``default`` is always there).  Prints, per setting, the frames read right at each
+scale and every frame read wrong with its answer and margin.  A change that helps on rendered
+frames should not cost any of these: session 17's watershed look with ``relook_margin`` 0.8
+(+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import sys
+from pathlib import Path
+
+from rps_perception.classifier import GestureClassifier, limit_blas_threads
+from rps_perception.dataset import farther, fit_to_camera, list_images, read_rgb
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def parse_setting(text: str) -> tuple[str, dict]:
+    """``name=key:value,key:value`` (values as Python literals) as (name, keyword arguments)."""
+    name, _, spec = text.partition("=")
+    kwargs = {}
+    for item in filter(None, spec.split(",")):
+        key, sep, value = item.partition(":")
+        if not sep:
+            raise ValueError(f"setting {text!r}: {item!r} is not key:value")
+        kwargs[key] = ast.literal_eval(value)
+    return name, kwargs
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", type=Path, default=ROOT / "tests" / "data" / "real_photos")
+    ap.add_argument("--scales", default="1,0.7,0.5,0.35", help="comma-separated, each in (0, 1]")
+    ap.add_argument("--setting", action="append", default=[], help="NAME=KEY:VALUE,... (repeatable)")
+    args = ap.parse_args(argv)
+    scales = [float(s) for s in args.scales.split(",")]
+    settings = dict([("default", {})] + [parse_setting(s) for s in args.setting])
+    photos = [(p, label, fit_to_camera(read_rgb(p))) for p, label in list_images(args.data)]
+    print(f"{len(photos)} photos of {args.data}, scales {', '.join(map(str, scales))}")
+    with limit_blas_threads():
+        for name, kwargs in settings.items():
+            clf = GestureClassifier(**kwargs)
+            right = dict.fromkeys(scales, 0)
+            wrong = []
+            for path, label, rgb in photos:
+                for s in scales:
+                    got = clf.classify(farther(rgb, s))
+                    if got.label == label:
+                        right[s] += 1
+                    else:
+                        wrong.append(f"{label}/{path.name} at {s}: {got.label} ({got.margin:+.2f})")
+            total = sum(right.values())
+            per = "  ".join(f"{s}: {right[s]}/{len(photos)}" for s in scales)
+            print(f"{name} {kwargs or ''}: {total}/{len(photos) * len(scales)} right ({per})")
+            for w in wrong:
+                print(f"    wrong: {w}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
