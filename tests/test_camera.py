@@ -179,6 +179,44 @@ def test_the_camera_node_shows_real_photos_and_the_gesture_node_reads_them():
         gesture.destroy_node()
 
 
+class ScriptedCamera:
+    """A stand-in for cv2.VideoCapture on a device that gives ``script``'s frames in turn (None:
+    no frame), then the last one for ever."""
+
+    script: list = []
+
+    def __init__(self, target):
+        self.target = target
+
+    def isOpened(self):
+        return True
+
+    def read(self):
+        frame = ScriptedCamera.script.pop(0) if len(ScriptedCamera.script) > 1 else ScriptedCamera.script[0]
+        return (frame is not None), frame
+
+    def release(self):
+        pass
+
+
+def test_the_camera_node_drops_what_a_camera_gives_wrong_and_goes_on(monkeypatch):
+    good = np.full((480, 640, 3), 90, np.uint8)
+    ScriptedCamera.script = [good, np.zeros((480, 640), np.uint16), None, np.zeros((480, 640, 2), np.uint8),
+                             np.zeros((0, 0, 3), np.uint8), good]  # fmt: skip
+    monkeypatch.setattr(cv2, "VideoCapture", ScriptedCamera)
+    with ros_context() as (ctx, ex):
+        camera = CameraNode(context=ctx, parameter_overrides=[Parameter("source", value="0"),
+                                                                Parameter("rate_hz", value=100.0)])  # fmt: skip
+        got = []
+        camera.create_subscription(Image, topics.CAMERA_LEFT, got.append, topics.qos_profile(topics.CAMERA_LEFT))
+        ex.add_node(camera)
+        assert spin_until(ex, lambda: len(got) >= 3, timeout=10)
+        assert camera.counts["rejected_bad_frame"] == 3 and camera.counts["rejected_no_frame"] == 1
+        assert not camera.finished and camera.source.description == "camera 0"
+        assert all((m.width, m.height) == (320, 240) for m in got)
+        camera.destroy_node()
+
+
 def test_the_camera_node_refuses_a_source_it_cannot_open(tmp_path):
     with ros_context() as (ctx, _):
         with pytest.raises(ParameterValueError, match="parameter 'source' of node 'camera': no such"):

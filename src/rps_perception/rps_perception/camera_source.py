@@ -56,10 +56,10 @@ class CaptureSource:
     """
 
     def __init__(self, target: int | str, is_device: bool, loop: bool = True,
-                 capture: VideoCaptureFactory = cv2.VideoCapture) -> None:  # fmt: skip
+                 capture: VideoCaptureFactory | None = None) -> None:  # fmt: skip
         self.target, self.is_device, self.loop = target, is_device, loop
         self.description = f"camera {target}" if is_device else f"video {target}"
-        self._capture = capture
+        self._capture = capture or cv2.VideoCapture  # looked up now: a stand-in set on cv2 is taken
         self.finished = False
         self.frames = 0  # frames given so far
         self.failures = 0  # failed reads in a row
@@ -157,7 +157,7 @@ class ImageFolderSource:
 
 
 def open_source(spec: str, *, loop: bool = True, hold_frames: int = 45, gap_frames: int = 30,
-                capture: VideoCaptureFactory = cv2.VideoCapture) -> CaptureSource | ImageFolderSource:  # fmt: skip
+                capture: VideoCaptureFactory | None = None) -> CaptureSource | ImageFolderSource:  # fmt: skip
     """Open ``spec``: a device index (``"0"``) or device path (``/dev/video0``), a folder of
     photos, or a video file.  ``SourceError`` says why one cannot be opened."""
     spec = spec.strip()
