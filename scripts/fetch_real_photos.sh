@@ -10,7 +10,8 @@ version="4.6.0+dfsg-12"  # the Debian 12 package the sums were taken from
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 (cd "$work" && apt-get download "opencv-doc=$version" >/dev/null 2>&1) \
-    || { echo "apt-get download opencv-doc=$version failed (is the Debian mirror reachable?)" >&2; exit 1; }
+    || { echo "apt-get download opencv-doc=$version failed: is the Debian mirror reachable, and are the" \
+              "package lists there (apt-get update)?" >&2; exit 1; }
 dpkg-deb -x "$work"/opencv-doc_*.deb "$work/x"
 doc="$work/x/usr/share/doc/opencv-doc"
 # class  file-in-the-package
