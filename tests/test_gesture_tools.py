@@ -2,6 +2,7 @@
 the kinds users bring (JPEG, other sizes, grey, 16-bit, an unreadable file)."""
 
 import json
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -11,6 +12,8 @@ from rps_perception.elm import ExtremeLearningMachine
 from rps_tutor_sim.render_hands import render_dataset
 
 from rps_perception import eval_gestures, train_elm
+
+PHOTOS = Path(__file__).parent / "data" / "real_photos"
 
 
 @pytest.fixture(scope="module")
@@ -193,6 +196,44 @@ def test_a_frame_from_farther_away_is_the_same_frame_shrunk_about_its_centre():
     for bad in (0.0, 1.5):
         with pytest.raises(ValueError, match="scale"):
             farther(frame, bad)
+
+
+def test_heic_phone_photos_are_read_upright_and_scored(tmp_path, capsys):
+    """iPhones save HEIC: read through pillow-heif, turned as the file says, scored like a JPEG."""
+    import pillow_heif
+    from PIL import Image
+    from rps_perception.dataset import list_images, read_rgb
+
+    pillow_heif.register_heif_opener()  # for writing them here
+    landscape = np.zeros((40, 80, 3), np.uint8)
+    landscape[:, :20] = 255  # a white band at the left of the stored pixels
+    img = Image.fromarray(landscape)
+    exif = img.getexif()
+    exif[0x0112] = 6  # "turn 90 degrees clockwise to display"
+    img.save(tmp_path / "phone.heic", exif=exif.tobytes(), quality=95)
+    shown = read_rgb(tmp_path / "phone.heic")
+    assert shown.shape == (80, 40, 3) and shown[:15].mean() > 200 and shown[25:].mean() < 60
+
+    real = PHOTOS / "paper" / "handSrc.jpg"
+    folder = tmp_path / "photos" / "paper"
+    folder.mkdir(parents=True)
+    Image.open(real).save(folder / "hand.HEIC", quality=90)
+    (folder / "broken.heif").write_bytes(b"not a heif file")
+    assert [p.name for p, _ in list_images(tmp_path / "photos")] == ["broken.heif", "hand.HEIC"]
+    assert eval_gestures.main(["--data", str(tmp_path / "photos"), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["n"] == 1 and res["unreadable"] == 1 and res["accuracy"] == 1.0
+
+
+def test_without_pillow_heif_a_heic_photo_says_what_to_install(tmp_path, monkeypatch):
+    import sys
+
+    from rps_perception.dataset import DatasetError, read_rgb
+
+    (tmp_path / "x.heic").write_bytes(b"")
+    monkeypatch.setitem(sys.modules, "pillow_heif", None)  # as if not installed
+    with pytest.raises(DatasetError, match="needs pillow-heif"):
+        read_rgb(tmp_path / "x.heic")
 
 
 def test_masks_label_the_regions_of_rendered_frames(tmp_path):

@@ -9,7 +9,9 @@ import numpy as np
 from rps_interfaces.gesture_data import CLASSES
 from rps_interfaces.images import CAMERA_HEIGHT, CAMERA_WIDTH
 
-IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"}
+HEIF_SUFFIXES = {".heic", ".heif"}  # what phones (iPhones by default) save photos as: read through
+#   pillow-heif (libheif), which OpenCV cannot do
+IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"} | HEIF_SUFFIXES
 
 
 class DatasetError(ValueError):
@@ -60,9 +62,28 @@ def farther(rgb: np.ndarray, scale: float) -> np.ndarray:
 
 
 def read_rgb(path: str | Path) -> np.ndarray:
-    """Read an image file as rgb8 (grey and alpha converted); ``DatasetError`` if unreadable."""
+    """Read an image file as rgb8 (grey and alpha converted, turned upright by its EXIF or HEIF
+    orientation); ``DatasetError`` if unreadable."""
+    if Path(path).suffix.lower() in HEIF_SUFFIXES:
+        return _read_heif(path)
     data = np.fromfile(str(path), dtype=np.uint8)
     img = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
     if img is None:
         raise DatasetError(f"{path}: not a readable image")
     return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+
+def _read_heif(path: str | Path) -> np.ndarray:
+    """A HEIC / HEIF photo as rgb8, upright (libheif applies the file's rotation and mirroring)."""
+    try:
+        import pillow_heif
+        from PIL import Image, ImageOps
+    except ImportError:
+        raise DatasetError(f"{path}: reading HEIC / HEIF photos needs pillow-heif "
+                           "(pip install pillow-heif, or convert them to JPEG)") from None  # fmt: skip
+    pillow_heif.register_heif_opener()
+    try:
+        with Image.open(path) as img:
+            return np.asarray(ImageOps.exif_transpose(img).convert("RGB")).copy()
+    except (OSError, ValueError, SyntaxError) as exc:  # PIL's ways of saying a file is not an image
+        raise DatasetError(f"{path}: not a readable image ({exc})") from None
