@@ -65,6 +65,59 @@ def test_frames_in_one_move_out_per_showing():
         helper.destroy_node()
 
 
+def test_the_debug_image_shows_each_frame_with_what_was_read():
+    from rps_interfaces.images import image_to_array
+    from rps_perception.overlay import annotated
+
+    rock = frames_classified_as("rock")[0]
+    with ros_context() as (ctx, ex):
+        node = GestureNode(context=ctx, parameter_overrides=[Parameter("debug_image", value=True)])
+        plain = GestureNode(context=ctx, parameter_overrides=[Parameter("debug_image", value=False)],
+                            namespace="plain")  # fmt: skip
+        helper = Node("helper", context=ctx)
+        shown: list[Image] = []
+        helper.create_subscription(Image, "/gesture/debug_image", shown.append, topics.qos_profile(topics.SENSOR_DATA))
+        pub = helper.create_publisher(Image, topics.CAMERA_LEFT, topics.qos_profile(topics.CAMERA_LEFT))
+        for n in (node, plain, helper):
+            ex.add_node(n)
+        assert spin_until(ex, lambda: pub.get_subscription_count() >= 2 and node.debug_pub.get_subscription_count())
+        assert plain.debug_pub is None
+        frame = fill_image(Image(), rock)
+        frame.header.frame_id = "icub_left_eye"
+        frame.header.stamp.sec = 42
+        for _ in range(3):
+            pub.publish(frame)
+            ex.spin_once(timeout_sec=0.05)
+        assert spin_until(ex, lambda: len(shown) >= 1, timeout=5)
+        img = image_to_array(shown[0])
+        assert img.shape == (240, 320, 3) and shown[0].header.frame_id == "icub_left_eye"
+        assert shown[0].header.stamp.sec == 42
+        result = node._last[1]
+        assert result.label == "rock" and np.array_equal(img, annotated(rock, result))
+        for n in (node, plain, helper):
+            n.destroy_node()
+
+
+def test_the_overlay_draws_the_box_and_the_caption_and_nothing_else():
+    from rps_perception.classifier import GestureResult
+    from rps_perception.overlay import BOX_COLOUR, CAPTION_HEIGHT, annotated, caption
+
+    frame = np.full((240, 320, 3), 90, np.uint8)
+    result = GestureResult("paper", 0.734, box=(100, 80, 60, 50))
+    assert caption(result) == "paper  +0.73" and caption(result, "rock") == "rock -> paper  +0.73"
+    assert caption(GestureResult("none", float("-inf"))) == "none"
+    img = annotated(frame, result)
+    assert (img[105, 100] == BOX_COLOUR).all() and (img[80, 130] == BOX_COLOUR).all()  # left and top edges
+    assert (img[105, 130] == 90).all()  # inside the box: the frame
+    band = img[:CAPTION_HEIGHT]
+    assert (band == 0).mean() > 0.8 and band.max() > 200  # black, with white (antialiased) text
+    assert (frame == 90).all()  # drawn on a copy
+    untouched = np.ones((240, 320), bool)
+    untouched[:CAPTION_HEIGHT] = False
+    untouched[78:132, 98:162] = False
+    assert (img[untouched] == 90).all()
+
+
 def bad_images() -> list[tuple[str, Image]]:
     good = fill_image(Image(), np.zeros((240, 320, 3), np.uint8))
     cases = []

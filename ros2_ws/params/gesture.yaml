@@ -9,4 +9,5 @@ gesture:
     segment_look: true      # last, cut the skin mask along colour edges at a frame without a hand
     relook_margin: 0.0      # >0: also look again at a hand found by a margin under this (0..5; 1.2: +0.8 points, +25 % time)
     part_relook_margin: 1.0 # look again at a hand that is a colour part of a region, found by a margin under this (0..5; 0: never)
+    debug_image: false      # true: also publish each frame with the read class and the hand's box on /gesture/debug_image
     fit_other_sizes: false  # true: fit frames of other sizes (a webcam) to 320x240 instead of dropping them

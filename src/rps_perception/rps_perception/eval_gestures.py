@@ -95,16 +95,9 @@ def error_sheet(errors: list, path: Path, columns: int = 8) -> Path:
     """Draw misread frames to one PNG: true -> read class, margin, and the chosen region's box."""
     import cv2
 
-    tiles = []
-    for frame, label, result in errors:
-        tile = frame.copy()
-        if result.box is not None:
-            x, y, w, h = result.box
-            cv2.rectangle(tile, (x, y), (x + w - 1, y + h - 1), (255, 255, 0), 2)
-        cv2.rectangle(tile, (0, 0), (tile.shape[1] - 1, 17), (0, 0, 0), -1)
-        text = f"{label} -> {result.label}  {result.margin:+.2f}" if np.isfinite(result.margin) else f"{label} -> none"
-        cv2.putText(tile, text, (3, 13), cv2.FONT_HERSHEY_SIMPLEX, 0.42, (255, 255, 255), 1, cv2.LINE_AA)
-        tiles.append(tile)
+    from rps_perception.overlay import annotated, caption
+
+    tiles = [annotated(frame, result, caption(result, label)) for frame, label, result in errors]
     if not tiles:
         tiles = [np.zeros((240, 320, 3), np.uint8)]
         cv2.putText(tiles[0], "no misread images", (60, 125), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (255, 255, 255), 1)

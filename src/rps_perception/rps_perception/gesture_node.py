@@ -18,6 +18,7 @@ from rps_interfaces.images import (
     CAMERA_WIDTH,
     ImageFormatError,
     array_to_rgb,
+    fill_image,
     image_to_array,
 )  # fmt: skip
 from rps_interfaces.node_health import InputHealth
@@ -38,6 +39,7 @@ from rps_perception.classifier import (
 )
 from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
+from rps_perception.overlay import annotated
 from rps_perception.stability import GestureDebouncer
 
 COLOUR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8")  # the skin filter needs colour
@@ -76,6 +78,11 @@ class GestureNode(Node):
             " margin under this (0: never)",
             lo=0.0, hi=5.0,
         )
+        debug = declare(
+            self, "debug_image", False,
+            "also publish every frame with the read class, its margin and the hand's box drawn on it, on"
+            " ~/debug_image (to watch what the robot sees)",
+        )
         self.fit_other_sizes = declare(
             self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
         )
@@ -93,6 +100,8 @@ class GestureNode(Node):
         self.diag_pub = self.create_publisher(
             DiagnosticArray, topics.DIAGNOSTICS, topics.qos_profile(topics.DIAGNOSTICS)
         )
+        self.debug_pub = (self.create_publisher(Image, "~/debug_image", topics.qos_profile(topics.SENSOR_DATA))
+                          if debug else None)  # fmt: skip
         self.create_subscription(Image, topics.CAMERA_LEFT, self.on_image, topics.qos_profile(topics.CAMERA_LEFT))
         self.create_timer(2.0, self.publish_diagnostics)
         self._last: tuple[np.ndarray, GestureResult] | None = None  # the last frame classified, its answer
@@ -115,6 +124,10 @@ class GestureNode(Node):
             result = self.classifier.classify(rgb)
             self._last = (rgb.copy(), result)
         self.counts[f"seen_{result.label}"] += 1
+        if self.debug_pub is not None:
+            shown = fill_image(Image(), annotated(rgb, result))
+            shown.header = msg.header
+            self.debug_pub.publish(shown)
         move = self.debouncer.update(result.label)
         if move is not None:
             self.pub.publish(String(data=move))
