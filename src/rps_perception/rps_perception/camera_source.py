@@ -103,7 +103,9 @@ class ImageFolderSource:
     """Every image under a folder (sorted, sub-folders too), each shown for ``hold_frames``
     frames, then ``gap_frames`` blank frames; again from the first with ``loop``.
 
-    Unreadable files are left out when the folder is opened, and listed in ``skipped``.
+    Every photo is read and fitted once, when the folder is opened (230 KB a photo at 320x240), so
+    that a large phone photo's decoding (100 ms or more) never stalls the frame rate; unreadable
+    files are left out then, and listed in ``skipped``.
     """
 
     def __init__(self, folder: str | Path, hold_frames: int, gap_frames: int, loop: bool = True) -> None:
