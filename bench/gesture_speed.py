@@ -44,6 +44,23 @@ HERE = Path(__file__).resolve().parent
 PEER_PY = HERE / "peers" / ".venv-mediapipe" / "bin" / "python"
 
 
+def mediapipe_labels(frames: np.ndarray) -> tuple[list[str], float] | str:
+    """The MediaPipe peer's answers and ms per frame for ``frames`` (N, 240, 320, 3) uint8 rgb, one
+    thread, in its own venv; or a line saying why it did not run."""
+    if not PEER_PY.exists():
+        return f"MediaPipe peer not set up ({PEER_PY} missing): bash bench/peers/setup_mediapipe.sh"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "frames.npy"
+        np.save(path, frames)
+        env = {**os.environ, "OMP_NUM_THREADS": "1"}
+        out = subprocess.run([str(PEER_PY), str(HERE / "peers" / "mediapipe_peer.py"), str(path)],
+                             capture_output=True, text=True, env=env, check=False)  # fmt: skip
+    if out.returncode != 0:
+        return f"MediaPipe peer failed: {out.stderr.strip().splitlines()[-1] if out.stderr else out.returncode}"
+    res = json.loads(out.stdout.strip().splitlines()[-1])
+    return res["labels"], float(res["ms_per_frame"])
+
+
 def held_out(args) -> tuple[np.ndarray, list[str]]:
     if args.data:
         items = list_images(args.data)
@@ -133,23 +150,15 @@ def main() -> int:
                 print(f"training on {len(items)} images ({label}): {t2 - t0:.1f} s "
                       f"(features {t1 - t0:.1f} s, ELM fit {t2 - t1:.1f} s)")  # fmt: skip
 
-    if PEER_PY.exists():
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "frames.npy"
-            np.save(path, frames)
-            env = {**os.environ, "OMP_NUM_THREADS": "1"}
-            out = subprocess.run([str(PEER_PY), str(HERE / "peers" / "mediapipe_peer.py"), str(path)],
-                                 capture_output=True, text=True, env=env, check=False)  # fmt: skip
-        if out.returncode != 0:
-            print(f"MediaPipe peer failed: {out.stderr.strip().splitlines()[-1] if out.stderr else out.returncode}")
-        else:
-            res = json.loads(out.stdout.strip().splitlines()[-1])
-            acc_p, per_p = score(res["labels"], truth)
-            print(f"MediaPipe Hands 0.10.21 + finger rule: {res['ms_per_frame']:.2f} ms/frame, accuracy {acc_p:.4f}  "
-                  + " ".join(f"{k} {v:.3f}" for k, v in per_p.items()))  # fmt: skip
-            print(f"ratio: ours is {res['ms_per_frame'] / ms:.1f}x faster; accuracy {acc:.3f} vs {acc_p:.3f}")
+    peer = mediapipe_labels(frames)
+    if isinstance(peer, str):
+        print(peer)
     else:
-        print(f"MediaPipe peer not set up ({PEER_PY} missing): bash bench/peers/setup_mediapipe.sh")
+        labels, ms_p = peer
+        acc_p, per_p = score(labels, truth)
+        print(f"MediaPipe Hands 0.10.21 + finger rule: {ms_p:.2f} ms/frame, accuracy {acc_p:.4f}  "
+              + " ".join(f"{k} {v:.3f}" for k, v in per_p.items()))  # fmt: skip
+        print(f"ratio: ours is {ms_p / ms:.1f}x faster; accuracy {acc:.3f} vs {acc_p:.3f}")
     return 0
 
 

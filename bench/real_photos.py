@@ -1,13 +1,15 @@
 """Real photographs at several distances, for any classifier settings side by side.
 
     .venv/bin/python bench/real_photos.py [--data DIR] [--scales 1,0.7,0.5,0.35]
-                                          [--setting NAME=KEY:VALUE,KEY:VALUE ...]
+                                          [--setting NAME=KEY:VALUE,KEY:VALUE ...] [--mediapipe]
 
 Every photo of ``DIR/<class>/`` (default: tests/data/real_photos, the eleven real photos we have)
 is fitted to the camera's 320x240 and shrunk about its centre to each scale (a hand farther from
 the camera, ``dataset.farther``), then classified by each setting (GestureClassifier keyword
 arguments; ``default`` is always there).  Prints, per setting, the frames read right at each
-scale and every frame read wrong with its answer and margin.  A change that helps on rendered
+scale and every frame read wrong with its answer and margin; ``--mediapipe`` adds the peer of
+``gesture_speed.py`` (MediaPipe Hands with a finger rule, when bench/peers/setup_mediapipe.sh
+has been run) on the same frames.  A change that helps on rendered
 frames should not cost any of these: session 17's watershed look with ``relook_margin`` 0.8
 (+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.
 """
@@ -19,6 +21,8 @@ import ast
 import sys
 from pathlib import Path
 
+import numpy as np
+from gesture_speed import mediapipe_labels
 from rps_perception.classifier import GestureClassifier, limit_blas_threads
 from rps_perception.dataset import farther, fit_to_camera, list_images, read_rgb
 
@@ -42,6 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=ROOT / "tests" / "data" / "real_photos")
     ap.add_argument("--scales", default="1,0.7,0.5,0.35", help="comma-separated, each in (0, 1]")
     ap.add_argument("--setting", action="append", default=[], help="NAME=KEY:VALUE,... (repeatable)")
+    ap.add_argument("--mediapipe", action="store_true", help="MediaPipe Hands + finger rule on the same frames")
     args = ap.parse_args(argv)
     scales = [float(s) for s in args.scales.split(",")]
     settings = dict([("default", {})] + [parse_setting(s) for s in args.setting])
@@ -64,6 +69,21 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{name} {kwargs or ''}: {total}/{len(photos) * len(scales)} right ({per})")
             for w in wrong:
                 print(f"    wrong: {w}")
+    if args.mediapipe:
+        frames = [(path, label, s, farther(rgb, s)) for path, label, rgb in photos for s in scales]
+        peer = mediapipe_labels(np.stack([f for *_, f in frames]))
+        if isinstance(peer, str):
+            print(peer)
+            return 0
+        labels, ms = peer
+        wrong = [f"{label}/{path.name} at {s}: {got}" for (path, label, s, _), got in zip(frames, labels, strict=True)
+                 if got != label]  # fmt: skip
+        per = "  ".join(f"{s}: {sum(got == f[1] for f, got in zip(frames, labels, strict=True) if f[2] == s)}"
+                        f"/{len(photos)}" for s in scales)  # fmt: skip
+        print(f"MediaPipe Hands + finger rule: {len(frames) - len(wrong)}/{len(frames)} right ({per}), "
+              f"{ms:.1f} ms/frame")  # fmt: skip
+        for w in wrong:
+            print(f"    wrong: {w}")
     return 0
 
 
