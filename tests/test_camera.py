@@ -72,6 +72,13 @@ def test_a_folder_shows_each_photo_for_its_hold_then_a_blank_gap(tmp_path):
     assert [looped.read()[0, 0, 1] for _ in range(5)] == [0, 255, 0, 255, 0] and not looped.finished
 
 
+def test_one_photo_is_shown_like_a_folder_of_one(tmp_path):
+    photo = _photos(tmp_path, [(10, 200, 30)])[0]
+    src = open_source(str(photo), hold_frames=2, gap_frames=1, loop=True)
+    assert isinstance(src, ImageFolderSource) and src.paths == [photo] and src.description == f"photo {photo}"
+    assert [int(src.read()[0, 0, 1]) for _ in range(6)] == [200, 200, BLANK_GREY] * 2 and not src.finished
+
+
 def test_a_folder_without_a_readable_image_is_refused(tmp_path):
     (tmp_path / "e").mkdir()
     (tmp_path / "e" / "x.png").write_bytes(b"")

@@ -30,7 +30,7 @@ class CameraNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("camera", **kwargs)
-        source = declare(self, "source", "0", "camera index or device path, video file, or folder of photos")
+        source = declare(self, "source", "0", "camera index or device path, video file, folder of photos, or one photo")
         rate = declare(self, "rate_hz", 30.0, "frames published per second", lo=0.5, hi=120.0)
         loop = declare(self, "loop", True, "start a video or the photos again from the first at the end")
         hold = declare(self, "hold_s", 1.5, "s each photo of a folder is shown (a tutor shows a move for about 1.5 s)",

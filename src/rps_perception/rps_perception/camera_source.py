@@ -100,8 +100,8 @@ class CaptureSource:
 
 
 class ImageFolderSource:
-    """Every image under a folder (sorted, sub-folders too), each shown for ``hold_frames``
-    frames, then ``gap_frames`` blank frames; again from the first with ``loop``.
+    """Every image under a folder (sorted, sub-folders too), or one image file, each shown for
+    ``hold_frames`` frames, then ``gap_frames`` blank frames; again from the first with ``loop``.
 
     Every photo is read and fitted once, when the folder is opened (230 KB a photo at 320x240), so
     that a large phone photo's decoding (100 ms or more) never stalls the frame rate; unreadable
@@ -112,12 +112,13 @@ class ImageFolderSource:
         if hold_frames < 1 or gap_frames < 0:
             raise SourceError(f"hold_frames must be >= 1 and gap_frames >= 0, got {hold_frames} and {gap_frames}")
         root = Path(folder)
-        self.description = f"photos in {root}"
+        self.description = f"photo {root}" if root.is_file() else f"photos in {root}"
         self.hold_frames, self.gap_frames, self.loop = hold_frames, gap_frames, loop
         self.paths: list[Path] = []
         self.skipped: list[str] = []  # "path: why" of each file left out
         self._frames: list[np.ndarray] = []
-        for path in sorted(p for p in root.rglob("*") if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES):
+        found = [root] if root.is_file() else sorted(p for p in root.rglob("*") if p.is_file())
+        for path in (p for p in found if p.suffix.lower() in IMAGE_SUFFIXES):
             try:
                 self._frames.append(camera_frame(read_rgb(path), bgr=False))
             except (DatasetError, SourceError) as exc:
@@ -161,7 +162,7 @@ class ImageFolderSource:
 def open_source(spec: str, *, loop: bool = True, hold_frames: int = 45, gap_frames: int = 30,
                 capture: VideoCaptureFactory | None = None) -> CaptureSource | ImageFolderSource:  # fmt: skip
     """Open ``spec``: a device index (``"0"``) or device path (``/dev/video0``), a folder of
-    photos, or a video file.  ``SourceError`` says why one cannot be opened."""
+    photos or one photo, or a video file.  ``SourceError`` says why one cannot be opened."""
     spec = spec.strip()
     if not spec:
         raise SourceError("empty source: give a device index (0), a device path, a video file or a folder")
@@ -172,7 +173,7 @@ def open_source(spec: str, *, loop: bool = True, hold_frames: int = 45, gap_fram
         if not path.exists():
             raise SourceError(f"no camera device {spec}")
         return CaptureSource(str(path), True, loop, capture)
-    if path.is_dir():
+    if path.is_dir() or (path.is_file() and path.suffix.lower() in IMAGE_SUFFIXES):
         return ImageFolderSource(path, hold_frames, gap_frames, loop)
     if path.is_file():
         return CaptureSource(str(path), False, loop, capture)
