@@ -175,8 +175,11 @@ done
 [ -e "$out/ready" ] || { echo "session.sh: the nodes did not come up (see $out/logs)" >&2; exit 1; }
 if [ -n "$from_bag" ]; then  # the recording drives the clock and the game; it ends the session
     replay_topics=(/clock /rps/robot_move /rps/tutor_move /rps/reward)
+    # every replayed topic is read by the learner, the recorder and the monitor: the replay starts
+    # once all three have matched (with 2, the learner and the monitor could match first and the
+    # recorder miss the first messages; a CI run once re-recorded 6 of 7 robot moves)
     (run rps_session replay "$from_bag" --rate "$speedup" --topics "${replay_topics[@]}" --wait-subscribers 10 \
-        --min-subscribers 2) \
+        --min-subscribers 3) \
         >"$out/logs/replay.log" 2>&1 &
     replay=$!
     while kill -0 "$replay" 2>/dev/null; do died_early && exit 1; sleep 0.5; done

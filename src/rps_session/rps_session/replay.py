@@ -88,8 +88,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="wait up to S seconds until every replayed topic has --min-subscribers")  # fmt: skip
     ap.add_argument("--min-subscribers", type=int, default=1, metavar="N",
                     help="subscribers each replayed topic must have before the replay starts (default 1; "
-                         "session.sh asks for 2, the learner and the recorder: with 1, the recorder "
-                         "could match after the learner and miss the first messages)")  # fmt: skip
+                         "session.sh asks for 3, the learner, the recorder and the monitor: with fewer, the "
+                         "recorder could match after the others and miss the first messages)")  # fmt: skip
     return ap
 
 
