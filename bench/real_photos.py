@@ -41,6 +41,23 @@ def parse_setting(text: str) -> tuple[str, dict]:
     return name, kwargs
 
 
+def report(name: str, frames: list[tuple], labels: list[str], notes: list[str], n_photos: int,
+           scales: list[float], extra: str = "") -> None:  # fmt: skip
+    """Print one setting's frames read right, in all and at each scale, and each frame it read
+    wrong (with its note, e.g. the margin)."""
+    right = dict.fromkeys(scales, 0)
+    wrong = []
+    for (path, label, s, _), got, note in zip(frames, labels, notes, strict=True):
+        if got == label:
+            right[s] += 1
+        else:
+            wrong.append(f"{label}/{path.name} at {s}: {got}{note}")
+    per = "  ".join(f"{s}: {right[s]}/{n_photos}" for s in scales)
+    print(f"{name}: {sum(right.values())}/{len(frames)} right ({per}){extra}")
+    for w in wrong:
+        print(f"    wrong: {w}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", type=Path, default=ROOT / "tests" / "data" / "real_photos")
@@ -51,39 +68,22 @@ def main(argv: list[str] | None = None) -> int:
     scales = [float(s) for s in args.scales.split(",")]
     settings = dict([("default", {})] + [parse_setting(s) for s in args.setting])
     photos = [(p, label, fit_to_camera(read_rgb(p))) for p, label in list_images(args.data)]
+    frames = [(path, label, s, farther(rgb, s)) for path, label, rgb in photos for s in scales]
     print(f"{len(photos)} photos of {args.data}, scales {', '.join(map(str, scales))}")
     with limit_blas_threads():
         for name, kwargs in settings.items():
             clf = GestureClassifier(**kwargs)
-            right = dict.fromkeys(scales, 0)
-            wrong = []
-            for path, label, rgb in photos:
-                for s in scales:
-                    got = clf.classify(farther(rgb, s))
-                    if got.label == label:
-                        right[s] += 1
-                    else:
-                        wrong.append(f"{label}/{path.name} at {s}: {got.label} ({got.margin:+.2f})")
-            total = sum(right.values())
-            per = "  ".join(f"{s}: {right[s]}/{len(photos)}" for s in scales)
-            print(f"{name} {kwargs or ''}: {total}/{len(photos) * len(scales)} right ({per})")
-            for w in wrong:
-                print(f"    wrong: {w}")
+            got = [clf.classify(frame) for *_, frame in frames]
+            report(f"{name} {kwargs or ''}", frames, [g.label for g in got],
+                   [f" ({g.margin:+.2f})" for g in got], len(photos), scales)  # fmt: skip
     if args.mediapipe:
-        frames = [(path, label, s, farther(rgb, s)) for path, label, rgb in photos for s in scales]
-        peer = mediapipe_labels(np.stack([f for *_, f in frames]))
+        peer = mediapipe_labels(np.stack([frame for *_, frame in frames]))
         if isinstance(peer, str):
             print(peer)
             return 0
         labels, ms = peer
-        wrong = [f"{label}/{path.name} at {s}: {got}" for (path, label, s, _), got in zip(frames, labels, strict=True)
-                 if got != label]  # fmt: skip
-        per = "  ".join(f"{s}: {sum(got == f[1] for f, got in zip(frames, labels, strict=True) if f[2] == s)}"
-                        f"/{len(photos)}" for s in scales)  # fmt: skip
-        print(f"MediaPipe Hands + finger rule: {len(frames) - len(wrong)}/{len(frames)} right ({per}), "
-              f"{ms:.1f} ms/frame")  # fmt: skip
-        for w in wrong:
-            print(f"    wrong: {w}")
+        report("MediaPipe Hands + finger rule", frames, labels, [""] * len(labels), len(photos), scales,
+               f", {ms:.1f} ms/frame")  # fmt: skip
     return 0
 
 

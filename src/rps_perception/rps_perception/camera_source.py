@@ -131,7 +131,6 @@ class ImageFolderSource:
         self._blank = np.full_like(self._frames[0], BLANK_GREY)
         self.finished = False
         self.frames = 0
-        self.failures = 0
 
     @property
     def period(self) -> int:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
+from types import ModuleType
 
 import cv2
 import numpy as np
@@ -45,6 +47,12 @@ def fit_to_camera(rgb: np.ndarray, width: int = CAMERA_WIDTH, height: int = CAME
     s = min(width / w, height / h)
     nw, nh = max(1, round(w * s)), max(1, round(h * s))
     small = cv2.resize(rgb, (nw, nh), interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+    return _centred(small, width, height)
+
+
+def _centred(small: np.ndarray, width: int, height: int) -> np.ndarray:
+    """``small`` in the middle of a ``width`` x ``height`` frame, its edges replicated out to it."""
+    nh, nw = small.shape[:2]
     top, left = (height - nh) // 2, (width - nw) // 2
     return cv2.copyMakeBorder(small, top, height - nh - top, left, width - nw - left, cv2.BORDER_REPLICATE)
 
@@ -56,9 +64,7 @@ def farther(rgb: np.ndarray, scale: float) -> np.ndarray:
         raise ValueError(f"scale must be in (0, 1], got {scale}")
     h, w = rgb.shape[:2]
     small = cv2.resize(rgb, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA) if scale < 1 else rgb
-    top, left = (h - small.shape[0]) // 2, (w - small.shape[1]) // 2
-    return cv2.copyMakeBorder(small, top, h - small.shape[0] - top, left, w - small.shape[1] - left,
-                              cv2.BORDER_REPLICATE)  # fmt: skip
+    return _centred(small, w, h)
 
 
 def read_rgb(path: str | Path) -> np.ndarray:
@@ -81,9 +87,15 @@ def _read_heif(path: str | Path) -> np.ndarray:
     except ImportError:
         raise DatasetError(f"{path}: reading HEIC / HEIF photos needs pillow-heif "
                            "(pip install pillow-heif, or convert them to JPEG)") from None  # fmt: skip
-    pillow_heif.register_heif_opener()
+    _register_heif(pillow_heif)
     try:
         with Image.open(path) as img:
             return np.asarray(ImageOps.exif_transpose(img).convert("RGB")).copy()
     except (OSError, ValueError, SyntaxError) as exc:  # PIL's ways of saying a file is not an image
         raise DatasetError(f"{path}: not a readable image ({exc})") from None
+
+
+@cache
+def _register_heif(pillow_heif: ModuleType) -> None:
+    """Teach PIL to open HEIC / HEIF files, once a process (not once a photo)."""
+    pillow_heif.register_heif_opener()
