@@ -931,7 +931,7 @@ def test_members_sharing_a_layer_are_taken_together_with_the_same_activations():
              MemberSpec("c", 0, 6, 40, n_components=4, mirror=mirror)]  # fmt: skip
     com = ELMCommittee(specs, alpha=1e-2, random_state=2, joint_output=True).fit(x, y)
     assert all(m.pairs_mirror for m in com.members)
-    for rows in (x[:1], x[5:6], x[:3]):
+    for rows in (x[:1], x[5:6], x[:3], x[7:11], x[:5]):  # one product up to PAIRED_ROWS, then apart
         together = com.members_hidden([0, 1, 2], rows)
         for i, h in enumerate(together):
             assert h.shape == (len(rows), 40)

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 from threadpoolctl import threadpool_limits
 
-from rps_perception import features, hand_finder
+from rps_perception import features, hand_finder, hidden_layer
 from rps_perception.committee import ELMCommittee, GestureModel, load_model
 from rps_perception.elm import ModelFileError
 from rps_perception.features import (
@@ -373,6 +373,7 @@ class GestureClassifier:
         cv2.setNumThreads(1)
         features.compile_kernels()  # numba: compiled (or loaded from its cache) now, not on the
         hand_finder.compile_kernels()  #   first frame with a hand
+        hidden_layer.compile_kernels()
         self.skin = skin
         self.max_candidates = max_candidates
         self.min_area = min_area

@@ -40,6 +40,9 @@ from rps_perception.elm import (
 
 COMMITTEE_FORMAT = "rps-elm-committee"
 COMMITTEE_VERSION = 3  # 2 added the joint output layer, 3 the members' mirror; older files still load
+PAIRED_ROWS = 4  # rows members_hidden takes through a shared layer in one product (4 rows, and
+#   their mirror images, for each of two members: hidden_layer.SMALL_ROWS); a frame's kept
+#   candidates are 1-3 rows in a look
 
 
 @dataclass(frozen=True)
@@ -158,13 +161,14 @@ class ELMCommittee:
         return self.members[i].hidden(x[:, spec.start : spec.stop])
 
     def members_hidden(self, indices: Sequence[int], x: np.ndarray) -> list[np.ndarray]:
-        """The hidden activations of members ``indices`` for one row ``x`` (1, the committee's
-        columns) or more.  For one row, members that share a random layer (``layer_seed``) and
-        read their inputs projected with a mirror are taken through it together: their inputs and
-        mirror images as one product of at most 4 rows, which OpenBLAS multiplies on its small-
-        matrix path (6 or more rows take 3-4 times as long) with the weights read once."""
+        """The hidden activations of members ``indices`` for rows ``x`` (n, the committee's
+        columns).  For a frame's few rows (at most PAIRED_ROWS), members that share a random layer
+        (``layer_seed``) and read their inputs projected with a mirror are taken through it
+        together: both members' inputs and mirror images as one product of 4n rows, a multiple of
+        the 4 rows OpenBLAS multiplies at a time (hidden_layer.py), with the weights read once."""
         out: dict[int, np.ndarray] = {}
-        if len(x) == 1:
+        n = len(x)
+        if 0 < n <= PAIRED_ROWS:
             for a, b in zip(indices, indices[1:], strict=False):  # neighbours in ``indices``
                 ma, mb = self.members[a], self.members[b]
                 if (a in out or not ma.pairs_mirror or not mb.pairs_mirror
@@ -174,9 +178,9 @@ class ELMCommittee:
                 sa, sb = self.specs[a], self.specs[b]
                 pairs = np.concatenate([ma.paired_inputs(x[:, sa.start : sa.stop]),
                                         mb.paired_inputs(x[:, sb.start : sb.stop])])  # fmt: skip
-                h = ma.activate(pairs)  # rows: a, a mirrored, b, b mirrored
-                out[a] = (h[0:1] + h[1:2]) * np.float32(0.5)
-                out[b] = (h[2:3] + h[3:4]) * np.float32(0.5)
+                h = ma.activate(pairs)  # rows: a's n rows and mirror images interleaved, then b's
+                out[a] = (h[0 : 2 * n : 2] + h[1 : 2 * n : 2]) * np.float32(0.5)
+                out[b] = (h[2 * n :: 2] + h[2 * n + 1 :: 2]) * np.float32(0.5)
         return [out[i] if i in out else self.member_hidden(i, x) for i in indices]
 
     def member_scores(self, i: int, x: np.ndarray) -> np.ndarray:

@@ -30,6 +30,8 @@ import numpy as np
 import scipy.linalg
 from rps_interfaces.files import atomic_write_bytes
 
+from rps_perception import hidden_layer
+
 MODEL_FORMAT = "rps-elm"
 MODEL_VERSION = 3  # 2 added the input projection, 3 the mirror; older files (neither) still load
 FIT_BLOCK = 16384  # rows of the hidden matrix formed at a time while fitting (memory, not results)
@@ -149,10 +151,10 @@ class ExtremeLearningMachine:
     def activate(self, z_in: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """The random layer and activation of inputs already standardised and projected (written
         into ``out`` if given)."""
-        z = np.matmul(z_in, self.input_weights_, out=out)
+        z = hidden_layer.layer_product(z_in, self.input_weights_, out)
+        if self.activation == "tanh":  # the biases and tanh in one pass, in place
+            return hidden_layer.bias_tanh(z, self.biases_)
         z += self.biases_  # in place: a second array of a training block's size costs its page faults
-        if self.activation == "tanh":
-            return np.tanh(z, out=z)
         if self.activation == "sigmoid":
             return 1.0 / (1.0 + np.exp(-z))
         return np.maximum(z, 0.0, out=z)
