@@ -658,17 +658,31 @@ def test_hull_measures_and_shape_vector_match_opencv_and_numpy():
     assert F._hull_measures(np.zeros((5, 2), np.int32), 1.0) == (0.0, 0.0, 0.0, 0.0)
 
 
+def test_hull_point_order_is_the_argsort_of_x_then_y_then_index():
+    from rps_perception import features as F
+
+    rng = np.random.default_rng(4)
+    for n in (0, 1, 2, 7, 50, 400):
+        pts = rng.integers(0, 12 if n > 20 else 160, (n, 2)).astype(np.int32)  # duplicates among the many
+        keys = (pts[:, 0].astype(np.int64) * 65536 + pts[:, 1]) * max(n, 1) + np.arange(n)
+        np.testing.assert_array_equal(F._xy_order(pts), np.argsort(keys))
+
+
 def test_filled_crop_matches_opencv_padding_and_flood_fill():
     from rps_perception.image_kernels import filled_crop
 
     rng = np.random.default_rng(11)
-    for density in (0.0, 0.2, 0.5, 0.7):
-        for _ in range(10):
-            region = (rng.random((30, 40)) < density).astype(np.uint8)
-            padded = cv2.copyMakeBorder(region, 2, 2, 2, 2, cv2.BORDER_CONSTANT, value=0)
+    for density in (0.0, 0.2, 0.5, 0.7, 0.9, 1.0):
+        for i in range(12):
+            pad = 1 + i % 3
+            shape = (30, 40) if i < 6 else tuple(int(v) for v in rng.integers(1, 25, 2))
+            region = (rng.random(shape) < density).astype(np.uint8)
+            if i % 4 == 3:  # blobs with holes, not speckle
+                region = cv2.morphologyEx(region, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
+            padded = cv2.copyMakeBorder(region, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)
             flood = padded.copy()
             cv2.floodFill(flood, np.zeros((padded.shape[0] + 2, padded.shape[1] + 2), np.uint8), (0, 0), 2)
-            filled, holes, filled_px, hole_px = filled_crop(region, 2)
+            filled, holes, filled_px, hole_px = filled_crop(region, pad)
             assert np.array_equal(filled, (flood != 2).astype(np.uint8))
             assert np.array_equal(holes, filled - padded)
             assert (filled_px, hole_px) == (np.count_nonzero(filled), np.count_nonzero(holes))
@@ -676,6 +690,8 @@ def test_filled_crop_matches_opencv_padding_and_flood_fill():
     cv2.circle(ring, (4, 4), 3, 1, 1)  # a ring: its inside is a hole, filled
     filled, holes, _, hole_px = filled_crop(ring, 1)
     assert filled[5, 5] == 1 and holes[5, 5] == 1 and filled[0, 0] == 0 and hole_px == np.count_nonzero(holes) > 0
+    with pytest.raises(ValueError, match="pad"):
+        filled_crop(ring, 0)
 
 
 def _opencv_disc_region(mask, cx, cy, radius):

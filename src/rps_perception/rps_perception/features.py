@@ -406,6 +406,40 @@ def _disc_region(mask: np.ndarray, cx: int, cy: int, radius: int, disc: np.ndarr
 
 
 @njit(cache=True, nogil=True)
+def _xy_order(points: np.ndarray) -> np.ndarray:
+    """The indices of (n, 2) int ``points`` sorted by x, then y, then index: what
+    ``np.argsort`` of the keys ``(x * 65536 + y) * n + i`` gives (tested), by two stable counting
+    sorts (y, then x) over the points' small coordinate range, in a third of its time."""
+    n = points.shape[0]
+    order = np.empty(n, np.int64)
+    if n == 0:
+        return order
+    x0, x1 = points[:, 0].min(), points[:, 0].max()
+    y0, y1 = points[:, 1].min(), points[:, 1].max()
+    by_y = np.empty(n, np.int64)
+    count = np.zeros(max(x1 - x0, y1 - y0) + 2, np.int64)
+    for i in range(n):
+        count[points[i, 1] - y0 + 1] += 1
+    for v in range(1, y1 - y0 + 2):
+        count[v] += count[v - 1]
+    for i in range(n):  # stable: equal y keep the index order
+        v = points[i, 1] - y0
+        by_y[count[v]] = i
+        count[v] += 1
+    count[:] = 0
+    for i in range(n):
+        count[points[i, 0] - x0 + 1] += 1
+    for v in range(1, x1 - x0 + 2):
+        count[v] += count[v - 1]
+    for k in range(n):  # stable: equal x keep the (y, index) order
+        i = by_y[k]
+        v = points[i, 0] - x0
+        order[count[v]] = i
+        count[v] += 1
+    return order
+
+
+@njit(cache=True, nogil=True)
 def _hull_measures(points: np.ndarray, r: float) -> tuple[float, float, float, float]:
     """(hull area, defects deeper than 0.5 R, than 1 R, the deepest in R) of a closed outline's
     (n, 2) int ``points``: its convex hull (Andrew's monotone chain, no collinear vertices) and,
@@ -421,10 +455,7 @@ def _hull_measures(points: np.ndarray, r: float) -> tuple[float, float, float, f
     candidates the shape measures differed from OpenCV's on 17 (0.75 %), in the three defect
     values only, 14 of them candidates OpenCV could not measure at all."""
     n = points.shape[0]
-    keys = np.empty(n, np.int64)  # sorted by (x, y), then by position along the outline
-    for i in range(n):
-        keys[i] = (np.int64(points[i, 0]) * 65536 + np.int64(points[i, 1])) * n + i
-    order = np.argsort(keys)
+    order = _xy_order(points)  # by (x, y), then by position along the outline
     uniq = np.empty(n, np.int64)  # one index per point: its last visit
     m = 0
     for k in range(n):

@@ -19,18 +19,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from rps_perception.image_kernels import find_root as _find
+
 WEIGHT_BINS_PER_UNIT = 8  # the counting sort orders edges by weight to 1/8 of a colour unit (edges
 #   closer than that keep their scan order); the merge test uses the exact weight
 MAX_BIN = int(442 * WEIGHT_BINS_PER_UNIT)  # weights of 8-bit colours are under 442 (255 * sqrt 3);
 #   heavier ones (an image outside 0..255) share the last bin
-
-
-@njit(cache=True, nogil=True)
-def _find(parent: np.ndarray, a: int) -> int:
-    while parent[a] != a:
-        parent[a] = parent[parent[a]]
-        a = parent[a]
-    return a
 
 
 @njit(cache=True, nogil=True)

@@ -160,88 +160,144 @@ def chamfer_distance(filled: np.ndarray) -> np.ndarray:
     """cv2.distanceTransform(filled, DIST_L2, 3) without its call: the two float32 chamfer passes
     with OpenCV's steps.  Equal to OpenCV 4.13's at every pixel but a few, where paths of the same
     steps in another order meet and OpenCV keeps a sum 1 ulp larger (on 2889 rendered candidates
-    33 got another palm radius or centre; frame accuracy on four sets of 2000 was unchanged)."""
+    33 got another palm radius or centre; frame accuracy on four sets of 2000 was unchanged).
+
+    Each pass takes a row in two sweeps: first the steps from the row before (no pixel of the
+    row depends on another's, so the sweep is vectorised), then the step along the row, in
+    order.  The minimum of the same sums in another order is the same float: the distances are
+    those of the one-sweep passes to the bit (tested), in half the time (session 18)."""
     h, w = filled.shape
-    t = np.empty((h + 2, w + 2), np.float32)  # one border of DT_FAR all round
+    t = np.empty((h + 2, w + 2), np.float32)
     t[0, :] = DT_FAR
     t[h + 1, :] = DT_FAR
     for y in range(h):
-        t[y + 1, 0] = DT_FAR
-        t[y + 1, w + 1] = DT_FAR
-        for x in range(w):
-            if filled[y, x] == 0:
-                t[y + 1, x + 1] = 0
-            else:
-                d = t[y, x] + DT_DIAG
-                u = t[y, x + 1] + DT_HV
-                if d > u:
-                    d = u
-                u = t[y, x + 2] + DT_DIAG
-                if d > u:
-                    d = u
-                u = t[y + 1, x] + DT_HV
-                if d > u:
-                    d = u
-                t[y + 1, x + 1] = d
+        up = t[y]
+        row = t[y + 1]
+        row[0] = DT_FAR
+        row[w + 1] = DT_FAR
+        f = filled[y]
+        for x in range(w):  # the row above's three steps: no dependence, vectorised
+            d = up[x] + DT_DIAG
+            u = up[x + 1] + DT_HV
+            d = u if d > u else d
+            u = up[x + 2] + DT_DIAG
+            d = u if d > u else d
+            row[x + 1] = d if f[x] != 0 else np.float32(0.0)
+        left = row[0]
+        for x in range(w):  # then the step from the left, in order
+            d = row[x + 1]
+            u = left + DT_HV
+            d = u if d > u else d
+            d = d if f[x] != 0 else np.float32(0.0)
+            row[x + 1] = d
+            left = d
     out = np.empty((h, w), np.float32)
     for y in range(h - 1, -1, -1):
+        row = t[y + 1]
+        down = t[y + 2]
+        for x in range(w):
+            d = row[x + 1]
+            u = down[x + 2] + DT_DIAG
+            d = u if d > u else d
+            u = down[x + 1] + DT_HV
+            d = u if d > u else d
+            u = down[x] + DT_DIAG
+            d = u if d > u else d
+            row[x + 1] = d
+        right = row[w + 1]
         for x in range(w - 1, -1, -1):
-            d = t[y + 1, x + 1]
-            if d > DT_HV:
-                u = t[y + 2, x + 2] + DT_DIAG
-                if d > u:
-                    d = u
-                u = t[y + 2, x + 1] + DT_HV
-                if d > u:
-                    d = u
-                u = t[y + 2, x] + DT_DIAG
-                if d > u:
-                    d = u
-                u = t[y + 1, x + 2] + DT_HV
-                if d > u:
-                    d = u
-                t[y + 1, x + 1] = d
+            d = row[x + 1]
+            u = right + DT_HV
+            d = u if d > u else d
+            row[x + 1] = d
             out[y, x] = d
+            right = d
     return out
 
 
 @njit(cache=True, nogil=True)
+def find_root(parent: np.ndarray, a: int) -> int:
+    """The root of ``a`` in a union-find forest (path halving)."""
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+@njit(cache=True, nogil=True)
 def filled_crop(region: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """The region (non-zero pixels) padded by ``pad`` zero pixels on every side with its interior
-    holes filled, uint8 0/1; its holes alone; and the pixel counts of both.  A pixel is outside
-    when it is 4-connected to the padded corner through zero pixels (cv2.copyMakeBorder and
-    cv2.floodFill's fill from (0, 0), without their call costs); every other pixel is the
-    filled region, and those of them that are zero in ``region`` are its holes."""
+    """The region (non-zero pixels) padded by ``pad`` >= 1 zero pixels on every side with its
+    interior holes filled, uint8 0/1; its holes alone; and the pixel counts of both.  A pixel is
+    outside when it is 4-connected to the padded corner through zero pixels (cv2.copyMakeBorder
+    and cv2.floodFill's fill from (0, 0), without their call costs); every other pixel is the
+    filled region, and those of them that are zero in ``region`` are its holes.
+
+    The zero pixels are taken as row runs, each joined to the runs of the row before that share a
+    column with it (union-find, the smaller number the root); outside is the component of the top
+    pad row.  The same pixels as a flood fill from the corner (tested), in 0.6 of its time."""
+    if pad < 1:
+        raise ValueError("filled_crop needs pad >= 1")
     h, w = region.shape
     hp, wp = h + 2 * pad, w + 2 * pad
-    out = np.ones((hp, wp), np.uint8)
-    stack = np.empty((hp * wp, 2), np.int32)
-    out[0, 0] = 0
-    stack[0, 0], stack[0, 1] = 0, 0
-    top = 1
-    while top > 0:
-        top -= 1
-        y, x = int(stack[top, 0]), int(stack[top, 1])
-        for k in range(4):
-            yy = y + (k == 1) - (k == 0)
-            xx = x + (k == 3) - (k == 2)
-            if 0 <= yy < hp and 0 <= xx < wp and out[yy, xx] == 1:
-                ry, rx = yy - pad, xx - pad
-                if 0 <= ry < h and 0 <= rx < w and region[ry, rx] != 0:
-                    continue
-                out[yy, xx] = 0
-                stack[top, 0], stack[top, 1] = yy, xx
-                top += 1
-    holes = np.zeros((hp, wp), np.uint8)
-    filled_px = hole_px = 0
+    cap = hp * (wp // 2 + 1)
+    x0s = np.empty(cap, np.int32)
+    x1s = np.empty(cap, np.int32)
+    ys = np.empty(cap, np.int32)
+    parent = np.empty(cap, np.int32)
+    n = 0
+    prev_lo = prev_hi = 0
     for y in range(hp):
-        for x in range(wp):
-            if out[y, x]:
-                filled_px += 1
-                ry, rx = y - pad, x - pad
-                if not (0 <= ry < h and 0 <= rx < w and region[ry, rx] != 0):
-                    holes[y, x] = 1
-                    hole_px += 1
+        lo = n
+        ry = y - pad
+        if ry < 0 or ry >= h:
+            x0s[n], x1s[n], ys[n], parent[n] = 0, wp - 1, y, n
+            n += 1
+        else:
+            row = region[ry]
+            start = 0  # the left pad is zero: a run starts at 0
+            x = 0
+            while x < w:
+                if row[x] != 0:
+                    if start >= 0:
+                        x0s[n], x1s[n], ys[n], parent[n] = start, x + pad - 1, y, n
+                        n += 1
+                        start = -1
+                elif start < 0:
+                    start = x + pad
+                x += 1
+            if start < 0:
+                start = w + pad
+            x0s[n], x1s[n], ys[n], parent[n] = start, wp - 1, y, n  # through the right pad
+            n += 1
+        i, j = prev_lo, lo  # join this row's runs to the previous row's they share a column with
+        while i < prev_hi and j < n:
+            if x0s[i] <= x1s[j] and x0s[j] <= x1s[i]:
+                a, b = find_root(parent, i), find_root(parent, j)
+                if a != b:
+                    if a < b:
+                        parent[b] = a
+                    else:
+                        parent[a] = b
+            if x1s[i] < x1s[j]:
+                i += 1
+            else:
+                j += 1
+        prev_lo, prev_hi = lo, n
+    out = np.ones((hp, wp), np.uint8)
+    outside = 0
+    for k in range(n):
+        if find_root(parent, k) == 0:  # the component of the top pad row: everything outside
+            outside += x1s[k] - x0s[k] + 1
+            out[ys[k], x0s[k] : x1s[k] + 1] = 0
+    holes = np.zeros((hp, wp), np.uint8)
+    filled_px = hp * wp - outside
+    hole_px = 0
+    for ry in range(h):  # a hole: a zero of the region not outside (the pads are all outside)
+        row, o, hl = region[ry], out[ry + pad], holes[ry + pad]
+        for rx in range(w):
+            if row[rx] == 0 and o[rx + pad] != 0:
+                hl[rx + pad] = 1
+                hole_px += 1
     return out, holes, filled_px, hole_px
 
 
