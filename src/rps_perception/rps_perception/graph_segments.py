@@ -38,6 +38,23 @@ def _join(parent: np.ndarray, size: np.ndarray, a: int, b: int) -> int:
     return a
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _edge(node: np.ndarray, img: np.ndarray, p0: float, p1: float, p2: float, a: int, yy: int, xx: int,
+          ea: np.ndarray, eb: np.ndarray, ew: np.ndarray, eg: np.ndarray, count: np.ndarray,
+          m: int) -> int:  # fmt: skip
+    """Edge number ``m`` from node ``a`` (of colour p0, p1, p2) to the pixel (yy, xx) if that is a
+    mask pixel: its ends, weight and weight bin, counted in its bin; the next edge's number."""
+    b = node[yy, xx]
+    if b < 0:
+        return m
+    d0, d1, d2 = p0 - img[yy, xx, 0], p1 - img[yy, xx, 1], p2 - img[yy, xx, 2]
+    weight = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    g = min(int(weight * WEIGHT_BINS_PER_UNIT), MAX_BIN)
+    ea[m], eb[m], ew[m], eg[m] = a, b, weight, g
+    count[g + 1] += 1
+    return m + 1
+
+
 @njit(cache=True, nogil=True)
 def segment_mask(img: np.ndarray, mask: np.ndarray, k: float, min_size: int,
                  eight: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -69,27 +86,20 @@ def segment_mask(img: np.ndarray, mask: np.ndarray, k: float, min_size: int,
     count = np.zeros(MAX_BIN + 2, np.int64)
     m = 0
     for y in range(h):
+        down = y + 1 < h
         for x in range(w):
             a = node[y, x]
             if a < 0:
                 continue
             p0, p1, p2 = img[y, x, 0], img[y, x, 1], img[y, x, 2]
-            for j in range(4):
-                if not eight and (j == 1 or j == 3):
-                    continue
-                yy = y if j == 0 else y + 1
-                xx = x + 1 if j == 0 else x + j - 2
-                if yy >= h or xx < 0 or xx >= w:
-                    continue
-                b = node[yy, xx]
-                if b < 0:
-                    continue
-                d0, d1, d2 = p0 - img[yy, xx, 0], p1 - img[yy, xx, 1], p2 - img[yy, xx, 2]
-                weight = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                g = min(int(weight * WEIGHT_BINS_PER_UNIT), MAX_BIN)
-                ea[m], eb[m], ew[m], eg[m] = a, b, weight, g
-                count[g + 1] += 1
-                m += 1
+            if x + 1 < w:
+                m = _edge(node, img, p0, p1, p2, a, y, x + 1, ea, eb, ew, eg, count, m)
+            if down:
+                if eight and x > 0:
+                    m = _edge(node, img, p0, p1, p2, a, y + 1, x - 1, ea, eb, ew, eg, count, m)
+                m = _edge(node, img, p0, p1, p2, a, y + 1, x, ea, eb, ew, eg, count, m)
+                if eight and x + 1 < w:
+                    m = _edge(node, img, p0, p1, p2, a, y + 1, x + 1, ea, eb, ew, eg, count, m)
     # counting sort of the edges by their weight bin, into contiguous sorted arrays (the merge
     # pass then reads them in order, and only the union-find's arrays at random)
     for g in range(1, MAX_BIN + 2):
