@@ -6,8 +6,9 @@ Held-out frames: ``--n`` freshly rendered 320x240 scenes (seed ``--seed``, never
 shipped model), or an image folder ``--data`` (e.g. your own photos), fitted to 320x240.
 Prints, on one core: ms per frame for filter + features + ELM and the accuracy of the shipped
 model, of the same without its second look at weak colour parts (``part_relook_margin``), without
-its last look (graph segments of the skin mask), with one look per frame (no retry skin boxes, no
-segments) and with a second look at weak hands (``relook_margin``);
+its look at the graph segments of the skin mask, without its last look (a dark frame brightened,
+``dark_look``), with one look per frame (no retry skin boxes, no segments, no dark look) and with
+a second look at weak hands (``relook_margin``);
 the time to train an ELM on ``--train-n`` rendered images (feature extraction on all cores, and on
 one); and, when bench/peers/setup_mediapipe.sh has been run,
 MediaPipe Hands with a finger-counting rule on the same frames.
@@ -92,17 +93,17 @@ def main() -> int:
     print(f"held-out frames: {len(frames)} ({source})")
 
     # the shipped classifier, the same without its second look at weak colour parts, without its
-    # last look (graph segments), with one look
-    # per frame (no retry through the wider and narrower skin boxes nor segments) and with a
-    # second look at weak hands, alternated pass by pass so that
-    # all see the same machine
+    # graph-segment look, without its last look (a dark frame brightened), with one look per
+    # frame (no retry through the wider and narrower skin boxes, no segments, no dark look) and
+    # with a second look at weak hands, alternated pass by pass so that all see the same machine
     variants = {
         "ours (skin filter + ELM, shipped model)": GestureClassifier(),
         "ours, without the second look at weak colour parts (--part-relook-margin 0)": GestureClassifier(
             part_relook_margin=0.0
         ),
         "ours, without the graph-segment look (--no-segments)": GestureClassifier(segments=False),
-        "ours, one look per frame (--no-retry)": GestureClassifier(retry_skins=(), segments=False),
+        "ours, without the look at dark frames brightened (--no-dark-look)": GestureClassifier(dark_look=False),
+        "ours, one look per frame (--no-retry)": GestureClassifier(retry_skins=(), segments=False, dark_look=False),
         f"ours, weak hands looked at again (--relook-margin {BENCH_RELOOK})": GestureClassifier(
             relook_margin=BENCH_RELOOK
         ),

@@ -1,17 +1,20 @@
 """Real photographs at several distances, for any classifier settings side by side.
 
-    .venv/bin/python bench/real_photos.py [--data DIR] [--scales 1,0.7,0.5,0.35]
+    .venv/bin/python bench/real_photos.py [--data DIR] [--scales 1,0.7,0.5,0.35] [--dimmer 1,0.6,0.35]
                                           [--setting NAME=KEY:VALUE,KEY:VALUE ...] [--mediapipe]
 
 Every photo of ``DIR/<class>/`` (default: tests/data/real_photos, the eleven real photos we have)
 is fitted to the camera's 320x240 and shrunk about its centre to each scale (a hand farther from
-the camera, ``dataset.farther``), then classified by each setting (GestureClassifier keyword
+the camera, ``dataset.farther``), darkened by each ``--dimmer`` factor (dimmer light,
+``dataset.dimmer``; default 1 alone), then classified by each setting (GestureClassifier keyword
 arguments; ``default`` is always there).  Prints, per setting, the frames read right at each
 scale and every frame read wrong with its answer and margin; ``--mediapipe`` adds the peer of
 ``gesture_speed.py`` (MediaPipe Hands with a finger rule, when bench/peers/setup_mediapipe.sh
 has been run) on the same frames.  A change that helps on rendered
 frames should not cost any of these: session 17's watershed look with ``relook_margin`` 0.8
-(+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.
+(+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.  With
+``--dimmer 1,0.8,0.6,0.45,0.35`` (220 frames), session 18's dark look (``dark_look``) reads 205
+right, 186 without it (``--setting off=dark_look:False``).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from pathlib import Path
 import numpy as np
 from gesture_speed import mediapipe_labels
 from rps_perception.classifier import GestureClassifier, limit_blas_threads
-from rps_perception.dataset import farther, fit_to_camera, list_images, read_rgb
+from rps_perception.dataset import dimmer, farther, fit_to_camera, list_images, read_rgb
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -42,9 +45,9 @@ def parse_setting(text: str) -> tuple[str, dict]:
 
 
 def report(name: str, frames: list[tuple], labels: list[str], notes: list[str], n_photos: int,
-           scales: list[float], extra: str = "") -> None:  # fmt: skip
-    """Print one setting's frames read right, in all and at each scale, and each frame it read
-    wrong (with its note, e.g. the margin)."""
+           scales: list[str], extra: str = "") -> None:  # fmt: skip
+    """Print one setting's frames read right, in all and at each condition (scale, and dimmer
+    factor when not 1), and each frame it read wrong (with its note, e.g. the margin)."""
     right = dict.fromkeys(scales, 0)
     wrong = []
     for (path, label, s, _), got, note in zip(frames, labels, notes, strict=True):
@@ -62,14 +65,20 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", type=Path, default=ROOT / "tests" / "data" / "real_photos")
     ap.add_argument("--scales", default="1,0.7,0.5,0.35", help="comma-separated, each in (0, 1]")
+    ap.add_argument("--dimmer", default="1", help="brightness factors, comma-separated, each in (0, 1]")
     ap.add_argument("--setting", action="append", default=[], help="NAME=KEY:VALUE,... (repeatable)")
     ap.add_argument("--mediapipe", action="store_true", help="MediaPipe Hands + finger rule on the same frames")
     args = ap.parse_args(argv)
     scales = [float(s) for s in args.scales.split(",")]
+    factors = [float(f) for f in args.dimmer.split(",")]
     settings = dict([("default", {})] + [parse_setting(s) for s in args.setting])
     photos = [(p, label, fit_to_camera(read_rgb(p))) for p, label in list_images(args.data)]
-    frames = [(path, label, s, farther(rgb, s)) for path, label, rgb in photos for s in scales]
-    print(f"{len(photos)} photos of {args.data}, scales {', '.join(map(str, scales))}")
+    conditions = [(s, f, str(s) if f == 1 else f"{s} x{f}") for f in factors for s in scales]
+    frames = [(path, label, name, dimmer(farther(rgb, s), f))
+              for path, label, rgb in photos for s, f, name in conditions]  # fmt: skip
+    print(f"{len(photos)} photos of {args.data}, scales {', '.join(map(str, scales))}"
+          + ("" if factors == [1.0] else f", brightness x{', x'.join(map(str, factors))}"))
+    scales = [name for *_, name in conditions]
     with limit_blas_threads():
         for name, kwargs in settings.items():
             clf = GestureClassifier(**kwargs)

@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 from rps_perception.classifier import GestureClassifier, default_model_path
-from rps_perception.dataset import DatasetError, fit_to_camera, list_images, read_rgb
+from rps_perception.dataset import DatasetError, dimmer, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ExtremeLearningMachine, ModelFileError
 from rps_perception.features import N_FEATURES, candidate_features
 from rps_perception.hand_finder import find_candidates
@@ -1295,6 +1295,45 @@ def test_graph_segments_cut_a_mask_along_colour_edges_and_never_leave_it():
     ramp = np.repeat(np.linspace(0, 120, 60, dtype=np.float32)[None, :, None], 40, 0).repeat(3, 2)
     assert len(segment_mask(ramp, np.ones((40, 60), np.uint8), 500.0, 1, False)[1]) == 1
     assert len(segment_mask(ramp, np.ones((40, 60), np.uint8), 0.5, 1, False)[1]) > 10
+
+
+def test_dark_gain_brightens_dark_frames_only_and_is_capped():
+    from rps_perception import classifier
+
+    grey = np.full((120, 160), 40, np.uint8)
+    assert classifier.dark_gain(grey) == pytest.approx(classifier.DARK_LUMA / 40)
+    assert classifier.dark_gain(np.full((120, 160), 100, np.uint8)) == 0.0  # not dark
+    assert classifier.dark_gain(np.zeros((120, 160), np.uint8)) == classifier.DARK_MAX_GAIN  # black: capped
+    edge = classifier.DARK_LUMA / classifier.DARK_MIN_GAIN
+    assert classifier.dark_gain(np.full((4, 4), int(edge) + 1, np.uint8)) == 0.0
+    assert classifier.dark_gain(np.full((4, 4), int(edge) - 1, np.uint8)) > classifier.DARK_MIN_GAIN
+
+
+def test_a_dark_frame_is_looked_at_brightened_last_and_a_bright_one_is_not():
+    from rps_tutor_sim.hand_renderer import render_scene, scene_rng
+
+    from rps_perception import classifier
+
+    scene = render_scene("paper", scene_rng(3, 1)).image
+    dark = dimmer(scene, 0.3)
+    plain = GestureClassifier(dark_look=False)
+    lit = GestureClassifier()
+    n_plain, n_lit = len(list(plain.looks(dark))), len(list(lit.looks(dark)))
+    assert n_lit > n_plain  # the brightened looks come after every other
+    for a, b in zip(plain.looks(dark), lit.looks(dark), strict=False):
+        assert classifier.same_regions(a, b)  # the earlier looks are unchanged
+    bright = np.full_like(scene, 200)
+    assert len(list(lit.looks(bright))) == len(list(plain.looks(bright)))
+
+
+def test_dimmer_scales_every_channel_and_checks_its_factor():
+    rgb = np.array([[[200, 101, 3]]], np.uint8)
+    assert dimmer(rgb, 0.5).tolist() == [[[100, 50, 2]]]  # rounded, half to even as OpenCV does
+    same = dimmer(rgb, 1.0)
+    assert same.tolist() == rgb.tolist() and same is not rgb
+    for bad in (0.0, 1.5, -1.0):
+        with pytest.raises(ValueError, match="factor"):
+            dimmer(rgb, bad)
 
 
 def test_segment_look_finds_a_hand_merged_with_a_wall_of_another_skin_tone():

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 from rps_perception.classifier import GestureClassifier
-from rps_perception.dataset import farther, fit_to_camera, list_images, read_rgb
+from rps_perception.dataset import dimmer, farther, fit_to_camera, list_images, read_rgb
 
 from rps_perception import eval_gestures
 
@@ -30,3 +30,20 @@ def test_real_photos_are_read_right_from_farther_away(scale):
         if got.label != label:
             wrong.append((path.name, got.label, round(got.margin, 2)))
     assert wrong == []
+
+
+@pytest.mark.parametrize("factor", [0.6, 0.35])
+def test_real_photos_are_read_right_in_dimmer_light_through_the_dark_look(factor):
+    """Darkened (``dataset.dimmer``): skin's chroma falls out of the skin boxes, and the last look,
+    at the frame brightened (classifier.DARK_LOOK), finds the hands again.  Without it some of the
+    hands are lost (session 18: 8 of 11 right at 0.35)."""
+    with_look, without = GestureClassifier(), GestureClassifier(dark_look=False)
+    wrong, lost = [], 0
+    for path, label in list_images(PHOTOS):
+        frame = dimmer(fit_to_camera(read_rgb(path)), factor)
+        got = with_look.classify(frame)
+        if got.label != label:
+            wrong.append((path.name, got.label, round(got.margin, 2)))
+        lost += without.classify(frame).label != label
+    assert wrong == []
+    assert lost >= 1  # the look is what reads them

@@ -7,7 +7,8 @@ arm, or no skin at all).  A candidate with another palm (``Candidate.other_palm`
 leaving the image, whose palm was moved off its widest point) that is not a clear hand already
 is scored about that palm too, as one more row (screened like any other): whichever reads as the
 clearer hand can be the answer.  A frame without a hand is looked at again through wider and
-narrower skin boxes, and last as the graph segments of its skin mask, cut along colour edges.
+narrower skin boxes, then as the graph segments of its skin mask, cut along colour edges, and
+last, if it is dark, brightened.
 """
 
 from __future__ import annotations
@@ -153,6 +154,34 @@ SEGMENT_MAX_REGIONS = 5  # graph segments of that look that become candidates (t
 #   look; over four sets (seeds 2, 3, 4, unseen seed-1 frames) 3 / 5 gave 0.9586 / 0.9608 against
 #   0.9540.  The two cost the same within this machine's noise (+13 to +23 % of a frame's time,
 #   timed in turns in one process)
+
+
+DARK_LOOK = True  # a frame in which no other look found a hand and that is dark (its gain to
+#   DARK_LUMA over DARK_MIN_GAIN) is looked at last brightened: through the skin box, then as graph
+#   segments.  Dim light pulls skin's Cr and Cb toward the grey axis, out of every skin box; a
+#   gain pushes them back.  The frame is brightened at full resolution, then halved (brightening
+#   the half frame amplifies its rounding: 204 instead of 208 below).  Real photos
+#   (bench/real_photos.py --dimmer 1,0.8,0.6,0.45,0.35: the 11 at 1 / 0.7 / 0.5 / 0.35 of their
+#   size and 5 brightness levels, 220 frames): 186 right without, 205 with, and no fewer in any
+#   of the 20 conditions (session 18); the brightened skin box alone gave 200 of 220, the whole
+#   chain of looks brightened 207.  Rendered frames, 2000 each of seeds 2 / 3 / 4 / unseen
+#   seed 1: 0.9665 / 0.9610 / 0.9655 / 0.9680 -> 0.9675 / 0.9610 / 0.9650 / 0.9675 (the same mean,
+#   0.9653; 0-3 hands found that were missed, one more none frame read as paper in each set), at
+#   +8 % of a frame's time: 8-9 % of rendered frames are dark and without a hand, and each pays
+#   about two looks more.  A dim room is a real session's common case; the renderer's dark
+#   frames keep their skin colours, so it cannot show the gain
+DARK_LUMA = 110.0  # the mean grey level a dark frame is brightened to (the median rendered frame's
+#   is 107)
+DARK_MIN_GAIN = 1.3  # frames whose gain to DARK_LUMA is at most this (mean grey level 85 or more)
+#   are not dark
+DARK_MAX_GAIN = 3.0  # the gain is capped here: a nearly black frame is mostly noise brightened
+
+
+def dark_gain(grey: np.ndarray) -> float:
+    """The gain that brings a frame of mean grey level under DARK_LUMA / DARK_MIN_GAIN up to
+    DARK_LUMA (at most DARK_MAX_GAIN), or 0 for a frame that is not dark."""
+    gain = min(DARK_MAX_GAIN, DARK_LUMA / max(float(np.mean(grey)), 1.0))
+    return gain if gain > DARK_MIN_GAIN else 0.0
 
 
 RELOOK_MARGIN = 0.0  # a hand found at the first look by a margin under this is looked at again
@@ -356,7 +385,8 @@ class GestureClassifier:
                  min_area: int = MIN_AREA, min_margin: float = MIN_MARGIN,
                  retry_skins: tuple[SkinFilterParams, ...] = RETRY_SKIN_FILTERS,
                  retry_margin: float = RETRY_MIN_MARGIN, relook_margin: float = RELOOK_MARGIN,
-                 segments: bool = True, part_relook_margin: float = PART_RELOOK_MARGIN) -> None:  # fmt: skip
+                 segments: bool = True, part_relook_margin: float = PART_RELOOK_MARGIN,
+                 dark_look: bool = DARK_LOOK) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = load_model(model or default_model_path())
         self.model = model
@@ -383,6 +413,7 @@ class GestureClassifier:
         self.relook_margin = relook_margin
         self.part_relook_margin = part_relook_margin
         self.segments = segments
+        self.dark_look = dark_look
         classes = model.classes_.tolist()
         # the columns the margins kernel reads: the hand classes', and none's (-1 without one)
         self._hand_cols = np.array([classes.index(c) for c in HAND_CLASSES if c in classes], np.int64)
@@ -481,8 +512,9 @@ class GestureClassifier:
         The skin regions are scored first; their colour-split parts only when no region is
         already a hand by more than SPLIT_SKIP_MARGIN (see there).  A frame in which no hand is
         found is looked at again through each of ``retry_skins`` in turn (RETRY_SKIN_FILTERS),
-        then (``segments``) as the graph segments of its skin mask (SEGMENT_SKIN_FILTER): the
-        first hand found by more than ``retry_margin`` is the answer (see :meth:`choose`).
+        then (``segments``) as the graph segments of its skin mask (SEGMENT_SKIN_FILTER), then
+        (``dark_look``), if it is dark, brightened (DARK_LOOK): the first hand found by more than
+        ``retry_margin`` is the answer (see :meth:`choose`).
         """
         looks = self.looks(rgb)
         first = self._look(next(looks))
@@ -539,7 +571,8 @@ class GestureClassifier:
         each retry box whose regions differ from every earlier look's (the same regions would
         give the same candidates, and the same answer), then, with ``segments``, the graph
         segments of the large regions of its SEGMENT_SKIN_FILTER mask (:func:`segment_look`)
-        when there are any."""
+        when there are any; then, with ``dark_look``, a dark frame brightened (DARK_LOOK): its
+        regions through the skin box and their graph segments."""
         small = half_frame(rgb)
         ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb) if self.retry_skins or self.segments else None
         frame = regions_of(small, self.skin, self.max_candidates, self.min_area, None, ycrcb)
@@ -554,6 +587,16 @@ class GestureClassifier:
             segmented = segment_look(small, ycrcb, frame.grey, self.min_area)
             if segmented.regions:
                 yield segmented
+        gain = dark_gain(frame.grey) if self.dark_look else 0.0
+        if gain > 0:  # last, a dark frame brightened (DARK_LOOK): its skin box look and its segments
+            bright = half_frame(cv2.convertScaleAbs(rgb, alpha=gain))
+            bright_ycrcb = cv2.cvtColor(bright, cv2.COLOR_RGB2YCrCb)
+            lit = regions_of(bright, self.skin, self.max_candidates, self.min_area, None, bright_ycrcb)
+            if lit.regions and not any(same_regions(lit, f) for f in seen):
+                yield lit
+            lit_segments = segment_look(bright, bright_ycrcb, lit.grey, self.min_area)
+            if lit_segments.regions:
+                yield lit_segments
 
     def takes(self, look: int, label: str, margin: float) -> bool:
         """Whether look number ``look``'s answer is the frame's: a hand on the first look, or a

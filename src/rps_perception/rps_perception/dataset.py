@@ -67,6 +67,14 @@ def farther(rgb: np.ndarray, scale: float) -> np.ndarray:
     return _centred(small, w, h)
 
 
+def dimmer(rgb: np.ndarray, factor: float) -> np.ndarray:
+    """A uint8 frame as if taken in dimmer light: every channel scaled by ``factor`` (in (0, 1]),
+    rounded (a camera's exposure, not its white balance)."""
+    if not 0.0 < factor <= 1.0:
+        raise ValueError(f"factor must be in (0, 1], got {factor}")
+    return rgb.copy() if factor == 1.0 else cv2.convertScaleAbs(rgb, alpha=factor)
+
+
 def read_rgb(path: str | Path) -> np.ndarray:
     """Read an image file as rgb8 (grey and alpha converted, turned upright by its EXIF or HEIF
     orientation); ``DatasetError`` if unreadable."""

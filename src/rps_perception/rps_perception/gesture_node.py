@@ -29,6 +29,7 @@ from std_msgs.msg import String
 
 from rps_interfaces import topics
 from rps_perception.classifier import (
+    DARK_LOOK,
     MIN_MARGIN,
     PART_RELOOK_MARGIN,
     RELOOK_MARGIN,
@@ -66,6 +67,11 @@ class GestureNode(Node):
             "last, cut the skin mask along colour edges (graph segments) at a frame without a hand"
             " (more accurate, slower)",
         )
+        dark = declare(
+            self, "dark_look", DARK_LOOK,
+            "last, look at a dark frame without a hand brightened (finds hands in dim light; slower on dark"
+            " frames)",
+        )
         relook = declare(
             self, "relook_margin", RELOOK_MARGIN,
             "look again through the retry boxes at a hand found by a margin under this, and take the clearest"
@@ -89,7 +95,7 @@ class GestureNode(Node):
         try:
             self.classifier = GestureClassifier(
                 model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
-                relook_margin=relook, segments=segments, part_relook_margin=part_relook,
+                relook_margin=relook, segments=segments, part_relook_margin=part_relook, dark_look=dark,
             )
         except (ModelFileError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None
