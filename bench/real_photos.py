@@ -1,12 +1,14 @@
 """Real photographs at several distances, for any classifier settings side by side.
 
     .venv/bin/python bench/real_photos.py [--data DIR] [--scales 1,0.7,0.5,0.35] [--dimmer 1,0.6,0.35]
+                                          [--casts neutral,cool,warm] [--quiet]
                                           [--setting NAME=KEY:VALUE,KEY:VALUE ...] [--mediapipe]
 
 Every photo of ``DIR/<class>/`` (default: tests/data/real_photos, the eleven real photos we have)
 is fitted to the camera's 320x240 and shrunk about its centre to each scale (a hand farther from
 the camera, ``dataset.farther``), darkened by each ``--dimmer`` factor (dimmer light,
-``dataset.dimmer``; default 1 alone), then classified by each setting (GestureClassifier keyword
+``dataset.dimmer``; default 1 alone) and given each ``--casts`` white balance (per-channel gains,
+CASTS; default neutral alone), then classified by each setting (GestureClassifier keyword
 arguments; ``default`` is always there).  Prints, per setting, the frames read right at each
 scale and every frame read wrong with its answer and margin; ``--mediapipe`` adds the peer of
 ``gesture_speed.py`` (MediaPipe Hands with a finger rule, when bench/peers/setup_mediapipe.sh
@@ -14,7 +16,8 @@ has been run) on the same frames.  A change that helps on rendered
 frames should not cost any of these: session 17's watershed look with ``relook_margin`` 0.8
 (+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.  With
 ``--dimmer 1,0.8,0.6,0.45,0.35`` (220 frames), session 18's dark look (``dark_look``) reads 205
-right, 186 without it (``--setting off=dark_look:False``).
+right, 186 without it (``--setting off=dark_look:False``).  With ``--casts`` too (all of CASTS, dimmer
+1,0.6,0.35: 792 frames), the default reads 676, 624 without the dark look (session 18).
 """
 
 from __future__ import annotations
@@ -30,6 +33,22 @@ from rps_perception.classifier import GestureClassifier, limit_blas_threads
 from rps_perception.dataset import dimmer, farther, fit_to_camera, list_images, read_rgb
 
 ROOT = Path(__file__).resolve().parents[1]
+CASTS = {  # white balances (gains of R, G, B): a camera's cast under other light
+    "neutral": (1.0, 1.0, 1.0),
+    "cool": (0.85, 1.0, 1.2),  # daylight through a window, a cool LED
+    "cooler": (0.75, 0.95, 1.3),
+    "warm": (1.15, 1.0, 0.8),  # tungsten
+    "green": (0.9, 1.15, 0.9),  # fluorescent tubes
+    "magenta": (1.1, 0.85, 1.1),  # a camera's overcorrection of them
+}
+
+
+def cast(rgb: np.ndarray, name: str) -> np.ndarray:
+    """``rgb`` under the white balance CASTS[name], rounded and clipped to 0..255."""
+    gains = CASTS[name]
+    if gains == (1.0, 1.0, 1.0):
+        return rgb
+    return np.clip(rgb.astype(np.float32) * np.float32(gains), 0, 255).round().astype(np.uint8)
 
 
 def parse_setting(text: str) -> tuple[str, dict]:
@@ -45,7 +64,7 @@ def parse_setting(text: str) -> tuple[str, dict]:
 
 
 def report(name: str, frames: list[tuple], labels: list[str], notes: list[str], n_photos: int,
-           scales: list[str], extra: str = "") -> None:  # fmt: skip
+           scales: list[str], extra: str = "", quiet: bool = False) -> None:  # fmt: skip
     """Print one setting's frames read right, in all and at each condition (scale, and dimmer
     factor when not 1), and each frame it read wrong (with its note, e.g. the margin)."""
     right = dict.fromkeys(scales, 0)
@@ -57,7 +76,7 @@ def report(name: str, frames: list[tuple], labels: list[str], notes: list[str], 
             wrong.append(f"{label}/{path.name} at {s}: {got}{note}")
     per = "  ".join(f"{s}: {right[s]}/{n_photos}" for s in scales)
     print(f"{name}: {sum(right.values())}/{len(frames)} right ({per}){extra}")
-    for w in wrong:
+    for w in [] if quiet else wrong:
         print(f"    wrong: {w}")
 
 
@@ -66,25 +85,33 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=ROOT / "tests" / "data" / "real_photos")
     ap.add_argument("--scales", default="1,0.7,0.5,0.35", help="comma-separated, each in (0, 1]")
     ap.add_argument("--dimmer", default="1", help="brightness factors, comma-separated, each in (0, 1]")
+    ap.add_argument("--casts", default="neutral", help=f"white balances, comma-separated, of {', '.join(CASTS)}")
+    ap.add_argument("--quiet", action="store_true", help="totals only, not every frame read wrong")
     ap.add_argument("--setting", action="append", default=[], help="NAME=KEY:VALUE,... (repeatable)")
     ap.add_argument("--mediapipe", action="store_true", help="MediaPipe Hands + finger rule on the same frames")
     args = ap.parse_args(argv)
     scales = [float(s) for s in args.scales.split(",")]
     factors = [float(f) for f in args.dimmer.split(",")]
+    casts = args.casts.split(",")
+    unknown = [c for c in casts if c not in CASTS]
+    if unknown:
+        ap.error(f"--casts: unknown {', '.join(unknown)} (known: {', '.join(CASTS)})")
     settings = dict([("default", {})] + [parse_setting(s) for s in args.setting])
     photos = [(p, label, fit_to_camera(read_rgb(p))) for p, label in list_images(args.data)]
-    conditions = [(s, f, str(s) if f == 1 else f"{s} x{f}") for f in factors for s in scales]
-    frames = [(path, label, name, dimmer(farther(rgb, s), f))
-              for path, label, rgb in photos for s, f, name in conditions]  # fmt: skip
+    conditions = [(s, f, c, " ".join([str(s)] + ([f"x{f}"] if f != 1 else []) + ([c] if c != "neutral" else [])))
+                  for c in casts for f in factors for s in scales]  # fmt: skip
+    frames = [(path, label, name, cast(dimmer(farther(rgb, s), f), c))
+              for path, label, rgb in photos for s, f, c, name in conditions]  # fmt: skip
     print(f"{len(photos)} photos of {args.data}, scales {', '.join(map(str, scales))}"
-          + ("" if factors == [1.0] else f", brightness x{', x'.join(map(str, factors))}"))
+          + ("" if factors == [1.0] else f", brightness x{', x'.join(map(str, factors))}")
+          + ("" if casts == ["neutral"] else f", white balance {', '.join(casts)}"))
     scales = [name for *_, name in conditions]
     with limit_blas_threads():
         for name, kwargs in settings.items():
             clf = GestureClassifier(**kwargs)
             got = [clf.classify(frame) for *_, frame in frames]
             report(f"{name} {kwargs or ''}", frames, [g.label for g in got],
-                   [f" ({g.margin:+.2f})" for g in got], len(photos), scales)  # fmt: skip
+                   [f" ({g.margin:+.2f})" for g in got], len(photos), scales, quiet=args.quiet)  # fmt: skip
     if args.mediapipe:
         peer = mediapipe_labels(np.stack([frame for *_, frame in frames]))
         if isinstance(peer, str):
@@ -92,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         labels, ms = peer
         report("MediaPipe Hands + finger rule", frames, labels, [""] * len(labels), len(photos), scales,
-               f", {ms:.1f} ms/frame")  # fmt: skip
+               f", {ms:.1f} ms/frame", quiet=args.quiet)  # fmt: skip
     return 0
 
 
