@@ -35,9 +35,10 @@ BLOCK = 50  # frames a setting classifies before the next one's turn
 TARGET_ACCURACY = 0.98  # issue 3's targets
 TARGET_MS = 2.0
 SETTINGS = (  # (name, GestureClassifier keyword arguments)
-    ("one look", {"retry_skins": (), "segments": False, "dark_look": False}),
+    ("one look", {"retry_skins": (), "segments": False, "dark_look": False, "balance_look": False}),
     ("no segments", {"segments": False}),
     ("no dark look", {"dark_look": False}),
+    ("no balance look", {"balance_look": False}),
     ("no part relook", {"part_relook_margin": 0.0}),
     ("default", {}),
     ("relook 0.5", {"relook_margin": 0.5}),

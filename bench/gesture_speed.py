@@ -6,9 +6,10 @@ Held-out frames: ``--n`` freshly rendered 320x240 scenes (seed ``--seed``, never
 shipped model), or an image folder ``--data`` (e.g. your own photos), fitted to 320x240.
 Prints, on one core: ms per frame for filter + features + ELM and the accuracy of the shipped
 model, of the same without its second look at weak colour parts (``part_relook_margin``), without
-its look at the graph segments of the skin mask, without its last look (a dark frame brightened,
-``dark_look``), with one look per frame (no retry skin boxes, no segments, no dark look) and with
-a second look at weak hands (``relook_margin``);
+its look at the graph segments of the skin mask, without its look at a dark frame brightened
+(``dark_look``), without its last look (a frame with a colour cast white-balanced,
+``balance_look``), with one look per frame (none of those) and with a second look at weak hands
+(``relook_margin``);
 the time to train an ELM on ``--train-n`` rendered images (feature extraction on all cores, and on
 one); and, when bench/peers/setup_mediapipe.sh has been run,
 MediaPipe Hands with a finger-counting rule on the same frames.
@@ -93,8 +94,9 @@ def main() -> int:
     print(f"held-out frames: {len(frames)} ({source})")
 
     # the shipped classifier, the same without its second look at weak colour parts, without its
-    # graph-segment look, without its last look (a dark frame brightened), with one look per
-    # frame (no retry through the wider and narrower skin boxes, no segments, no dark look) and
+    # graph-segment look, without its dark look, without its last look (a cast frame
+    # white-balanced), with one look per frame (no retry through the wider and narrower skin
+    # boxes, no segments, no dark or balance look) and
     # with a second look at weak hands, alternated pass by pass so that all see the same machine
     variants = {
         "ours (skin filter + ELM, shipped model)": GestureClassifier(),
@@ -103,7 +105,12 @@ def main() -> int:
         ),
         "ours, without the graph-segment look (--no-segments)": GestureClassifier(segments=False),
         "ours, without the look at dark frames brightened (--no-dark-look)": GestureClassifier(dark_look=False),
-        "ours, one look per frame (--no-retry)": GestureClassifier(retry_skins=(), segments=False, dark_look=False),
+        "ours, without the look at cast frames white-balanced (--no-balance-look)": GestureClassifier(
+            balance_look=False
+        ),
+        "ours, one look per frame (--no-retry)": GestureClassifier(
+            retry_skins=(), segments=False, dark_look=False, balance_look=False
+        ),
         f"ours, weak hands looked at again (--relook-margin {BENCH_RELOOK})": GestureClassifier(
             relook_margin=BENCH_RELOOK
         ),

@@ -17,7 +17,9 @@ frames should not cost any of these: session 17's watershed look with ``relook_m
 (+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.  With
 ``--dimmer 1,0.8,0.6,0.45,0.35`` (220 frames), session 18's dark look (``dark_look``) reads 205
 right, 186 without it (``--setting off=dark_look:False``).  With ``--casts`` too (all of CASTS, dimmer
-1,0.6,0.35: 792 frames), the default reads 676, 624 without the dark look (session 18).
+1,0.6,0.35: 792 frames), the default reads 718: 676 without its balance look
+(``--setting nobal=balance_look:False``), 663 without the dark look, 624 with neither, and
+MediaPipe Hands, which reads no colour, 767 (session 18).
 """
 
 from __future__ import annotations

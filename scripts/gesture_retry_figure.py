@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n", type=int, default=6, help="rows (frames rescued by a retry)")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / "gesture_retries.png")
     args = ap.parse_args(argv)
-    one_look = C.GestureClassifier(retry_skins=())
+    one_look = C.GestureClassifier(retry_skins=(), dark_look=False, balance_look=False)
     clf = C.GestureClassifier()
     rows, found = [], {"wide": 0, "narrow": 0}
     for i in range(4000):
@@ -58,7 +58,8 @@ def main(argv: list[str] | None = None) -> int:
             continue
         # which retry box found it: the first whose look alone gives this answer
         for box in clf.retry_skins:
-            alone = C.GestureClassifier(clf.model, skin=box, retry_skins=()).classify(scene.image)
+            alone = C.GestureClassifier(clf.model, skin=box, retry_skins=(), dark_look=False,
+                                        balance_look=False).classify(scene.image)  # fmt: skip
             if alone.label == result.label and alone.margin > clf.retry_margin:
                 break
         kind = "wide" if box == WIDE_SKIN_FILTER else "narrow"

@@ -180,10 +180,10 @@ def test_retry_skin_boxes_parameter_sets_the_classifier_looks(retry):
         part_relook = 1.0 if retry else 0.0
         overrides = [Parameter("retry_skin_boxes", value=retry), Parameter("relook_margin", value=relook),
                      Parameter("part_relook_margin", value=part_relook),
-                     Parameter("dark_look", value=retry)]  # fmt: skip
+                     Parameter("dark_look", value=retry), Parameter("balance_look", value=retry)]  # fmt: skip
         node = GestureNode(context=ctx, parameter_overrides=overrides)
         assert node.classifier.retry_skins == (RETRY_SKIN_FILTERS if retry else ())
-        assert node.classifier.dark_look is retry
+        assert node.classifier.dark_look is retry and node.classifier.balance_look is retry
         assert node.classifier.relook_margin == relook and RELOOK_MARGIN == 0.0
         assert node.classifier.part_relook_margin == part_relook
         node.destroy_node()

@@ -1,6 +1,7 @@
 """Skin filter, hand finder, features, ELM, debouncer, data-set tools (no ROS)."""
 
 import json
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -290,7 +291,8 @@ def test_a_real_photograph_of_a_face_is_not_a_hand():
 def test_colour_parts_are_scored_only_when_no_region_is_clearly_a_hand(monkeypatch):
     from rps_perception import classifier
 
-    clf = GestureClassifier(retry_skins=(), segments=False)  # one look per frame (the retries have a test of their own)
+    clf = GestureClassifier(retry_skins=(), segments=False, dark_look=False, balance_look=False)  # one look
+    #   per frame (the retries have a test of their own)
     calls = []
     real = classifier.part_candidate_list
     monkeypatch.setattr(classifier, "part_candidate_list", lambda frame: calls.append(1) or real(frame))
@@ -336,8 +338,9 @@ def test_a_frame_without_a_hand_is_looked_at_again_through_the_retry_boxes(monke
     from rps_perception import classifier
 
     blind = SkinFilterParams(cr_min=200, cr_max=255, cb_min=0, cb_max=60)  # takes no skin: finds nothing
-    one_look = GestureClassifier(retry_skins=(), segments=False)
-    rescued = GestureClassifier(skin=blind, retry_skins=(blind, classifier.DEFAULT_SKIN_FILTER), segments=False)
+    only = {"segments": False, "dark_look": False, "balance_look": False}  # the skin boxes' looks alone
+    one_look = GestureClassifier(retry_skins=(), **only)
+    rescued = GestureClassifier(skin=blind, retry_skins=(blind, classifier.DEFAULT_SKIN_FILTER), **only)
     boxes, looked = [], []
     real_regions, real_look = classifier.regions_of, rescued._look
     monkeypatch.setattr(classifier, "regions_of", lambda small, box, *a: boxes.append(box) or real_regions(small, box, *a))  # noqa: E501
@@ -1316,14 +1319,44 @@ def test_a_dark_frame_is_looked_at_brightened_last_and_a_bright_one_is_not():
 
     scene = render_scene("paper", scene_rng(3, 1)).image
     dark = dimmer(scene, 0.3)
-    plain = GestureClassifier(dark_look=False)
-    lit = GestureClassifier()
+    plain = GestureClassifier(dark_look=False, balance_look=False)
+    lit = GestureClassifier(balance_look=False)
     n_plain, n_lit = len(list(plain.looks(dark))), len(list(lit.looks(dark)))
     assert n_lit > n_plain  # the brightened looks come after every other
     for a, b in zip(plain.looks(dark), lit.looks(dark), strict=False):
         assert classifier.same_regions(a, b)  # the earlier looks are unchanged
     bright = np.full_like(scene, 200)
     assert len(list(lit.looks(bright))) == len(list(plain.looks(bright)))
+
+
+def test_cast_gains_balance_a_tinted_frame_and_leave_a_grey_one():
+    from rps_perception import classifier
+
+    assert classifier.cast_gains(np.full((60, 80, 3), 120, np.uint8)) is None
+    tinted = np.zeros((60, 80, 3), np.uint8)
+    tinted[:] = (150, 120, 90)
+    gains = classifier.cast_gains(tinted)
+    assert gains is not None
+    np.testing.assert_allclose(np.array([150, 120, 90]) * gains, 120, rtol=1e-4)  # every channel to the mean
+    slight = np.full((60, 80, 3), 120, np.uint8)
+    slight[..., 0] = 125  # a log gain of 0.03: under CAST_MIN
+    assert classifier.cast_gains(slight) is None
+
+
+def test_a_cast_frame_gets_the_balance_look_last_and_a_grey_one_does_not():
+    from rps_perception import classifier
+
+    photo = fit_to_camera(read_rgb(Path(__file__).parent / "data" / "real_photos" / "paper" / "handDst.jpg"))
+    green = np.clip(photo * np.float32((0.9, 1.15, 0.9)), 0, 255).round().astype(np.uint8)
+    assert classifier.cast_gains(green) is not None
+    plain = GestureClassifier(balance_look=False)
+    lit = GestureClassifier()
+    looks_plain, looks_lit = list(plain.looks(green)), list(lit.looks(green))
+    assert len(looks_lit) == len(looks_plain) + 1  # the balanced look comes after every other
+    assert all(classifier.same_regions(a, b) for a, b in zip(looks_plain, looks_lit, strict=False))
+    assert plain.classify(green).label == "none" and lit.classify(green).label == "paper"
+    grey = np.full_like(photo, 128)
+    assert len(list(lit.looks(grey))) == len(list(plain.looks(grey)))
 
 
 def test_dimmer_scales_every_channel_and_checks_its_factor():

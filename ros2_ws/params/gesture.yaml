@@ -7,7 +7,8 @@ gesture:
     min_margin: 0.1         # hand-over-none ELM margin below which a frame shows no hand (-5..5)
     retry_skin_boxes: true  # look again through a wider and a narrower skin box at a frame without a hand
     segment_look: true      # last, cut the skin mask along colour edges at a frame without a hand
-    dark_look: true         # last, look at a dark frame without a hand brightened (hands in dim light)
+    dark_look: true         # then look at a dark frame without a hand brightened (hands in dim light)
+    balance_look: true      # last, look at a frame without a hand and with a colour cast white-balanced
     relook_margin: 0.0      # >0: also look again at a hand found by a margin under this (0..5; 1.2: +0.8 points, +25 % time)
     part_relook_margin: 1.0 # look again at a hand that is a colour part of a region, found by a margin under this (0..5; 0: never)
     debug_image: false      # true: also publish each frame with the read class and the hand's box on /gesture/debug_image

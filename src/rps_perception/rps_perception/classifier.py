@@ -7,8 +7,8 @@ arm, or no skin at all).  A candidate with another palm (``Candidate.other_palm`
 leaving the image, whose palm was moved off its widest point) that is not a clear hand already
 is scored about that palm too, as one more row (screened like any other): whichever reads as the
 clearer hand can be the answer.  A frame without a hand is looked at again through wider and
-narrower skin boxes, then as the graph segments of its skin mask, cut along colour edges, and
-last, if it is dark, brightened.
+narrower skin boxes, then as the graph segments of its skin mask, cut along colour edges, then,
+if it is dark, brightened, and last, if its colours are cast, white-balanced.
 """
 
 from __future__ import annotations
@@ -175,6 +175,29 @@ DARK_LUMA = 110.0  # the mean grey level a dark frame is brightened to (the medi
 DARK_MIN_GAIN = 1.3  # frames whose gain to DARK_LUMA is at most this (mean grey level 85 or more)
 #   are not dark
 DARK_MAX_GAIN = 3.0  # the gain is capped here: a nearly black frame is mostly noise brightened
+
+
+BALANCE_LOOK = True  # after the dark look, a frame without a hand whose colours are cast (CAST_MIN)
+#   is looked at once more through the skin box with its white balanced (grey world: each channel
+#   scaled to the mean of the three; brightened as the dark look does when it is dark).  A cast
+#   moves skin out of the skin boxes, which the wide and narrow boxes only partly make up for.
+#   Real photos under 6 white balances (bench/real_photos.py --casts, CASTS there), 3 brightness
+#   levels and 4 sizes, 792 frames: 676 right without, 718 with; all 44 plain ones still right
+#   (MediaPipe Hands, which reads no colour: 767).  Rendered frames, 2000 each of seeds 2 / 3 / 4
+#   / unseen seed 1: 0.9675 / 0.9610 / 0.9650 / 0.9675 -> 0.9695 / 0.9655 / 0.9670 / 0.9690 (mean
+#   0.9653 -> 0.9678), hands found that were missed, and 0 / 0 / 1 / 1 more none frames read as
+#   a hand; about +10 % of a frame's time (most rendered frames are cast: the look is made at
+#   every frame without a hand).  Its graph segments as one more look added nothing (session 18)
+CAST_MIN = 0.08  # a frame is cast when a channel's grey-world gain is off 1 by more than this (in
+#   log units; rendered frames: median 0.22, the real photos 0.06-0.24)
+
+
+def cast_gains(rgb: np.ndarray) -> np.ndarray | None:
+    """The grey-world gains (R, G, B) of a frame whose colours are cast by more than CAST_MIN, else
+    None."""
+    means = np.array(cv2.mean(rgb)[:3]) + 1e-3
+    gains = means.mean() / means
+    return gains if float(np.abs(np.log(gains)).max()) > CAST_MIN else None
 
 
 def dark_gain(grey: np.ndarray) -> float:
@@ -386,7 +409,7 @@ class GestureClassifier:
                  retry_skins: tuple[SkinFilterParams, ...] = RETRY_SKIN_FILTERS,
                  retry_margin: float = RETRY_MIN_MARGIN, relook_margin: float = RELOOK_MARGIN,
                  segments: bool = True, part_relook_margin: float = PART_RELOOK_MARGIN,
-                 dark_look: bool = DARK_LOOK) -> None:  # fmt: skip
+                 dark_look: bool = DARK_LOOK, balance_look: bool = BALANCE_LOOK) -> None:  # fmt: skip
         if model is None or isinstance(model, (str, Path)):
             model = load_model(model or default_model_path())
         self.model = model
@@ -414,6 +437,7 @@ class GestureClassifier:
         self.part_relook_margin = part_relook_margin
         self.segments = segments
         self.dark_look = dark_look
+        self.balance_look = balance_look
         classes = model.classes_.tolist()
         # the columns the margins kernel reads: the hand classes', and none's (-1 without one)
         self._hand_cols = np.array([classes.index(c) for c in HAND_CLASSES if c in classes], np.int64)
@@ -513,7 +537,8 @@ class GestureClassifier:
         already a hand by more than SPLIT_SKIP_MARGIN (see there).  A frame in which no hand is
         found is looked at again through each of ``retry_skins`` in turn (RETRY_SKIN_FILTERS),
         then (``segments``) as the graph segments of its skin mask (SEGMENT_SKIN_FILTER), then
-        (``dark_look``), if it is dark, brightened (DARK_LOOK): the first hand found by more than
+        (``dark_look``), if it is dark, brightened (DARK_LOOK), then (``balance_look``), if its
+        colours are cast, white-balanced (BALANCE_LOOK): the first hand found by more than
         ``retry_margin`` is the answer (see :meth:`choose`).
         """
         looks = self.looks(rgb)
@@ -572,7 +597,8 @@ class GestureClassifier:
         give the same candidates, and the same answer), then, with ``segments``, the graph
         segments of the large regions of its SEGMENT_SKIN_FILTER mask (:func:`segment_look`)
         when there are any; then, with ``dark_look``, a dark frame brightened (DARK_LOOK): its
-        regions through the skin box and their graph segments."""
+        regions through the skin box and their graph segments; then, with ``balance_look``, a
+        frame with a colour cast white-balanced (BALANCE_LOOK): its regions through the skin box."""
         small = half_frame(rgb)
         ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb) if self.retry_skins or self.segments else None
         frame = regions_of(small, self.skin, self.max_candidates, self.min_area, None, ycrcb)
@@ -597,6 +623,14 @@ class GestureClassifier:
             lit_segments = segment_look(bright, bright_ycrcb, lit.grey, self.min_area)
             if lit_segments.regions:
                 yield lit_segments
+        gains = cast_gains(rgb) if self.balance_look else None
+        if gains is not None:  # last, its white balanced (BALANCE_LOOK)
+            if gain > 0:
+                gains = gains * gain
+            balanced = half_frame(cv2.transform(rgb, np.diag(gains)))
+            look = regions_of(balanced, self.skin, self.max_candidates, self.min_area)
+            if look.regions and not any(same_regions(look, f) for f in seen):
+                yield look
 
     def takes(self, look: int, label: str, margin: float) -> bool:
         """Whether look number ``look``'s answer is the frame's: a hand on the first look, or a

@@ -1,7 +1,7 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
     rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--no-segments]
-                      [--no-dark-look] [--relook-margin R] [--part-relook-margin P]
+                      [--no-dark-look] [--no-balance-look] [--relook-margin R] [--part-relook-margin P]
                       [--hands-only] [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
@@ -12,9 +12,12 @@ contact sheet, each with its true and read class and the region the answer came 
 quickest way to see why a model fails on your own photos.  ``--min-margin`` is the hand-over-none
 margin a frame must beat to show a hand (the gesture node's ``min_margin``): lower finds more
 hands and calls more empty frames hands.  ``--no-retry`` gives one look per frame (the node's
-``retry_skin_boxes:=false segment_look:=false dark_look:=false``); ``--no-segments`` keeps the
+``retry_skin_boxes:=false segment_look:=false dark_look:=false balance_look:=false``);
+``--no-segments`` keeps the
 retry boxes but not the look that cuts the skin mask along colour edges (``segment_look:=false``);
-``--no-dark-look`` leaves out the last look at a dark frame brightened (``dark_look:=false``);
+``--no-dark-look`` leaves out the look at a dark frame brightened (``dark_look:=false``),
+``--no-balance-look`` the last one, at a frame with a colour cast white-balanced
+(``balance_look:=false``);
 ``--relook-margin R`` looks again at hands found by a margin under R
 and takes the clearest (the node's ``relook_margin``: more accurate, slower);
 ``--part-relook-margin P`` does so for hands that are a colour-split part of a region, found by a
@@ -123,6 +126,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="no last look cutting the skin mask along colour edges (faster, less accurate)")  # fmt: skip
     ap.add_argument("--no-dark-look", action="store_true",
                     help="no last look at a dark frame brightened (faster; misses hands in dim light)")
+    ap.add_argument("--no-balance-look", action="store_true",
+                    help="no last look at a frame with a colour cast white-balanced (faster; misses hands under"
+                         " tinted light)")  # fmt: skip
     ap.add_argument("--relook-margin", type=float, default=RELOOK_MARGIN,
                     help="look again through the retry boxes at hands found by a margin under this and take "
                          f"the clearest (default {RELOOK_MARGIN}: never)")  # fmt: skip
@@ -140,7 +146,8 @@ def main(argv: list[str] | None = None) -> int:
         clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries,
                                 relook_margin=args.relook_margin, segments=not (args.no_retry or args.no_segments),
                                 part_relook_margin=args.part_relook_margin,
-                                dark_look=not (args.no_retry or args.no_dark_look))  # fmt: skip
+                                dark_look=not (args.no_retry or args.no_dark_look),
+                                balance_look=not (args.no_retry or args.no_balance_look))  # fmt: skip
         with limit_blas_threads():  # as the gesture node runs (classifier.FRAME_BLAS_THREADS)
             result = evaluate_folder(clf, args.data, errors, args.hands_only)
         if args.errors:

@@ -29,6 +29,7 @@ from std_msgs.msg import String
 
 from rps_interfaces import topics
 from rps_perception.classifier import (
+    BALANCE_LOOK,
     DARK_LOOK,
     MIN_MARGIN,
     PART_RELOOK_MARGIN,
@@ -72,6 +73,11 @@ class GestureNode(Node):
             "last, look at a dark frame without a hand brightened (finds hands in dim light; slower on dark"
             " frames)",
         )
+        balance = declare(
+            self, "balance_look", BALANCE_LOOK,
+            "last, look at a frame without a hand whose colours are cast with its white balanced (finds hands"
+            " under tinted light; slower)",
+        )
         relook = declare(
             self, "relook_margin", RELOOK_MARGIN,
             "look again through the retry boxes at a hand found by a margin under this, and take the clearest"
@@ -96,6 +102,7 @@ class GestureNode(Node):
             self.classifier = GestureClassifier(
                 model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
                 relook_margin=relook, segments=segments, part_relook_margin=part_relook, dark_look=dark,
+                balance_look=balance,
             )
         except (ModelFileError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None
