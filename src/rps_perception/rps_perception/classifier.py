@@ -614,7 +614,7 @@ class GestureClassifier:
             if segmented.regions:
                 yield segmented
         gain = dark_gain(frame.grey) if self.dark_look else 0.0
-        if gain > 0:  # last, a dark frame brightened (DARK_LOOK): its skin box look and its segments
+        if gain > 0:  # then a dark frame brightened (DARK_LOOK): its skin box look and its segments
             bright = half_frame(cv2.convertScaleAbs(rgb, alpha=gain))
             bright_ycrcb = cv2.cvtColor(bright, cv2.COLOR_RGB2YCrCb)
             lit = regions_of(bright, self.skin, self.max_candidates, self.min_area, None, bright_ycrcb)
