@@ -4,11 +4,13 @@
                                                [--out docs/figures/gesture_frontier.png]
 
 Each setting is one way of running the shipped model that trades time for accuracy: one look
-per frame (no retry boxes, no segments), the retries without the last look that cuts the skin
-mask into graph segments (``no segments``), the default without its second look at weak colour
-parts (``no part relook``), the default, and a second look at weak hands at several
-``relook_margin`` values.  Every setting classifies the same held-out frames (``--n`` rendered
-scenes of seed ``--seed``, or the folder ``--data``), and all settings are timed in one process,
+per frame (no retry boxes, no segments, no dark or balance look), the default without the look
+that cuts the skin mask into graph segments (``no segments``), without the look at a dark frame
+brightened (``no dark look``), without the last look at a cast frame white-balanced (``no balance
+look``), without its second look at weak colour parts (``no part relook``), the default, and a
+second look at weak hands at several ``relook_margin`` values.  Every setting classifies the same
+held-out frames (``--n`` rendered scenes of seed ``--seed``, or the folder ``--data``), and all
+settings are timed in one process,
 on one core, in turns over blocks of 50 frames, so that a change of the machine's speed during
 the run touches them all alike.  Prints one line per setting (ms per frame, best pass, and
 accuracy) and draws accuracy against ms per frame with the targets (98 %, 2 ms).
