@@ -49,8 +49,9 @@ SETTINGS = (  # (name, GestureClassifier keyword arguments)
     ("relook 2.0", {"relook_margin": 2.0}),
 )
 
-LABEL_AT = {"default": (-48, -4), "relook 0.5": (6, -12), "relook 0.8": (-62, 8), "no segments": (-75, 6),
-            "no part relook": (6, -12), "relook 2.0": (-20, 8)}  # points:
+LABEL_AT = {"no part relook": (6, -12), "no segments": (-62, -3), "no balance look": (-78, 4),
+            "no dark look": (8, -16), "default": (-40, 12), "relook 0.5": (10, -10), "relook 0.8": (0, 14),
+            "relook 1.2": (8, 4), "relook 2.0": (-20, 8)}  # points:
 #   the settings near the knee sit close together
 
 
