@@ -8,11 +8,11 @@ Every photo of ``DIR/<class>/`` (default: tests/data/real_photos, the eleven rea
 is fitted to the camera's 320x240 and shrunk about its centre to each scale (a hand farther from
 the camera, ``dataset.farther``), darkened by each ``--dimmer`` factor (dimmer light,
 ``dataset.dimmer``; default 1 alone) and given each ``--casts`` white balance (per-channel gains,
-CASTS; default neutral alone), then classified by each setting (GestureClassifier keyword
-arguments; ``default`` is always there).  Prints, per setting, the frames read right at each
-scale and every frame read wrong with its answer and margin; ``--mediapipe`` adds the peer of
-``gesture_speed.py`` (MediaPipe Hands with a finger rule, when bench/peers/setup_mediapipe.sh
-has been run) on the same frames.  A change that helps on rendered
+``dataset.CASTS`` and ``dataset.tinted``; default neutral alone), then classified by each
+setting (GestureClassifier keyword arguments; ``default`` is always there).  Prints, per setting,
+the frames read right at each condition and every frame read wrong with its answer and margin;
+``--mediapipe`` adds the peer of ``gesture_speed.py`` (MediaPipe Hands with a finger rule, when
+bench/peers/setup_mediapipe.sh has been run) on the same frames.  A change that helps on rendered
 frames should not cost any of these: session 17's watershed look with ``relook_margin`` 0.8
 (+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.  With
 ``--dimmer 1,0.8,0.6,0.45,0.35`` (220 frames), session 18's dark look (``dark_look``) reads 205
@@ -32,27 +32,9 @@ from pathlib import Path
 import numpy as np
 from gesture_speed import mediapipe_labels
 from rps_perception.classifier import GestureClassifier, limit_blas_threads
-from rps_perception.dataset import dimmer, farther, fit_to_camera, list_images, read_rgb
+from rps_perception.dataset import CASTS, dimmer, farther, fit_to_camera, list_images, read_rgb, tinted
 
 ROOT = Path(__file__).resolve().parents[1]
-CASTS = {  # white balances (gains of R, G, B): a camera's cast under other light
-    "neutral": (1.0, 1.0, 1.0),
-    "cool": (0.85, 1.0, 1.2),  # daylight through a window, a cool LED
-    "cooler": (0.75, 0.95, 1.3),
-    "warm": (1.15, 1.0, 0.8),  # tungsten
-    "green": (0.9, 1.15, 0.9),  # fluorescent tubes
-    "magenta": (1.1, 0.85, 1.1),  # a camera's overcorrection of them
-}
-
-
-def cast(rgb: np.ndarray, name: str) -> np.ndarray:
-    """``rgb`` under the white balance CASTS[name], rounded and clipped to 0..255."""
-    gains = CASTS[name]
-    if gains == (1.0, 1.0, 1.0):
-        return rgb
-    return np.clip(rgb.astype(np.float32) * np.float32(gains), 0, 255).round().astype(np.uint8)
-
-
 def parse_setting(text: str) -> tuple[str, dict]:
     """``name=key:value,key:value`` (values as Python literals) as (name, keyword arguments)."""
     name, _, spec = text.partition("=")
@@ -66,17 +48,18 @@ def parse_setting(text: str) -> tuple[str, dict]:
 
 
 def report(name: str, frames: list[tuple], labels: list[str], notes: list[str], n_photos: int,
-           scales: list[str], extra: str = "", quiet: bool = False) -> None:  # fmt: skip
-    """Print one setting's frames read right, in all and at each condition (scale, and dimmer
-    factor when not 1), and each frame it read wrong (with its note, e.g. the margin)."""
-    right = dict.fromkeys(scales, 0)
+           conditions: list[str], extra: str = "", quiet: bool = False) -> None:  # fmt: skip
+    """Print one setting's frames read right, in all and at each condition (its name: the scale,
+    then the dimmer factor and the cast when not 1 and neutral), and each frame it read wrong
+    (with its note, e.g. the margin)."""
+    right = dict.fromkeys(conditions, 0)
     wrong = []
     for (path, label, s, _), got, note in zip(frames, labels, notes, strict=True):
         if got == label:
             right[s] += 1
         else:
             wrong.append(f"{label}/{path.name} at {s}: {got}{note}")
-    per = "  ".join(f"{s}: {right[s]}/{n_photos}" for s in scales)
+    per = "  ".join(f"{c}: {right[c]}/{n_photos}" for c in conditions)
     print(f"{name}: {sum(right.values())}/{len(frames)} right ({per}){extra}")
     for w in [] if quiet else wrong:
         print(f"    wrong: {w}")
@@ -102,25 +85,25 @@ def main(argv: list[str] | None = None) -> int:
     photos = [(p, label, fit_to_camera(read_rgb(p))) for p, label in list_images(args.data)]
     conditions = [(s, f, c, " ".join([str(s)] + ([f"x{f}"] if f != 1 else []) + ([c] if c != "neutral" else [])))
                   for c in casts for f in factors for s in scales]  # fmt: skip
-    frames = [(path, label, name, cast(dimmer(farther(rgb, s), f), c))
+    frames = [(path, label, name, tinted(dimmer(farther(rgb, s), f), CASTS[c]))
               for path, label, rgb in photos for s, f, c, name in conditions]  # fmt: skip
     print(f"{len(photos)} photos of {args.data}, scales {', '.join(map(str, scales))}"
           + ("" if factors == [1.0] else f", brightness x{', x'.join(map(str, factors))}")
           + ("" if casts == ["neutral"] else f", white balance {', '.join(casts)}"))
-    scales = [name for *_, name in conditions]
+    names = [name for *_, name in conditions]
     with limit_blas_threads():
         for name, kwargs in settings.items():
             clf = GestureClassifier(**kwargs)
             got = [clf.classify(frame) for *_, frame in frames]
             report(f"{name} {kwargs or ''}", frames, [g.label for g in got],
-                   [f" ({g.margin:+.2f})" for g in got], len(photos), scales, quiet=args.quiet)  # fmt: skip
+                   [f" ({g.margin:+.2f})" for g in got], len(photos), names, quiet=args.quiet)  # fmt: skip
     if args.mediapipe:
         peer = mediapipe_labels(np.stack([frame for *_, frame in frames]))
         if isinstance(peer, str):
             print(peer)
             return 0
         labels, ms = peer
-        report("MediaPipe Hands + finger rule", frames, labels, [""] * len(labels), len(photos), scales,
+        report("MediaPipe Hands + finger rule", frames, labels, [""] * len(labels), len(photos), names,
                f", {ms:.1f} ms/frame", quiet=args.quiet)  # fmt: skip
     return 0
 

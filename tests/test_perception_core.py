@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 import pytest
 from rps_perception.classifier import GestureClassifier, default_model_path
-from rps_perception.dataset import DatasetError, dimmer, fit_to_camera, list_images, read_rgb
+from rps_perception.dataset import CASTS, DatasetError, dimmer, fit_to_camera, list_images, read_rgb, tinted
 from rps_perception.elm import ExtremeLearningMachine, ModelFileError
 from rps_perception.features import N_FEATURES, candidate_features
 from rps_perception.hand_finder import find_candidates
@@ -1347,7 +1347,7 @@ def test_a_cast_frame_gets_the_balance_look_last_and_a_grey_one_does_not():
     from rps_perception import classifier
 
     photo = fit_to_camera(read_rgb(Path(__file__).parent / "data" / "real_photos" / "paper" / "handDst.jpg"))
-    green = np.clip(photo * np.float32((0.9, 1.15, 0.9)), 0, 255).round().astype(np.uint8)
+    green = tinted(photo, CASTS["green"])
     assert classifier.cast_gains(green) is not None
     plain = GestureClassifier(balance_look=False)
     lit = GestureClassifier()
@@ -1367,6 +1367,13 @@ def test_dimmer_scales_every_channel_and_checks_its_factor():
     for bad in (0.0, 1.5, -1.0):
         with pytest.raises(ValueError, match="factor"):
             dimmer(rgb, bad)
+
+
+def test_tinted_scales_each_channel_by_its_gain_and_clips():
+    rgb = np.array([[[200, 101, 3]]], np.uint8)
+    assert tinted(rgb, (1.5, 0.5, 1.0)).tolist() == [[[255, 50, 3]]]  # clipped, rounded half to even
+    same = tinted(rgb, CASTS["neutral"])
+    assert same.tolist() == rgb.tolist() and same is not rgb
 
 
 def test_segment_look_finds_a_hand_merged_with_a_wall_of_another_skin_tone():

@@ -4,10 +4,9 @@ documentation as Debian ships it): eight of an open hand, three of people with n
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 from rps_perception.classifier import GestureClassifier
-from rps_perception.dataset import dimmer, farther, fit_to_camera, list_images, read_rgb
+from rps_perception.dataset import CASTS, dimmer, farther, fit_to_camera, list_images, read_rgb, tinted
 
 from rps_perception import eval_gestures
 
@@ -51,15 +50,14 @@ def test_real_photos_are_read_right_in_dimmer_light_through_the_dark_look(factor
 
 
 def test_real_photos_under_a_colour_cast_are_read_through_the_balance_look():
-    """White balances of fluorescent tubes and of a cool LED (bench/real_photos.py CASTS): the last
+    """White balances of fluorescent tubes and of a cool LED (dataset.CASTS): the last
     look, at the frame white-balanced (classifier.BALANCE_LOOK), finds hands the skin boxes lose
     (session 18: 20 of 22 right with it, 16 without)."""
-    gains = {"cooler": (0.75, 0.95, 1.3), "green": (0.9, 1.15, 0.9)}
     with_look, without = GestureClassifier(), GestureClassifier(balance_look=False)
     right = right_without = 0
-    for g in gains.values():
+    for cast in ("cooler", "green"):
         for path, label in list_images(PHOTOS):
-            frame = np.clip(fit_to_camera(read_rgb(path)) * np.float32(g), 0, 255).round().astype(np.uint8)
+            frame = tinted(fit_to_camera(read_rgb(path)), CASTS[cast])
             right += with_look.classify(frame).label == label
             right_without += without.classify(frame).label == label
     assert right >= 20 and right > right_without

@@ -6,7 +6,7 @@ gesture:
     release_frames: 3       # frames without a hand that end a showing (1..120)
     min_margin: 0.1         # hand-over-none ELM margin below which a frame shows no hand (-5..5)
     retry_skin_boxes: true  # look again through a wider and a narrower skin box at a frame without a hand
-    segment_look: true      # last, cut the skin mask along colour edges at a frame without a hand
+    segment_look: true      # then cut the skin mask along colour edges at a frame without a hand
     dark_look: true         # then look at a dark frame without a hand brightened (hands in dim light)
     balance_look: true      # last, look at a frame without a hand and with a colour cast white-balanced
     relook_margin: 0.0      # >0: also look again at a hand found by a margin under this (0..5; 1.2: +0.8 points, +25 % time)

@@ -157,8 +157,8 @@ SEGMENT_MAX_REGIONS = 5  # graph segments of that look that become candidates (t
 
 
 DARK_LOOK = True  # a frame in which no other look found a hand and that is dark (its gain to
-#   DARK_LUMA over DARK_MIN_GAIN) is looked at last brightened: through the skin box, then as graph
-#   segments.  Dim light pulls skin's Cr and Cb toward the grey axis, out of every skin box; a
+#   DARK_LUMA over DARK_MIN_GAIN) is looked at brightened (before the balance look): through the
+#   skin box, then as graph segments.  Dim light pulls skin's Cr and Cb toward the grey axis, out of every skin box; a
 #   gain pushes them back.  The frame is brightened at full resolution, then halved (brightening
 #   the half frame amplifies its rounding: 204 instead of 208 below).  Real photos
 #   (bench/real_photos.py --dimmer 1,0.8,0.6,0.45,0.35: the 11 at 1 / 0.7 / 0.5 / 0.35 of their
@@ -179,7 +179,8 @@ DARK_MAX_GAIN = 3.0  # the gain is capped here: a nearly black frame is mostly n
 
 BALANCE_LOOK = True  # after the dark look, a frame without a hand whose colours are cast (CAST_MIN)
 #   is looked at once more through the skin box with its white balanced (grey world: each channel
-#   scaled to the mean of the three; brightened as the dark look does when it is dark).  A cast
+#   scaled to the mean of the three; brightened as the dark look does when it is dark and the
+#   dark look is on: with ``dark_look`` off it is balanced only, as measured below).  A cast
 #   moves skin out of the skin boxes, which the wide and narrow boxes only partly make up for.
 #   Real photos under 6 white balances (bench/real_photos.py --casts, CASTS there), 3 brightness
 #   levels and 4 sizes, 792 frames: 676 right without, 718 with; all 44 plain ones still right
@@ -624,7 +625,7 @@ class GestureClassifier:
             if lit_segments.regions:
                 yield lit_segments
         gains = cast_gains(rgb) if self.balance_look else None
-        if gains is not None:  # last, its white balanced (BALANCE_LOOK)
+        if gains is not None:  # last, its white balanced (BALANCE_LOOK), brightened with the dark look
             if gain > 0:
                 gains = gains * gain
             balanced = half_frame(cv2.transform(rgb, np.diag(gains)))

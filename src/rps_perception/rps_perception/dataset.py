@@ -75,6 +75,24 @@ def dimmer(rgb: np.ndarray, factor: float) -> np.ndarray:
     return rgb.copy() if factor == 1.0 else cv2.convertScaleAbs(rgb, alpha=factor)
 
 
+CASTS = {  # white balances (gains of R, G, B): a camera's colour cast under other light
+    "neutral": (1.0, 1.0, 1.0),
+    "cool": (0.85, 1.0, 1.2),  # daylight through a window, a cool LED
+    "cooler": (0.75, 0.95, 1.3),
+    "warm": (1.15, 1.0, 0.8),  # tungsten
+    "green": (0.9, 1.15, 0.9),  # fluorescent tubes
+    "magenta": (1.1, 0.85, 1.1),  # a camera's overcorrection of them
+}
+
+
+def tinted(rgb: np.ndarray, gains: tuple[float, float, float]) -> np.ndarray:
+    """A uint8 frame under another white balance: its R, G and B scaled by ``gains`` (CASTS holds
+    some), rounded and clipped to 0..255."""
+    if tuple(gains) == (1.0, 1.0, 1.0):
+        return rgb.copy()
+    return np.clip(rgb.astype(np.float32) * np.float32(gains), 0, 255).round().astype(np.uint8)
+
+
 def read_rgb(path: str | Path) -> np.ndarray:
     """Read an image file as rgb8 (grey and alpha converted, turned upright by its EXIF or HEIF
     orientation); ``DatasetError`` if unreadable."""

@@ -123,9 +123,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-retry", action="store_true",
                     help="one look per frame, none through the retry skin boxes (faster, less accurate)")  # fmt: skip
     ap.add_argument("--no-segments", action="store_true",
-                    help="no last look cutting the skin mask along colour edges (faster, less accurate)")  # fmt: skip
+                    help="no look cutting the skin mask along colour edges (faster, less accurate)")  # fmt: skip
     ap.add_argument("--no-dark-look", action="store_true",
-                    help="no last look at a dark frame brightened (faster; misses hands in dim light)")
+                    help="no look at a dark frame brightened (faster; misses hands in dim light)")
     ap.add_argument("--no-balance-look", action="store_true",
                     help="no last look at a frame with a colour cast white-balanced (faster; misses hands under"
                          " tinted light)")  # fmt: skip

@@ -65,12 +65,12 @@ class GestureNode(Node):
         )
         segments = declare(
             self, "segment_look", True,
-            "last, cut the skin mask along colour edges (graph segments) at a frame without a hand"
+            "then cut the skin mask along colour edges (graph segments) at a frame without a hand"
             " (more accurate, slower)",
         )
         dark = declare(
             self, "dark_look", DARK_LOOK,
-            "last, look at a dark frame without a hand brightened (finds hands in dim light; slower on dark"
+            "then look at a dark frame without a hand brightened (finds hands in dim light; slower on dark"
             " frames)",
         )
         balance = declare(
