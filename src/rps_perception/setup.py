@@ -25,6 +25,7 @@ setup(
             "skin_reader = rps_perception.skin_reader_node:main",
             "rps-train-elm = rps_perception.train_elm:main",
             "rps-eval-gestures = rps_perception.eval_gestures:main",
+            "rps-collect-gestures = rps_perception.collect_gestures:main",
         ],
     },
 )

@@ -72,6 +72,12 @@ class CaptureSource:
     def _open(self) -> Any:
         return self._capture(self.target)
 
+    @property
+    def fps(self) -> float:
+        """Frames a second as the device or file states it (0.0 when it does not say)."""
+        value = float(self._cap.get(cv2.CAP_PROP_FPS) or 0.0)
+        return value if np.isfinite(value) and value > 0 else 0.0
+
     def read(self) -> np.ndarray | None:
         """The next 320x240 rgb8 frame, or None (see the class)."""
         if self.finished:

@@ -290,6 +290,8 @@ class FrameRegions:
     min_area: int  # the smallest region or part kept, in half-resolution pixels
     _grey: np.ndarray | None = None
     split: bool = True  # large regions may be split by colour (not graph segments: already cut)
+    name: str = ""  # which look of :meth:`GestureClassifier.looks` this is: "first", "retry 1" ..
+    #   (one a retry box), "segments", "dark", "dark segments", "balance"
 
     @property
     def grey(self) -> np.ndarray:
@@ -599,20 +601,24 @@ class GestureClassifier:
         segments of the large regions of its SEGMENT_SKIN_FILTER mask (:func:`segment_look`)
         when there are any; then, with ``dark_look``, a dark frame brightened (DARK_LOOK): its
         regions through the skin box and their graph segments; then, with ``balance_look``, a
-        frame with a colour cast white-balanced (BALANCE_LOOK): its regions through the skin box."""
+        frame with a colour cast white-balanced (BALANCE_LOOK): its regions through the skin box.
+        Each look carries its ``name`` (FrameRegions.name)."""
         small = half_frame(rgb)
         ycrcb = cv2.cvtColor(small, cv2.COLOR_RGB2YCrCb) if self.retry_skins or self.segments else None
         frame = regions_of(small, self.skin, self.max_candidates, self.min_area, None, ycrcb)
+        frame.name = "first"
         yield frame
         seen = [frame]
-        for box in self.retry_skins:
+        for k, box in enumerate(self.retry_skins, start=1):
             retry = regions_of(small, box, self.max_candidates, self.min_area, frame.grey, ycrcb)
             if not any(same_regions(retry, f) for f in seen):
                 seen.append(retry)
+                retry.name = f"retry {k}"
                 yield retry
         if self.segments:
             segmented = segment_look(small, ycrcb, frame.grey, self.min_area)
             if segmented.regions:
+                segmented.name = "segments"
                 yield segmented
         gain = dark_gain(frame.grey) if self.dark_look else 0.0
         if gain > 0:  # then a dark frame brightened (DARK_LOOK): its skin box look and its segments
@@ -620,9 +626,11 @@ class GestureClassifier:
             bright_ycrcb = cv2.cvtColor(bright, cv2.COLOR_RGB2YCrCb)
             lit = regions_of(bright, self.skin, self.max_candidates, self.min_area, None, bright_ycrcb)
             if lit.regions and not any(same_regions(lit, f) for f in seen):
+                lit.name = "dark"
                 yield lit
             lit_segments = segment_look(bright, bright_ycrcb, lit.grey, self.min_area)
             if lit_segments.regions:
+                lit_segments.name = "dark segments"
                 yield lit_segments
         gains = cast_gains(rgb) if self.balance_look else None
         if gains is not None:  # last, its white balanced (BALANCE_LOOK), brightened with the dark look
@@ -631,6 +639,7 @@ class GestureClassifier:
             balanced = half_frame(cv2.transform(rgb, np.diag(gains)))
             look = regions_of(balanced, self.skin, self.max_candidates, self.min_area)
             if look.regions and not any(same_regions(look, f) for f in seen):
+                look.name = "balance"
                 yield look
 
     def takes(self, look: int, label: str, margin: float) -> bool:
@@ -653,6 +662,11 @@ class GestureClassifier:
         other_cls, other_margin = self.margins(other_scores)
         return (cands + others, np.concatenate([scores, other_scores]), np.concatenate([cls, other_cls]),
                 np.concatenate([margin, other_margin]))  # fmt: skip
+
+    def read_look(self, frame: FrameRegions, forced: bool = False) -> GestureResult:
+        """The answer from one of :meth:`looks` (what :meth:`classify` reads from it); ``forced``:
+        its clearest candidate's hand class even when the margin is not above ``min_margin``."""
+        return self._look(frame, forced)
 
     def _look(self, frame: FrameRegions, forced: bool = False) -> GestureResult:
         """The answer from one skin mask's regions (and their colour parts if needed); ``forced``:

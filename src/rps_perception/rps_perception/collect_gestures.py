@@ -1,0 +1,145 @@
+"""``rps-collect-gestures``: record the preliminary teaching phase from a webcam or a video.
+
+    rps-collect-gestures --source 0 --out DIR [--classes rock,paper,scissors,none] [--frames 40]
+                         [--every 3] [--countdown 3] [--no-enter] [--prefix NAME]
+    rps-collect-gestures --source VIDEO --out DIR --segments none=0-2,rock=2.5-6,paper=7-11 [--fps F]
+
+Live (a device index or path): the classes in turn; each is announced (press Enter when ready,
+on a terminal), counted down, and ``--frames`` frames are kept, one in every ``--every``.  By time
+(a video file and ``--segments``): the frames shown within each class's time ranges are kept.
+Frames are written as 320x240 PNGs to ``DIR/<class>/<prefix>_<n>.png``; a second take adds to
+the first.  Then see how the shipped model reads your hand, and train one that has seen it:
+
+    rps-eval-gestures --data DIR --errors errors.png
+    rps-train-elm --data RENDERED --data DIR --out my_model.npz
+    ros2 run rps_perception gesture --ros-args -p model_path:=my_model.npz
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from rps_perception.camera_source import CaptureSource, SourceError, open_source
+from rps_perception.collect import (
+    CLASSES,
+    EVERY,
+    FRAMES_PER_CLASS,
+    PROMPTS,
+    CollectError,
+    FrameWriter,
+    Take,
+    parse_classes,
+    parse_segments,
+    record_live,
+    record_segments,
+)
+
+COUNTDOWN_S = 3.0  # seconds between "show ROCK" and the first frame kept: time to raise the hand
+
+
+def _prompter(source: CaptureSource, countdown: float, wait_enter: bool):
+    """The live take's prompt: announce the class, wait for Enter if asked, then count down while
+    reading (and dropping) frames, so that none kept is from before the hand was shown."""
+
+    def prompt(label: str) -> None:
+        print(f"\n{label}: {PROMPTS[label]}", flush=True)
+        if wait_enter:
+            input("  press Enter when ready ")
+        end = time.monotonic() + countdown
+        shown = None
+        while (left := end - time.monotonic()) > 0:
+            if shown != int(left) + 1:
+                shown = int(left) + 1
+                print(f"  {shown} ...", flush=True)
+            if source.read() is None:
+                time.sleep(0.01)
+        print("  recording", flush=True)
+
+    return prompt
+
+
+def _progress(label: str, kept: int, wanted: int) -> None:
+    end = "\n" if wanted and kept == wanted else ""
+    print(f"\r  {label}: {kept}" + (f"/{wanted}" if wanted else "") + " frames", end=end, flush=True)
+
+
+def _report(take: Take) -> None:
+    print()
+    for label, n in take.kept.items():
+        print(f"{label}: {n} frames in {take.out / label}")
+    if take.stopped:
+        print(f"stopped early: {take.stopped}; the frames above are kept", file=sys.stderr)
+    print(f"{take.total} frames written. Next:")
+    print(f"  rps-eval-gestures --data {take.out} --errors errors.png  # how the shipped model reads them")
+    print(f"  rps-train-elm --data RENDERED --data {take.out} --out my_model.npz  # a model that has seen them")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="rps-collect-gestures", description=__doc__.split("\n")[0])
+    ap.add_argument("--source", required=True,
+                    help="camera device index (0) or path (/dev/video0), or a video file with --segments")
+    ap.add_argument("--out", required=True, type=Path, help="image folder to write DIR/<class>/*.png to")
+    ap.add_argument("--classes", default=",".join(CLASSES),
+                    help="classes of a live take, in the order asked for (default rock,paper,scissors,none)")
+    ap.add_argument("--frames", type=int, default=FRAMES_PER_CLASS,
+                    help=f"frames kept per class in a live take (default {FRAMES_PER_CLASS})")
+    ap.add_argument("--every", type=int, default=EVERY,
+                    help=f"keep one frame in this many (default {EVERY}: at 30 Hz, 10 a second)")
+    ap.add_argument("--countdown", type=float, default=COUNTDOWN_S,
+                    help=f"seconds counted down before each class's frames are kept (default {COUNTDOWN_S:g})")
+    ap.add_argument("--no-enter", action="store_true",
+                    help="do not wait for Enter before each class (the countdown only)")
+    ap.add_argument("--segments", default=None,
+                    help="label a video by time instead: class=start-end in seconds, comma-separated")
+    ap.add_argument("--fps", type=float, default=None,
+                    help="frames a second of the video (default: what the file says)")
+    ap.add_argument("--prefix", default=None,
+                    help="file name stem of this take's frames (default take-<date>-<time>)")
+    args = ap.parse_args(argv)
+    prefix = args.prefix or time.strftime("take-%Y%m%d-%H%M%S")
+    try:
+        writer = FrameWriter(args.out, prefix)
+        segments = parse_segments(args.segments) if args.segments is not None else None
+        classes = parse_classes(args.classes)
+        if args.countdown < 0:
+            raise CollectError(f"--countdown must be >= 0, got {args.countdown}")
+        source = open_source(args.source, loop=False)
+    except (CollectError, SourceError) as exc:
+        print(f"rps-collect-gestures: {exc}", file=sys.stderr)
+        return 2
+    try:
+        if not isinstance(source, CaptureSource):
+            raise CollectError(f"{source.description}: photos are labelled by putting them in DIR/<class>/ "
+                               "(rps-train-elm reads that folder as it is); --source takes a camera or a "
+                               "video")  # fmt: skip
+        if segments is not None:
+            if source.is_device:
+                raise CollectError("--segments labels a recorded video by time; a live camera takes --classes")
+            fps = args.fps if args.fps is not None else source.fps
+            if not fps > 0:
+                raise CollectError(f"{source.description} does not say its frame rate: give --fps")
+            take = record_segments(source, writer, segments, fps, args.every, _progress)
+        else:
+            if not source.is_device:
+                raise CollectError(f"{source.description}: a video is labelled by time "
+                                   "(--segments class=start-end,...)")
+            wait_enter = sys.stdin.isatty() and not args.no_enter
+            prompt = _prompter(source, args.countdown, wait_enter)
+            take = record_live(source, writer, classes, args.frames, args.every, prompt, _progress)
+    except CollectError as exc:
+        print(f"rps-collect-gestures: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the {len(writer.written)} frames written so far are kept in {args.out}", file=sys.stderr)
+        return 130
+    finally:
+        source.close()
+    _report(take)
+    return 1 if take.stopped else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
