@@ -179,3 +179,41 @@ def test_the_command_line_takes_a_live_camera_and_refuses_what_it_cannot_label(t
     ]:
         assert collect_gestures.main([*argv, "--out", str(tmp_path / "x")]) == 2
         assert message in capsys.readouterr().err
+
+
+def test_frames_of_the_eye_cameras_topic_are_collected_and_bad_ones_dropped(tmp_path):
+    import rclpy
+    from rosutil import ros_context
+    from rps_interfaces.images import fill_image
+    from rps_perception.topic_source import TopicSource
+    from sensor_msgs.msg import Image
+
+    from rps_interfaces import topics
+
+    assert collect_gestures.topic_of("topic") == topics.CAMERA_LEFT == collect_gestures.topic_of("topic: ")
+    assert collect_gestures.topic_of("topic:/cam/x") == "/cam/x" and collect_gestures.topic_of("0") is None
+    with ros_context() as (ctx, _):
+        camera = rclpy.create_node("camera", context=ctx)
+        pub = camera.create_publisher(Image, topics.CAMERA_LEFT, topics.qos_profile(topics.CAMERA_LEFT))
+        source = TopicSource(context=ctx)
+        published = [0]
+
+        class Feeding:  # publishes a frame (every third one broken) before each read of the topic
+            finished = False
+
+            def read(self):
+                k = published[0] = published[0] + 1
+                msg = fill_image(Image(), np.full((240, 320, 3), 2 * k, np.uint8))
+                if k % 3 == 0:
+                    msg.data = msg.data[:-7]  # truncated
+                pub.publish(msg)
+                return source.read()
+
+        try:
+            take = record_live(Feeding(), FrameWriter(tmp_path, "t"), ("paper",), frames=6, every=1)
+        finally:
+            source.close()
+            camera.destroy_node()
+    assert take.kept == {"paper": 6} and not take.stopped and source.dropped >= 1
+    levels = _levels(tmp_path / "paper")
+    assert levels == sorted(levels) and all(lv % 6 != 0 for lv in levels)  # no broken frame kept

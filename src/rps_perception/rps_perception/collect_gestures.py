@@ -1,10 +1,11 @@
-"""``rps-collect-gestures``: record the preliminary teaching phase from a webcam or a video.
+"""``rps-collect-gestures``: record the preliminary teaching phase from a webcam, a topic or a video.
 
     rps-collect-gestures --source 0 --out DIR [--classes rock,paper,scissors,none] [--frames 40]
                          [--every 3] [--countdown 3] [--no-enter] [--prefix NAME]
     rps-collect-gestures --source VIDEO --out DIR --segments none=0-2,rock=2.5-6,paper=7-11 [--fps F]
 
-Live (a device index or path): the classes in turn; each is announced (press Enter when ready,
+Live (a device index or path, or ``topic``: the eye camera's ROS topic, ``topic:/a/b`` another;
+ROS arguments go after ``--ros-args``): the classes in turn; each is announced (press Enter when ready,
 on a terminal), counted down, and ``--frames`` frames are kept, one in every ``--every``.  By time
 (a video file and ``--segments``): the frames shown within each class's time ranges are kept.
 Frames are written as 320x240 PNGs to ``DIR/<class>/<prefix>_<n>.png``; a second take adds to
@@ -22,7 +23,8 @@ import sys
 import time
 from pathlib import Path
 
-from rps_perception.camera_source import CaptureSource, SourceError, open_source
+from rps_interfaces import topics
+from rps_perception.camera_source import ImageFolderSource, SourceError, open_source
 from rps_perception.collect import (
     CLASSES,
     EVERY,
@@ -40,7 +42,31 @@ from rps_perception.collect import (
 COUNTDOWN_S = 3.0  # seconds between "show ROCK" and the first frame kept: time to raise the hand
 
 
-def _prompter(source: CaptureSource, countdown: float, wait_enter: bool):
+TOPIC_PREFIX = "topic"  # --source topic (the eye camera's ROS topic) or topic:/a/topic
+
+
+def topic_of(spec: str) -> str | None:
+    """The ROS topic a ``--source`` names (``topic`` or ``topic:/a/b``), or None for another source."""
+    spec = spec.strip()
+    if spec == TOPIC_PREFIX:
+        return topics.CAMERA_LEFT
+    if spec.startswith(TOPIC_PREFIX + ":"):
+        return spec[len(TOPIC_PREFIX) + 1 :].strip() or topics.CAMERA_LEFT
+    return None
+
+
+def open_frames(spec: str, ros_args: list[str] | None = None):
+    """A ROS image topic for ``topic`` / ``topic:/a/b`` (rclpy imported only then), else
+    :func:`camera_source.open_source` without looping."""
+    topic = topic_of(spec)
+    if topic is None:
+        return open_source(spec, loop=False)
+    from rps_perception.topic_source import TopicSource
+
+    return TopicSource(topic, ros_args=ros_args)
+
+
+def _prompter(source, countdown: float, wait_enter: bool):
     """The live take's prompt: announce the class, wait for Enter if asked, then count down while
     reading (and dropping) frames, so that none kept is from before the hand was shown."""
 
@@ -80,7 +106,8 @@ def _report(take: Take) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-collect-gestures", description=__doc__.split("\n")[0])
     ap.add_argument("--source", required=True,
-                    help="camera device index (0) or path (/dev/video0), or a video file with --segments")
+                    help="camera device index (0) or path (/dev/video0), 'topic' (the eye camera's ROS topic) "
+                         "or topic:/an/image/topic, or a video file with --segments")
     ap.add_argument("--out", required=True, type=Path, help="image folder to write DIR/<class>/*.png to")
     ap.add_argument("--classes", default=",".join(CLASSES),
                     help="classes of a live take, in the order asked for (default rock,paper,scissors,none)")
@@ -98,7 +125,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="frames a second of the video (default: what the file says)")
     ap.add_argument("--prefix", default=None,
                     help="file name stem of this take's frames (default take-<date>-<time>)")
-    args = ap.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else None  # for a topic source
+    args = ap.parse_args(argv[: argv.index("--ros-args")] if ros_args else argv)
     prefix = args.prefix or time.strftime("take-%Y%m%d-%H%M%S")
     try:
         writer = FrameWriter(args.out, prefix)
@@ -106,12 +135,12 @@ def main(argv: list[str] | None = None) -> int:
         classes = parse_classes(args.classes)
         if args.countdown < 0:
             raise CollectError(f"--countdown must be >= 0, got {args.countdown}")
-        source = open_source(args.source, loop=False)
+        source = open_frames(args.source, ros_args)
     except (CollectError, SourceError) as exc:
         print(f"rps-collect-gestures: {exc}", file=sys.stderr)
         return 2
     try:
-        if not isinstance(source, CaptureSource):
+        if isinstance(source, ImageFolderSource):
             raise CollectError(f"{source.description}: photos are labelled by putting them in DIR/<class>/ "
                                "(rps-train-elm reads that folder as it is); --source takes a camera or a "
                                "video")  # fmt: skip
