@@ -157,9 +157,11 @@ class FrameWriter:
             folder.mkdir(parents=True, exist_ok=True)
             self._next[label] = next_index(folder, self.prefix)
         path = folder / f"{self.prefix}_{self._next[label]:05d}.png"
-        tmp = path.with_name("." + path.name + ".tmp.png")  # .png: imwrite picks the format by it
-        if not cv2.imwrite(str(tmp), cv2.cvtColor(np.ascontiguousarray(frame), cv2.COLOR_RGB2BGR)):
-            raise CollectError(f"could not write {tmp}")
+        ok, png = cv2.imencode(".png", cv2.cvtColor(np.ascontiguousarray(frame), cv2.COLOR_RGB2BGR))
+        if not ok:
+            raise CollectError(f"could not encode a {frame.shape} {frame.dtype} frame as PNG")
+        tmp = path.with_name("." + path.name + ".part")  # not an image suffix: a file left by a crash
+        tmp.write_bytes(png.tobytes())  # is never read as a frame
         os.replace(tmp, path)
         self._next[label] += 1
         self.written.append(path)
