@@ -123,7 +123,7 @@ def test_a_video_is_labelled_by_its_time_ranges(tmp_path):
     assert np.allclose(_levels(tmp_path / "out" / "rock"), [120, 136, 152, 168, 184], atol=3)
     short = record_segments(open_source(str(video), loop=False), FrameWriter(tmp_path / "s", "v"),
                             parse_segments("paper=2-5"), 10.0, every=1)  # fmt: skip
-    assert short.kept == {"paper": 10} and "video ended at 3.00 s" in short.stopped
+    assert short.kept == {"paper": 10} and "recording ended at 3.00 s" in short.stopped
     with pytest.raises(CollectError, match="give --fps"):
         record_segments(Counting(), FrameWriter(tmp_path, "v"), parse_segments("rock=0-1"), 0.0)
 
@@ -172,7 +172,7 @@ def test_the_command_line_takes_a_live_camera_and_refuses_what_it_cannot_label(t
         collect.CLASSES, 5
     )
     for argv, message in [
-        (["--source", "0", "--segments", "rock=0-1"], "labels a recorded video by time"),
+        (["--source", "0", "--segments", "rock=0-1"], "labels a recording by time"),
         (["--source", str(PHOTOS), "--classes", "rock"], "photos are labelled by putting them in DIR/<class>/"),
         (["--source", "0", "--segments", "rock=3-1"], "ends before it starts"),
         (["--source", "0", "--classes", "rock,lizard"], "unknown class 'lizard'"),
@@ -217,3 +217,52 @@ def test_frames_of_the_eye_cameras_topic_are_collected_and_bad_ones_dropped(tmp_
     assert take.kept == {"paper": 6} and not take.stopped and source.dropped >= 1
     levels = _levels(tmp_path / "paper")
     assert levels == sorted(levels) and all(lv % 6 != 0 for lv in levels)  # no broken frame kept
+
+
+def _bag(path: Path, levels: list[int | None], dt: float = 0.1) -> Path:
+    """A closed session bag with one camera frame every ``dt`` s (grey ``level``; None: truncated)."""
+    from rclpy.serialization import serialize_message
+    from rps_interfaces.images import fill_image
+    from rps_session.bag_writer import BagRecorder
+    from sensor_msgs.msg import Image
+    from std_msgs.msg import String
+
+    from rps_interfaces import topics
+
+    with BagRecorder(path) as bag:
+        for i, level in enumerate(levels):
+            msg = fill_image(Image(), np.full((240, 320, 3), level or 0, np.uint8))
+            if level is None:
+                msg.data = msg.data[:-5]
+            bag.write(topics.CAMERA_LEFT, "sensor_msgs/msg/Image", 10**9 + int(i * dt * 1e9), serialize_message(msg))
+            stamp = 10**9 + int(i * dt * 1e9)
+            bag.write(topics.ANSWER, "std_msgs/msg/String", stamp + 1, serialize_message(String(data="i_win")))
+    return path
+
+
+def test_a_recorded_session_bag_is_labelled_by_time_and_its_bad_frames_skipped(tmp_path, capsys):
+    from rps_perception.bag_source import BagSource, is_bag
+
+    levels = [8 * i for i in range(30)]
+    levels[16] = None  # a truncated frame in the rock range
+    bag = _bag(tmp_path / "session", levels)
+    assert is_bag(bag) and not is_bag(PHOTOS)
+    rc = collect_gestures.main(["--source", str(bag), "--out", str(tmp_path / "mine"), "--prefix", "b",
+                                "--segments", "none=0-0.5,rock=1.5-2.05", "--every", "1"])  # fmt: skip
+    assert rc == 0
+    assert _levels(tmp_path / "mine" / "none") == [0, 8, 16, 24, 32]
+    assert _levels(tmp_path / "mine" / "rock") == [120, 136, 144, 152, 160]  # 1.6 s was truncated
+    assert "1 frames could not be read" in capsys.readouterr().err
+    source = BagSource(bag)
+    assert source.read() is not None and source.time_s == 0.0 and source.read() is not None
+    assert source.time_s == pytest.approx(0.1)
+    source.close()
+    with pytest.raises(collect_gestures.SourceError, match="has no /cam/other"):
+        BagSource(bag, "/cam/other")
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "cut_0.mcap").write_bytes(b"\x89MCAP0\r\n")
+    assert collect_gestures.main(["--source", str(cut), "--out", str(tmp_path / "x"), "--segments", "rock=0-1"]) == 2
+    assert "no metadata.yaml" in capsys.readouterr().err
+    assert collect_gestures.main(["--source", str(bag), "--out", str(tmp_path / "x")]) == 2  # no --segments
+    assert "labelled by time" in capsys.readouterr().err

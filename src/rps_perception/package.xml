@@ -15,7 +15,9 @@
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-threadpoolctl</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rps_session</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

@@ -75,6 +75,18 @@ def array_to_rgb(arr: np.ndarray, encoding: str) -> np.ndarray:
     raise ImageFormatError(f"unsupported encoding {encoding!r}")
 
 
+COLOUR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8")  # what a skin filter can read (not mono8)
+
+
+def colour_frame(msg: Any, expect_size: tuple[int, int] | None = None) -> np.ndarray:
+    """An Image message of a colour encoding as an (H, W, 3) rgb8 array; :class:`ImageFormatError`
+    naming the problem otherwise (a grey or unknown encoding, or see :func:`image_to_array`)."""
+    encoding = str(getattr(msg, "encoding", ""))
+    if encoding not in COLOUR_ENCODINGS:
+        raise ImageFormatError(f"encoding {encoding!r}, expected one of {', '.join(COLOUR_ENCODINGS)}")
+    return array_to_rgb(image_to_array(msg, expect_size=expect_size), encoding)
+
+
 def fill_image(msg: Any, rgb: np.ndarray, encoding: str = CAMERA_ENCODING) -> Any:
     """Fill an Image message from an (H, W, 3) uint8 rgb array; returns ``msg``."""
     rgb = np.asarray(rgb)

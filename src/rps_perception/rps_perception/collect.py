@@ -211,30 +211,37 @@ def _ended(source: FrameSource, label: str, kept: int, wanted: int) -> str:
     return f"{why} during {label} ({kept} of {wanted} frames kept)"
 
 
-def record_segments(source: FrameSource, writer: FrameWriter, segments: list[Segment], fps: float,
+def record_segments(source: FrameSource, writer: FrameWriter, segments: list[Segment], fps: float | None,
                     every: int = EVERY, progress: Progress | None = None) -> Take:  # fmt: skip
-    """A take by time: frame ``i`` of a video (at ``fps``) is shown at ``i / fps`` s and goes to the
-    segment that holds that time; one frame in every ``every`` of each segment is kept, frames
-    outside every segment are not.  Reads until the last segment ends or the video does."""
-    if not fps > 0:
+    """A take by time: frame ``i`` of a video (at ``fps``) is shown at ``i / fps`` s, a bag's frame
+    at its own ``source.time_s`` (``fps`` None), and goes to the segment that holds that time; one
+    frame in every ``every`` of each segment is kept, frames outside every segment are not.  Reads
+    until the last segment ends or the video does."""
+    if fps is not None and not fps > 0:
         raise CollectError(f"frames a second must be above 0, got {fps}: give --fps")
+    if fps is None and not hasattr(source, "time_s"):
+        raise CollectError("a source without frame times needs its frames a second (--fps)")
     if every < 1:
         raise CollectError(f"every must be at least 1, got {every}")
     take = Take(writer.out, {s.label: 0 for s in segments})
     seen = dict.fromkeys(range(len(segments)), 0)
     end = max(s.end_s for s in segments)
     index = empty = 0
-    while index / fps < end:
+    t = 0.0
+    while t < end and (fps is None or index / fps < end):  # a video's next frame time is known ahead
         frame = source.read()
         if frame is None:
             empty += 1
             if source.finished or empty >= MAX_EMPTY_READS:
-                take.stopped = f"the video ended at {index / fps:.2f} s, before the last segment's end ({end:g} s)"
+                last = index / fps if fps is not None else (source.time_s or 0.0)
+                take.stopped = f"the recording ended at {last:.2f} s, before the last segment's end ({end:g} s)"
                 break
             continue
         empty = 0
-        t = index / fps
+        t = index / fps if fps is not None else float(source.time_s)
         index += 1
+        if t >= end:
+            break
         k = next((k for k, s in enumerate(segments) if s.holds(t)), None)
         if k is None:
             continue

@@ -3,11 +3,13 @@
     rps-collect-gestures --source 0 --out DIR [--classes rock,paper,scissors,none] [--frames 40]
                          [--every 3] [--countdown 3] [--no-enter] [--prefix NAME]
     rps-collect-gestures --source VIDEO --out DIR --segments none=0-2,rock=2.5-6,paper=7-11 [--fps F]
+    rps-collect-gestures --source BAG --out DIR --segments ... [--bag-topic /icub/cam/left/image_raw]
 
 Live (a device index or path, or ``topic``: the eye camera's ROS topic, ``topic:/a/b`` another;
 ROS arguments go after ``--ros-args``): the classes in turn; each is announced (press Enter when ready,
 on a terminal), counted down, and ``--frames`` frames are kept, one in every ``--every``.  By time
-(a video file and ``--segments``): the frames shown within each class's time ranges are kept.
+(a video file or a recorded session's bag, and ``--segments``, seconds from the first frame):
+the frames shown within each class's time ranges are kept.
 Frames are written as 320x240 PNGs to ``DIR/<class>/<prefix>_<n>.png``; a second take adds to
 the first.  Then see how the shipped model reads your hand, and train one that has seen it:
 
@@ -24,6 +26,7 @@ import time
 from pathlib import Path
 
 from rps_interfaces import topics
+from rps_perception.bag_source import BagSource, is_bag
 from rps_perception.camera_source import ImageFolderSource, SourceError, open_source
 from rps_perception.collect import (
     CLASSES,
@@ -55,15 +58,17 @@ def topic_of(spec: str) -> str | None:
     return None
 
 
-def open_frames(spec: str, ros_args: list[str] | None = None):
-    """A ROS image topic for ``topic`` / ``topic:/a/b`` (rclpy imported only then), else
-    :func:`camera_source.open_source` without looping."""
+def open_frames(spec: str, ros_args: list[str] | None = None, bag_topic: str = topics.CAMERA_LEFT):
+    """A ROS image topic for ``topic`` / ``topic:/a/b`` (rclpy imported only then), a session bag's
+    ``bag_topic`` for a rosbag2 directory, else :func:`camera_source.open_source` without looping."""
     topic = topic_of(spec)
-    if topic is None:
-        return open_source(spec, loop=False)
-    from rps_perception.topic_source import TopicSource
+    if topic is not None:
+        from rps_perception.topic_source import TopicSource
 
-    return TopicSource(topic, ros_args=ros_args)
+        return TopicSource(topic, ros_args=ros_args)
+    if is_bag(spec.strip()):
+        return BagSource(spec.strip(), bag_topic)
+    return open_source(spec, loop=False)
 
 
 def _prompter(source, countdown: float, wait_enter: bool):
@@ -87,9 +92,20 @@ def _prompter(source, countdown: float, wait_enter: bool):
     return prompt
 
 
-def _progress(label: str, kept: int, wanted: int) -> None:
-    end = "\n" if wanted and kept == wanted else ""
-    print(f"\r  {label}: {kept}" + (f"/{wanted}" if wanted else "") + " frames", end=end, flush=True)
+class _Progress:
+    """One line per class on a terminal, rewritten as frames are kept."""
+
+    def __init__(self) -> None:
+        self.label: str | None = None
+
+    def __call__(self, label: str, kept: int, wanted: int) -> None:
+        if self.label not in (None, label):
+            print(flush=True)  # the last class's line stays
+        self.label = label
+        end = "\n" if wanted and kept == wanted else ""
+        if end:
+            self.label = None
+        print(f"\r  {label}: {kept}" + (f"/{wanted}" if wanted else "") + " frames", end=end, flush=True)
 
 
 def _report(take: Take) -> None:
@@ -107,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-collect-gestures", description=__doc__.split("\n")[0])
     ap.add_argument("--source", required=True,
                     help="camera device index (0) or path (/dev/video0), 'topic' (the eye camera's ROS topic) "
-                         "or topic:/an/image/topic, or a video file with --segments")
+                         "or topic:/an/image/topic; or, with --segments, a video file or a session bag")
     ap.add_argument("--out", required=True, type=Path, help="image folder to write DIR/<class>/*.png to")
     ap.add_argument("--classes", default=",".join(CLASSES),
                     help="classes of a live take, in the order asked for (default rock,paper,scissors,none)")
@@ -123,6 +139,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="label a video by time instead: class=start-end in seconds, comma-separated")
     ap.add_argument("--fps", type=float, default=None,
                     help="frames a second of the video (default: what the file says)")
+    ap.add_argument("--bag-topic", default=topics.CAMERA_LEFT,
+                    help=f"the image topic of a session bag given as --source (default {topics.CAMERA_LEFT})")
     ap.add_argument("--prefix", default=None,
                     help="file name stem of this take's frames (default take-<date>-<time>)")
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -135,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         classes = parse_classes(args.classes)
         if args.countdown < 0:
             raise CollectError(f"--countdown must be >= 0, got {args.countdown}")
-        source = open_frames(args.source, ros_args)
+        source = open_frames(args.source, ros_args, args.bag_topic)
     except (CollectError, SourceError) as exc:
         print(f"rps-collect-gestures: {exc}", file=sys.stderr)
         return 2
@@ -146,18 +164,23 @@ def main(argv: list[str] | None = None) -> int:
                                "video")  # fmt: skip
         if segments is not None:
             if source.is_device:
-                raise CollectError("--segments labels a recorded video by time; a live camera takes --classes")
-            fps = args.fps if args.fps is not None else source.fps
-            if not fps > 0:
-                raise CollectError(f"{source.description} does not say its frame rate: give --fps")
-            take = record_segments(source, writer, segments, fps, args.every, _progress)
+                raise CollectError("--segments labels a recording by time; a live camera takes --classes")
+            fps = args.fps
+            if fps is None and not isinstance(source, BagSource):  # a bag's frames carry their times
+                fps = source.fps
+                if not fps > 0:
+                    raise CollectError(f"{source.description} does not say its frame rate: give --fps")
+            take = record_segments(source, writer, segments, fps, args.every, _Progress())
+            if getattr(source, "dropped", 0):
+                print(f"\n{source.dropped} frames could not be read and were skipped: "
+                      + "; ".join(source.problems[:3]), file=sys.stderr)  # fmt: skip
         else:
             if not source.is_device:
-                raise CollectError(f"{source.description}: a video is labelled by time "
+                raise CollectError(f"{source.description}: a recording is labelled by time "
                                    "(--segments class=start-end,...)")
             wait_enter = sys.stdin.isatty() and not args.no_enter
             prompt = _prompter(source, args.countdown, wait_enter)
-            take = record_live(source, writer, classes, args.frames, args.every, prompt, _progress)
+            take = record_live(source, writer, classes, args.frames, args.every, prompt, _Progress())
     except CollectError as exc:
         print(f"rps-collect-gestures: {exc}", file=sys.stderr)
         return 2

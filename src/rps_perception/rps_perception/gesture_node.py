@@ -17,9 +17,8 @@ from rps_interfaces.images import (
     CAMERA_HEIGHT,
     CAMERA_WIDTH,
     ImageFormatError,
-    array_to_rgb,
+    colour_frame,
     fill_image,
-    image_to_array,
 )  # fmt: skip
 from rps_interfaces.node_health import InputHealth
 from rps_interfaces.node_main import spin_node
@@ -43,8 +42,6 @@ from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
 from rps_perception.overlay import annotated
 from rps_perception.stability import GestureDebouncer
-
-COLOUR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8")  # the skin filter needs colour
 
 
 class GestureNode(Node):
@@ -149,10 +146,8 @@ class GestureNode(Node):
 
     def decode(self, msg: Image):
         """rgb array of a frame, or ImageFormatError saying what is wrong with it."""
-        if msg.encoding not in COLOUR_ENCODINGS:
-            raise ImageFormatError(f"encoding {msg.encoding!r}, expected one of {', '.join(COLOUR_ENCODINGS)}")
         size = None if self.fit_other_sizes else (CAMERA_WIDTH, CAMERA_HEIGHT)
-        rgb = array_to_rgb(image_to_array(msg, expect_size=size), msg.encoding)
+        rgb = colour_frame(msg, expect_size=size)
         return fit_to_camera(rgb) if self.fit_other_sizes else rgb
 
     def publish_diagnostics(self) -> None:

@@ -14,12 +14,11 @@ from __future__ import annotations
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
-from rps_interfaces.images import ImageFormatError, array_to_rgb, image_to_array
+from rps_interfaces.images import colour_frame
 from sensor_msgs.msg import Image
 
 from rps_interfaces import topics
 from rps_perception.dataset import fit_to_camera
-from rps_perception.gesture_node import COLOUR_ENCODINGS
 
 READ_TIMEOUT_S = 0.05  # a read waits this long for a frame (collect.MAX_EMPTY_READS of them,
 #   15 s, end a take whose camera stopped)
@@ -50,9 +49,7 @@ class TopicSource:
 
     def _on_image(self, msg: Image) -> None:
         try:
-            if msg.encoding not in COLOUR_ENCODINGS:
-                raise ImageFormatError(f"encoding {msg.encoding!r}, expected one of {', '.join(COLOUR_ENCODINGS)}")
-            self._latest = fit_to_camera(array_to_rgb(image_to_array(msg), msg.encoding))
+            self._latest = fit_to_camera(colour_frame(msg))
         except Exception as exc:  # noqa: BLE001 - a bad frame is dropped, never fatal
             self.dropped += 1
             self.node.get_logger().warning(f"dropped a frame of {self.description}: {exc}",
