@@ -128,13 +128,15 @@ def test_a_video_is_labelled_by_its_time_ranges(tmp_path):
         record_segments(Counting(), FrameWriter(tmp_path, "v"), parse_segments("rock=0-1"), 0.0)
 
 
-def test_frames_of_a_real_hand_collected_from_a_video_are_read_by_the_classifier(tmp_path):
+def test_frames_of_a_real_hand_collected_from_a_video_are_read_by_the_classifier(tmp_path, capsys):
     hand = cv2.resize(read_rgb(PHOTOS / "paper" / "handSrc.jpg"), (320, 240))
     nobody = cv2.resize(read_rgb(PHOTOS / "none" / "messi5.jpg"), (320, 240))
     video = _video(tmp_path / "take.avi", [nobody] * 10 + [hand] * 12, fps=10)
     rc = collect_gestures.main(["--source", str(video), "--out", str(tmp_path / "mine"), "--prefix", "t",
                                 "--segments", "none=0-0.9,paper=1.1-2.2", "--every", "3"])  # fmt: skip
     assert rc == 0
+    out = capsys.readouterr().out  # the take is read back by the shipped model
+    assert "none: 3 of 3 read right" in out and "paper: 4 of 4 read right" in out
     items = list_images(tmp_path / "mine")
     assert sorted({c for _, c in items}) == ["none", "paper"] and len(items) == 3 + 4
     clf = GestureClassifier()
@@ -266,3 +268,14 @@ def test_a_recorded_session_bag_is_labelled_by_time_and_its_bad_frames_skipped(t
     assert "no metadata.yaml" in capsys.readouterr().err
     assert collect_gestures.main(["--source", str(bag), "--out", str(tmp_path / "x")]) == 2  # no --segments
     assert "labelled by time" in capsys.readouterr().err
+
+
+def test_a_take_is_checked_class_by_class_and_a_bad_model_stops_it_first(tmp_path, capsys):
+    take = record_live(Counting(), FrameWriter(tmp_path, "t"), ("rock", "none"), frames=4, every=1)
+    checked = collect.check_take(take, lambda rgb: "rock" if rgb[0, 0, 0] in (0, 1, 2) else "none")
+    assert checked == {"rock": {"rock": 3, "none": 1}, "none": {"none": 4}}
+    assert collect.check_lines(checked) == ["rock: 3 of 4 read right (read as none 1)", "none: 4 of 4 read right"]
+    bad = tmp_path / "model.npz"
+    bad.write_bytes(b"not a model")
+    rc = collect_gestures.main(["--source", "0", "--out", str(tmp_path / "x"), "--model", str(bad)])
+    assert rc == 2 and "model.npz" in capsys.readouterr().err and not (tmp_path / "x").exists()

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +31,7 @@ import cv2
 import numpy as np
 
 from rps_perception.classifier import HAND_CLASSES, NONE
+from rps_perception.dataset import read_rgb
 
 CLASSES = (*HAND_CLASSES, NONE)  # the order a live take asks for them in
 FRAMES_PER_CLASS = 40  # kept per class in a live take: 4 classes x 40 is a minute's showing at
@@ -254,3 +256,24 @@ def record_segments(source: FrameSource, writer: FrameWriter, segments: list[Seg
         if progress is not None:
             progress(label, take.kept[label], 0)
     return take
+
+
+def check_take(take: Take, classify: Callable[[np.ndarray], str]) -> dict[str, Counter]:
+    """How ``classify`` (frame -> class, e.g. the shipped model's) reads each class's frames of a
+    take: for each class, a count of the classes its frames were read as."""
+    out: dict[str, Counter] = {label: Counter() for label in take.kept}
+    for path in take.paths:
+        out[path.parent.name][classify(read_rgb(path))] += 1
+    return out
+
+
+def check_lines(checked: dict[str, Counter]) -> list[str]:
+    """One line per class: how many of its frames were read right, and what the rest were read as."""
+    lines = []
+    for label, seen in checked.items():
+        n = sum(seen.values())
+        if n == 0:
+            continue
+        others = ", ".join(f"{c} {k}" for c, k in seen.most_common() if c != label)
+        lines.append(f"{label}: {seen[label]} of {n} read right" + (f" (read as {others})" if others else ""))
+    return lines

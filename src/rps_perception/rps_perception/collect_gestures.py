@@ -11,7 +11,9 @@ on a terminal), counted down, and ``--frames`` frames are kept, one in every ``-
 (a video file or a recorded session's bag, and ``--segments``, seconds from the first frame):
 the frames shown within each class's time ranges are kept.
 Frames are written as 320x240 PNGs to ``DIR/<class>/<prefix>_<n>.png``; a second take adds to
-the first.  Then see how the shipped model reads your hand, and train one that has seen it:
+the first.  At the end the shipped model reads the take's frames and says how many of each class
+it reads right (``--model``: another model; ``--no-check``: not).  Then see why, and train a
+model that has seen your hand:
 
     rps-eval-gestures --data DIR --errors errors.png
     rps-train-elm --data RENDERED --data DIR --out my_model.npz
@@ -28,6 +30,7 @@ from pathlib import Path
 from rps_interfaces import topics
 from rps_perception.bag_source import BagSource, is_bag
 from rps_perception.camera_source import ImageFolderSource, SourceError, open_source
+from rps_perception.classifier import GestureClassifier, limit_blas_threads
 from rps_perception.collect import (
     CLASSES,
     EVERY,
@@ -36,11 +39,14 @@ from rps_perception.collect import (
     CollectError,
     FrameWriter,
     Take,
+    check_lines,
+    check_take,
     parse_classes,
     parse_segments,
     record_live,
     record_segments,
 )
+from rps_perception.elm import ModelFileError
 
 COUNTDOWN_S = 3.0  # seconds between "show ROCK" and the first frame kept: time to raise the hand
 
@@ -108,12 +114,18 @@ class _Progress:
         print(f"\r  {label}: {kept}" + (f"/{wanted}" if wanted else "") + " frames", end=end, flush=True)
 
 
-def _report(take: Take) -> None:
+def _report(take: Take, clf: GestureClassifier | None, model: str | None) -> None:
     print()
     for label, n in take.kept.items():
         print(f"{label}: {n} frames in {take.out / label}")
     if take.stopped:
         print(f"stopped early: {take.stopped}; the frames above are kept", file=sys.stderr)
+    if clf is not None and take.paths:
+        with limit_blas_threads():
+            checked = check_take(take, lambda rgb: clf.classify(rgb).label)
+        print(f"{'the shipped model' if model is None else model} reads this take's frames as:")
+        for line in check_lines(checked):
+            print("  " + line)
     print(f"{take.total} frames written. Next:")
     print(f"  rps-eval-gestures --data {take.out} --errors errors.png  # how the shipped model reads them")
     print(f"  rps-train-elm --data RENDERED --data {take.out} --out my_model.npz  # a model that has seen them")
@@ -141,6 +153,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="frames a second of the video (default: what the file says)")
     ap.add_argument("--bag-topic", default=topics.CAMERA_LEFT,
                     help=f"the image topic of a session bag given as --source (default {topics.CAMERA_LEFT})")
+    ap.add_argument("--no-check", action="store_true",
+                    help="do not read the take's frames with the model afterwards (how well it knows your hand)")
+    ap.add_argument("--model", default=None,
+                    help="model the frames are read with afterwards (default: the shipped one)")
     ap.add_argument("--prefix", default=None,
                     help="file name stem of this take's frames (default take-<date>-<time>)")
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -153,8 +169,10 @@ def main(argv: list[str] | None = None) -> int:
         classes = parse_classes(args.classes)
         if args.countdown < 0:
             raise CollectError(f"--countdown must be >= 0, got {args.countdown}")
+        clf = None if args.no_check else GestureClassifier(args.model)  # loaded first: a bad model
+        #   file stops the take before anyone shows a hand
         source = open_frames(args.source, ros_args, args.bag_topic)
-    except (CollectError, SourceError) as exc:
+    except (CollectError, SourceError, ModelFileError, OSError) as exc:
         print(f"rps-collect-gestures: {exc}", file=sys.stderr)
         return 2
     try:
@@ -189,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     finally:
         source.close()
-    _report(take)
+    _report(take, clf, args.model)
     return 1 if take.stopped else 0
 
 
