@@ -52,7 +52,8 @@ class CollectError(ValueError):
 
 
 class FrameSource(Protocol):
-    """What a take reads from: ``camera_source.CaptureSource`` or ``ImageFolderSource``."""
+    """What a take reads from: ``camera_source.CaptureSource``, ``topic_source.TopicSource`` or
+    ``bag_source.BagSource``."""
 
     finished: bool
 
@@ -229,8 +230,7 @@ def record_segments(source: FrameSource, writer: FrameWriter, segments: list[Seg
     seen = dict.fromkeys(range(len(segments)), 0)
     end = max(s.end_s for s in segments)
     index = empty = 0
-    t = 0.0
-    while t < end and (fps is None or index / fps < end):  # a video's next frame time is known ahead
+    while fps is None or index / fps < end:  # a video's next frame time is known ahead, a bag's is read
         frame = source.read()
         if frame is None:
             empty += 1

@@ -49,8 +49,6 @@ from rps_perception.collect import (
 from rps_perception.elm import ModelFileError
 
 COUNTDOWN_S = 3.0  # seconds between "show ROCK" and the first frame kept: time to raise the hand
-
-
 TOPIC_PREFIX = "topic"  # --source topic (the eye camera's ROS topic) or topic:/a/topic
 
 
@@ -178,8 +176,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if isinstance(source, ImageFolderSource):
             raise CollectError(f"{source.description}: photos are labelled by putting them in DIR/<class>/ "
-                               "(rps-train-elm reads that folder as it is); --source takes a camera or a "
-                               "video")  # fmt: skip
+                               "(rps-train-elm reads that folder as it is); --source takes a camera, a "
+                               "topic, a video or a bag")  # fmt: skip
         if segments is not None:
             if source.is_device:
                 raise CollectError("--segments labels a recording by time; a live camera takes --classes")
@@ -189,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
                 if not fps > 0:
                     raise CollectError(f"{source.description} does not say its frame rate: give --fps")
             take = record_segments(source, writer, segments, fps, args.every, _Progress())
-            if getattr(source, "dropped", 0):
+            if isinstance(source, BagSource) and source.dropped:
                 print(f"\n{source.dropped} frames could not be read and were skipped: "
                       + "; ".join(source.problems[:3]), file=sys.stderr)  # fmt: skip
         else:

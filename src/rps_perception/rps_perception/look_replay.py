@@ -93,11 +93,12 @@ class PolicyResult:
 def compare(clf: GestureClassifier, frames: Sequence[FrameRecord],
             policies: Iterable[tuple[str, ...]]) -> list[PolicyResult]:  # fmt: skip
     """Each policy (the looks it leaves out; () first, as the reference) replayed over ``frames``."""
-    base = [replay(clf, f)[0].label == f.truth for f in frames]
     out = []
+    base: list[bool] = []
     for without in [(), *(p for p in policies if p)]:
         runs = [replay(clf, f, without) for f in frames]
         right = [a.label == f.truth for (a, _, _), f in zip(runs, frames, strict=True)]
+        base = base or right  # the first policy, all looks, is the reference
         out.append(PolicyResult(
             tuple(without), float(np.mean(right)), 1e3 * float(np.mean([s for _, s, _ in runs])),
             float(np.mean([n for _, _, n in runs])),
