@@ -8,7 +8,8 @@ the classifier's choice is then replayed with each later look left out in turn, 
 them (one look), and with any ``--without`` set.  Prints one line per policy: accuracy, ms per
 frame (the looks it made), looks per frame, and the frames it alone reads right or wrong against
 all looks (the looks' rescues are the losses of the policy without them).  It also checks that
-the replay of all looks gives ``classify``'s answer on every frame.  One core, as the speed
+the replay of all looks gives ``classify``'s answer on every frame, and splits the time, looks
+and accuracy of all looks by the frames' true class (a frame without a hand gets every look).  One core, as the speed
 target says; the times are those of one pass, so compare them within a run, not across runs
 (``bench/gesture_frontier.py`` times settings in turns).  ``--figure`` draws what each later
 look adds and costs.
@@ -28,7 +29,7 @@ from pathlib import Path  # noqa: E402
 
 from gesture_speed import held_out  # noqa: E402
 from rps_perception.classifier import GestureClassifier, limit_blas_threads  # noqa: E402
-from rps_perception.look_replay import compare, look_names, record, replay  # noqa: E402
+from rps_perception.look_replay import by_class, compare, look_names, record, replay  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 
@@ -95,9 +96,11 @@ def main() -> int:
     policies = [(n,) for n in names] + [tuple(names)]
     policies += [tuple(s.strip() for s in w.split(",") if s.strip()) for w in args.without]
     results = compare(clf, records, policies)
+    classes = by_class(clf, records)
     if args.json:
         print(json.dumps({"frames": len(records), "replay_matches_classify": same,
-                          "policies": [r.__dict__ for r in results]}))  # fmt: skip
+                          "policies": [r.__dict__ for r in results],
+                          "by_class": [c.__dict__ for c in classes]}))  # fmt: skip
     else:
         print(f"{len(records)} frames; the replay of all looks gives classify's answer on {same}")
         print(f"{'policy':38s} {'accuracy':>8s} {'ms/frame':>8s} {'looks':>6s} {'gains':>6s} {'losses':>6s}")
@@ -105,6 +108,11 @@ def main() -> int:
             name = policy_name(r.without, names)
             print(f"{name:38s} {r.accuracy:8.4f} {r.ms_per_frame:8.3f} {r.looks_per_frame:6.2f} "
                   f"{r.gains:6d} {r.losses:6d}")  # fmt: skip
+        total = sum(c.frames * c.ms_per_frame for c in classes)
+        print("all looks, by true class:")
+        for c in classes:
+            print(f"  {c.truth:10s} {c.frames:5d} frames  accuracy {c.accuracy:.4f}  {c.ms_per_frame:6.3f} ms/frame  "
+                  f"{c.looks_per_frame:4.2f} looks  ({100 * c.frames * c.ms_per_frame / total:.0f} % of the time)")  # fmt: skip
     if args.figure:
         figure(results, names, args.figure)
     return 0 if same == len(records) else 1

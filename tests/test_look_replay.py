@@ -4,7 +4,7 @@ the replay must give what the classifier itself gives, with all looks and with s
 import numpy as np
 import pytest
 from rps_perception.classifier import GestureClassifier
-from rps_perception.look_replay import compare, look_names, record, replay
+from rps_perception.look_replay import by_class, compare, look_names, record, replay
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 
 # seed-2 frames: 8 and 240 are rocks that only the segments look finds, 112 one that a retry box
@@ -67,3 +67,18 @@ def test_compare_counts_what_each_policy_gains_and_loses(clf, records):
         assert r.accuracy - base.accuracy == pytest.approx((r.gains - r.losses) / n)
     assert no_segments.losses >= 2 and one.looks_per_frame == 1.0 and one.ms_per_frame < base.ms_per_frame
     assert np.isclose(base.looks_per_frame, np.mean([replay(clf, r)[2] for r in records]))
+
+
+def test_by_class_splits_the_frames_time_and_accuracy_by_their_true_class(clf, records):
+    base = compare(clf, records, [])[0]
+    rows = by_class(clf, records)
+    assert [r.truth for r in rows] == ["rock", "none", "paper", "scissors"]  # as first seen in INDICES
+    assert sum(r.frames for r in rows) == len(records)
+    n = len(records)
+    assert sum(r.frames * r.accuracy for r in rows) / n == pytest.approx(base.accuracy)
+    assert sum(r.frames * r.ms_per_frame for r in rows) / n == pytest.approx(base.ms_per_frame)
+    assert sum(r.frames * r.looks_per_frame for r in rows) / n == pytest.approx(base.looks_per_frame)
+    none = next(r for r in rows if r.truth == "none")
+    assert none.looks_per_frame >= 3  # no hand: every later look is made
+    one = {r.truth: r for r in by_class(clf, records, look_names(records))}
+    assert all(r.looks_per_frame == 1.0 for r in one.values()) and one["none"].ms_per_frame < none.ms_per_frame

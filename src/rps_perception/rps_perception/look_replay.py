@@ -108,6 +108,32 @@ def compare(clf: GestureClassifier, frames: Sequence[FrameRecord],
     return out
 
 
+@dataclass(frozen=True)
+class ClassCost:
+    """One true class's frames under a policy: how many, the share read right, and the mean time
+    and looks they took."""
+
+    truth: str
+    frames: int
+    accuracy: float
+    ms_per_frame: float
+    looks_per_frame: float
+
+
+def by_class(clf: GestureClassifier, frames: Sequence[FrameRecord],
+             without: Iterable[str] = ()) -> list[ClassCost]:  # fmt: skip
+    """A policy (the looks it leaves out) replayed over ``frames``, class by true class, in the order
+    the classes first appear: where the time goes (a frame without a hand is given every look)."""
+    skip = tuple(without)
+    runs: dict[str, list[tuple[bool, float, int]]] = {}
+    for f in frames:
+        answer, seconds, made = replay(clf, f, skip)
+        runs.setdefault(f.truth, []).append((answer.label == f.truth, seconds, made))
+    return [ClassCost(truth, len(rows), float(np.mean([r for r, _, _ in rows])),
+                      1e3 * float(np.mean([s for _, s, _ in rows])), float(np.mean([n for _, _, n in rows])))
+            for truth, rows in runs.items()]  # fmt: skip
+
+
 LATER_LOOKS = ("segments", "dark", "dark segments", "balance")  # in the classifier's order, after
 #   the retry boxes' looks ("retry 1", "retry 2", ..)
 
