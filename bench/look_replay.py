@@ -7,7 +7,9 @@ Each frame's every look is made once, with its answer and time (``rps_perception
 the classifier's choice is then replayed with each later look left out in turn, and with all of
 them (one look), and with any ``--without`` set.  Prints one line per policy: accuracy, ms per
 frame (the looks it made), looks per frame, and the frames it alone reads right or wrong against
-all looks (the looks' rescues are the losses of the policy without them).  It also checks that
+all looks (the looks' rescues are the losses of the policy without them), with McNemar's exact
+p-value of that split (how likely a split so uneven is between two equally good readers: a few
+frames' difference on 2000 is often chance).  It also checks that
 the replay of all looks gives ``classify``'s answer on every frame, and splits the time, looks
 and accuracy of all looks by the frames' true class (a frame without a hand gets every look).  One core, as the speed
 target says; the times are those of one pass, so compare them within a run, not across runs
@@ -99,20 +101,22 @@ def main() -> int:
     classes = by_class(clf, records)
     if args.json:
         print(json.dumps({"frames": len(records), "replay_matches_classify": same,
-                          "policies": [r.__dict__ for r in results],
+                          "policies": [{**r.__dict__, "p_value": r.p_value} for r in results],
                           "by_class": [c.__dict__ for c in classes]}))  # fmt: skip
     else:
         print(f"{len(records)} frames; the replay of all looks gives classify's answer on {same}")
-        print(f"{'policy':38s} {'accuracy':>8s} {'ms/frame':>8s} {'looks':>6s} {'gains':>6s} {'losses':>6s}")
+        print(f"{'policy':38s} {'accuracy':>8s} {'ms/frame':>8s} {'looks':>6s} {'gains':>6s} {'losses':>6s} "
+              f"{'p':>6s}")  # fmt: skip
         for r in results:
             name = policy_name(r.without, names)
             print(f"{name:38s} {r.accuracy:8.4f} {r.ms_per_frame:8.3f} {r.looks_per_frame:6.2f} "
-                  f"{r.gains:6d} {r.losses:6d}")  # fmt: skip
+                  f"{r.gains:6d} {r.losses:6d} {r.p_value:6.3f}")  # fmt: skip
         total = sum(c.frames * c.ms_per_frame for c in classes)
         print("all looks, by true class:")
         for c in classes:
+            share = 100 * c.frames * c.ms_per_frame / total
             print(f"  {c.truth:10s} {c.frames:5d} frames  accuracy {c.accuracy:.4f}  {c.ms_per_frame:6.3f} ms/frame  "
-                  f"{c.looks_per_frame:4.2f} looks  ({100 * c.frames * c.ms_per_frame / total:.0f} % of the time)")  # fmt: skip
+                  f"{c.looks_per_frame:4.2f} looks  ({share:.0f} % of the time)")  # fmt: skip
     if args.figure:
         figure(results, names, args.figure)
     return 0 if same == len(records) else 1

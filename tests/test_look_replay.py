@@ -1,10 +1,12 @@
 """Every look made once and the classifier's choice replayed over them (rps_perception.look_replay):
 the replay must give what the classifier itself gives, with all looks and with some left out."""
 
+import math
+
 import numpy as np
 import pytest
 from rps_perception.classifier import GestureClassifier
-from rps_perception.look_replay import by_class, compare, look_names, record, replay
+from rps_perception.look_replay import by_class, compare, look_names, paired_p_value, record, replay
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 
 # seed-2 frames: 8 and 240 are rocks that only the segments look finds, 112 one that a retry box
@@ -82,3 +84,10 @@ def test_by_class_splits_the_frames_time_and_accuracy_by_their_true_class(clf, r
     assert none.looks_per_frame >= 3  # no hand: every later look is made
     one = {r.truth: r for r in by_class(clf, records, look_names(records))}
     assert all(r.looks_per_frame == 1.0 for r in one.values()) and one["none"].ms_per_frame < none.ms_per_frame
+
+
+def test_the_paired_p_value_is_mcnemars_exact_test():
+    assert paired_p_value(0, 0) == 1.0 and paired_p_value(5, 5) == 1.0
+    assert paired_p_value(10, 2) == pytest.approx(2 * sum(math.comb(12, k) for k in range(3)) / 2**12)
+    assert paired_p_value(2, 10) == paired_p_value(10, 2)  # two-sided
+    assert paired_p_value(7, 3) > 0.3 > 0.05 > paired_p_value(10, 1)

@@ -6,6 +6,10 @@
   <description>Shared vocabulary of the rps robot loop: moves, outcomes, the stimulus index (Table I order).</description>
   <maintainer email="rps@example.org">rps team</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -11,6 +11,11 @@
   <exec_depend>rps_tutor_sim</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>
