@@ -31,3 +31,4 @@ fi
 "$root/.venv/bin/rps-train-elm" --data "$rendered" --data "$mine" --weights "1,$weight" --out "$model" \
     --seed 0 --refit-all --cache "$work/features.npz"
 echo "model: $model   (ros2 run rps_perception gesture --ros-args -p model_path:=$(realpath "$model"))"
+echo "on photos it was not trained on: .venv/bin/rps-eval-gestures --data HELD_OUT --model $model --against shipped"

@@ -371,3 +371,29 @@ def test_hands_only_reads_every_frame_of_a_hand_as_its_clearest_hand(rendered, t
     assert missed < conf_free[:, 3].sum()  # none is left only to frames without any candidate
     assert eval_gestures.main(["--data", str(rendered), "--hands-only"]) == 2  # none/ has images
     assert "--hands-only" in capsys.readouterr().err
+
+
+def test_against_reads_every_image_with_a_second_model_and_tests_the_difference(rendered, tmp_path, capsys):
+    small = tmp_path / "small.npz"
+    argv = ["--data", str(rendered), "--out", str(small), "--hidden", "200,100,100", "--quiet", "--workers", "1"]
+    assert train_elm.main(argv) == 0
+    capsys.readouterr()
+    assert eval_gestures.main(["--data", str(rendered), "--json", "--against", "shipped"]) == 0
+    same = json.loads(capsys.readouterr().out)
+    assert same["against"]["accuracy"] == same["accuracy"] and same["against"]["confusion"] == same["confusion"]
+    assert (same["against"]["gains"], same["against"]["losses"], same["against"]["p_value"]) == (0, 0, 1.0)
+
+    assert eval_gestures.main(["--data", str(rendered), "--json", "--model", str(small), "--against", "shipped"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    other, n = res["against"], res["n"]
+    assert other["n"] == n == 160 and other["accuracy"] == same["accuracy"]  # the shipped model's own reading
+    assert other["gains"] + other["losses"] > 0  # a 400-unit model trained on 128 frames reads some differently
+    assert res["accuracy"] - other["accuracy"] == pytest.approx((other["gains"] - other["losses"]) / n)
+    assert 0.0 < other["p_value"] <= 1.0
+
+    assert eval_gestures.main(["--data", str(rendered), "--model", str(small), "--against", "shipped"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert line.startswith("against shipped: accuracy") and f"{other['gains']} images only this model" in line
+    assert "McNemar p = " in line
+    assert eval_gestures.main(["--data", str(rendered), "--against", str(tmp_path / "missing.npz")]) == 2
+    assert "missing.npz" in capsys.readouterr().err

@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 from rps_perception.classifier import GestureClassifier
-from rps_perception.look_replay import by_class, compare, look_names, paired_p_value, record, replay
+from rps_perception.look_replay import by_class, compare, look_names, record, replay
+from rps_perception.paired import paired_p_value
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 
 # seed-2 frames: 8 and 240 are rocks that only the segments look finds, 112 one that a retry box
@@ -91,3 +92,5 @@ def test_the_paired_p_value_is_mcnemars_exact_test():
     assert paired_p_value(10, 2) == pytest.approx(2 * sum(math.comb(12, k) for k in range(3)) / 2**12)
     assert paired_p_value(2, 10) == paired_p_value(10, 2)  # two-sided
     assert paired_p_value(7, 3) > 0.3 > 0.05 > paired_p_value(10, 1)
+    with pytest.raises(ValueError, match="must be >= 0"):
+        paired_p_value(-1, 3)

@@ -2,7 +2,7 @@
 
     rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--no-segments]
                       [--no-dark-look] [--no-balance-look] [--relook-margin R] [--part-relook-margin P]
-                      [--hands-only] [--json] [--errors PNG]
+                      [--hands-only] [--against MODEL] [--json] [--errors PNG]
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
 Prints accuracy, per-class recall, the confusion matrix (rows true, columns predicted, in the
@@ -24,7 +24,10 @@ and takes the clearest (the node's ``relook_margin``: more accurate, slower);
 margin under P (the node's ``part_relook_margin``; 0: never).  ``--hands-only``,
 for a folder without none/ (photos that all show a move), reads each image as its clearest hand
 (a forced choice among the hand classes) instead of allowing "none": the accuracy of the gesture
-given that a hand is shown.
+given that a hand is shown.  ``--against MODEL`` (a file, or ``shipped``) reads every image with a
+second model under the same settings, prints its accuracy too, and the images only one of the two
+reads right, with McNemar's exact p-value of that split: whether a model trained on your photos
+(``scripts/train_with_my_photos.sh``) reads them better than the shipped one, or by chance.
 """
 
 from __future__ import annotations
@@ -48,51 +51,74 @@ from rps_perception.classifier import (
 )
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
+from rps_perception.paired import paired_p_value
 from rps_perception.train_elm import format_confusion
 
 MAX_ERRORS_SHOWN = 48  # misread images on the --errors sheet (8 columns)
 
 
-def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = None, hands_only: bool = False) -> dict:
+def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = None, hands_only: bool = False,
+                    against: GestureClassifier | None = None) -> dict:  # fmt: skip
     """Classify every image of ``data``; the dict printed by ``--json``.  Misread frames are
     appended to ``errors`` as (frame, true class, GestureResult) when it is given.  With
     ``hands_only`` every image must show a hand, and is read as its clearest hand
-    (:meth:`GestureClassifier.classify_hand`)."""
+    (:meth:`GestureClassifier.classify_hand`).  With ``against``, every image is read by that
+    classifier too, and ``"against"`` holds its own result and the paired comparison: the images
+    only ``clf`` reads right (``gains``), those only ``against`` does (``losses``), and McNemar's
+    exact p-value of that split (:mod:`rps_perception.paired`)."""
     items = list_images(data)
     classes = [c for c in CLASSES if any(lab == c for _, lab in items)]
     if hands_only and NONE in classes:
         raise DatasetError(f"{data}: --hands-only is for images that all show a hand, and {NONE}/ has some")
-    classify = clf.classify_hand if hands_only else clf.classify
-    conf = np.zeros((len(classes), len(CLASSES)), np.int64)
-    spent = 0.0
-    unreadable = 0
+    readers = [clf] if against is None else [clf, against]
+    tallies = [_Tally(len(classes)) for _ in readers]
+    unreadable = gains = losses = 0
     for path, label in items:
         try:
             frame = fit_to_camera(read_rgb(path))
         except DatasetError:
             unreadable += 1
             continue
-        t0 = time.perf_counter()
-        result = classify(frame)
-        spent += time.perf_counter() - t0
-        pred = result.label
-        conf[classes.index(label), CLASSES.index(pred)] += 1
-        if errors is not None and pred != label and len(errors) < MAX_ERRORS_SHOWN:
-            errors.append((frame, label, result))
-    cols = classes + [c for c in CLASSES if c not in classes and conf[:, CLASSES.index(c)].any()]
-    conf = conf[:, [CLASSES.index(c) for c in cols]]
-    n = int(conf.sum())
-    return {
-        "accuracy": float(sum(conf[i, cols.index(c)] for i, c in enumerate(classes)) / max(n, 1)),
-        "per_class": {c: float(conf[i, cols.index(c)] / max(conf[i].sum(), 1)) for i, c in enumerate(classes)},
-        "confusion": conf.tolist(),
-        "classes": classes,
-        "predicted_classes": cols,
-        "n": n,
-        "unreadable": unreadable,
-        "ms_per_frame": spent * 1000.0 / max(n, 1),
-        "hands_only": hands_only,
-    }
+        right = []
+        for reader, tally in zip(readers, tallies, strict=True):
+            t0 = time.perf_counter()
+            result = reader.classify_hand(frame) if hands_only else reader.classify(frame)
+            tally.spent += time.perf_counter() - t0
+            tally.conf[classes.index(label), CLASSES.index(result.label)] += 1
+            right.append(result.label == label)
+            if reader is clf and errors is not None and not right[0] and len(errors) < MAX_ERRORS_SHOWN:
+                errors.append((frame, label, result))
+        if against is not None:
+            gains += right[0] and not right[1]
+            losses += right[1] and not right[0]
+    out = tallies[0].summary(classes) | {"unreadable": unreadable, "hands_only": hands_only}
+    if against is not None:
+        out["against"] = tallies[1].summary(classes) | {
+            "gains": gains, "losses": losses, "p_value": paired_p_value(gains, losses)}  # fmt: skip
+    return out
+
+
+class _Tally:
+    """One reader's confusion counts (rows: the folder's classes; columns: all of CLASSES) and time."""
+
+    def __init__(self, n_classes: int) -> None:
+        self.conf = np.zeros((n_classes, len(CLASSES)), np.int64)
+        self.spent = 0.0
+
+    def summary(self, classes: list[str]) -> dict:
+        conf = self.conf
+        cols = classes + [c for c in CLASSES if c not in classes and conf[:, CLASSES.index(c)].any()]
+        conf = conf[:, [CLASSES.index(c) for c in cols]]
+        n = int(conf.sum())
+        return {
+            "accuracy": float(sum(conf[i, cols.index(c)] for i, c in enumerate(classes)) / max(n, 1)),
+            "per_class": {c: float(conf[i, cols.index(c)] / max(conf[i].sum(), 1)) for i, c in enumerate(classes)},
+            "confusion": conf.tolist(),
+            "classes": classes,
+            "predicted_classes": cols,
+            "n": n,
+            "ms_per_frame": self.spent * 1000.0 / max(n, 1),
+        }
 
 
 def error_sheet(errors: list, path: Path, columns: int = 8) -> Path:
@@ -137,19 +163,25 @@ def main(argv: list[str] | None = None) -> int:
                          f"this, and take the clearest (default {PART_RELOOK_MARGIN}; 0: never)")  # fmt: skip
     ap.add_argument("--hands-only", action="store_true",
                     help="every image shows a hand (no none/ folder): read each as its clearest hand, never none")
+    ap.add_argument("--against", default=None, metavar="MODEL",
+                    help="read every image with this model too (a file, or 'shipped'), same settings, and say "
+                         "which reads more right and whether the difference is more than chance")  # fmt: skip
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
     ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
     errors: list | None = [] if args.errors else None
     try:
         retries = () if args.no_retry else RETRY_SKIN_FILTERS
-        clf = GestureClassifier(args.model, min_margin=args.min_margin, retry_skins=retries,
-                                relook_margin=args.relook_margin, segments=not (args.no_retry or args.no_segments),
-                                part_relook_margin=args.part_relook_margin,
-                                dark_look=not (args.no_retry or args.no_dark_look),
-                                balance_look=not (args.no_retry or args.no_balance_look))  # fmt: skip
+        settings = dict(min_margin=args.min_margin, retry_skins=retries, relook_margin=args.relook_margin,
+                        segments=not (args.no_retry or args.no_segments), part_relook_margin=args.part_relook_margin,
+                        dark_look=not (args.no_retry or args.no_dark_look),
+                        balance_look=not (args.no_retry or args.no_balance_look))  # fmt: skip
+        clf = GestureClassifier(args.model, **settings)
+        against = None
+        if args.against is not None:
+            against = GestureClassifier(None if args.against == "shipped" else Path(args.against), **settings)
         with limit_blas_threads():  # as the gesture node runs (classifier.FRAME_BLAS_THREADS)
-            result = evaluate_folder(clf, args.data, errors, args.hands_only)
+            result = evaluate_folder(clf, args.data, errors, args.hands_only, against)
         if args.errors:
             error_sheet(errors, args.errors)
     except (DatasetError, ModelFileError, OSError) as exc:
@@ -161,7 +193,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"accuracy {result['accuracy']:.4f} on {result['n']} images, {result['ms_per_frame']:.2f} ms per frame")
         print("per class: " + ", ".join(f"{k} {v:.3f}" for k, v in result["per_class"].items()))
         print(format_confusion(result))
+        if against is not None:
+            print(against_line(result["against"], args.against))
     return 0
+
+
+def against_line(other: dict, name: str) -> str:
+    """The paired comparison with ``--against``'s model, in words."""
+    p = other["p_value"]
+    verdict = ("more than chance (p < 0.05)" if p < 0.05 else "no more than chance would often give")
+    return (f"against {name}: accuracy {other['accuracy']:.4f}; {other['gains']} images only this model reads "
+            f"right, {other['losses']} only that one: McNemar p = {p:.3f}, {verdict}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -18,9 +18,9 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.stats
 
 from rps_perception.classifier import NONE, GestureClassifier, GestureResult
+from rps_perception.paired import paired_p_value
 
 
 @dataclass(frozen=True)
@@ -97,15 +97,6 @@ class PolicyResult:
         (1.0 when they agree on every frame).  On 2000 frames, 10 gained against 2 lost is 0.04;
         7 against 3, 0.34."""
         return paired_p_value(self.gains, self.losses)
-
-
-def paired_p_value(gains: int, losses: int) -> float:
-    """McNemar's exact two-sided p-value for ``gains`` frames only one reader reads right against
-    ``losses`` only the other does (a binomial test of the discordant frames at one half)."""
-    n = gains + losses
-    if n == 0:
-        return 1.0
-    return float(scipy.stats.binomtest(gains, n, 0.5).pvalue)
 
 
 def compare(clf: GestureClassifier, frames: Sequence[FrameRecord],
