@@ -9,12 +9,12 @@ them (one look), and with any ``--without`` set.  Prints one line per policy: ac
 frame (the looks it made), looks per frame, and the frames it alone reads right or wrong against
 all looks (the looks' rescues are the losses of the policy without them), with McNemar's exact
 p-value of that split (how likely a split so uneven is between two equally good readers: a few
-frames' difference on 2000 is often chance).  It also checks that
-the replay of all looks gives ``classify``'s answer on every frame, and splits the time, looks
-and accuracy of all looks by the frames' true class (a frame without a hand gets every look).  One core, as the speed
-target says; the times are those of one pass, so compare them within a run, not across runs
-(``bench/gesture_frontier.py`` times settings in turns).  ``--figure`` draws what each later
-look adds and costs.
+frames' difference on 2000 is often chance).  It also checks that the replay of all looks gives
+``classify``'s answer on every frame, and splits the time, looks and accuracy of all looks by the
+frames' true class (a frame without a hand gets every look).  One core, as the speed target says;
+the times are those of one pass, so compare them within a run, not across runs
+(``bench/gesture_frontier.py`` times settings in turns).  ``--figure`` draws what each later look
+adds and costs.
 """
 
 from __future__ import annotations
