@@ -75,15 +75,26 @@ start() {  # start NAME PKG EXE [ARGS...] in the background; its PID is the node
     (run "$@") >"$out/logs/$name.log" 2>&1 &
     pids+=($!) pid_names+=("$name")
 }
-stop_all() {
-    [ "${#pids[@]}" -gt 0 ] || return 0
+stop_pids() {  # SIGTERM, up to 10 s to exit, then SIGKILL
+    [ "$#" -gt 0 ] || return 0
     # SIGTERM: background jobs of a script ignore SIGINT; rclpy shuts down cleanly on SIGTERM
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for pid in "$@"; do kill -TERM "$pid" 2>/dev/null || true; done
     for _ in $(seq 1 100); do
-        alive=0; for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+        alive=0; for pid in "$@"; do kill -0 "$pid" 2>/dev/null && alive=1; done
         [ "$alive" = 0 ] && break; sleep 0.1
     done
-    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+    for pid in "$@"; do kill -KILL "$pid" 2>/dev/null || true; done
+}
+stop_all() {  # every node, the recorder last: what the others send up to their end (an answer
+    #   given as the clock ran out) reaches the bag; all at once, the bag could miss it
+    [ "${#pids[@]}" -gt 0 ] || return 0
+    local others=() recorder=()
+    for i in "${!pids[@]}"; do
+        if [ "${pid_names[$i]}" = record ]; then recorder+=("${pids[$i]}"); else others+=("${pids[$i]}"); fi
+    done
+    stop_pids "${others[@]}"
+    [ "${#recorder[@]}" -gt 0 ] && sleep 0.5  # the last messages in flight reach the recorder
+    stop_pids "${recorder[@]}"
     pids=() pid_names=()
 }
 trap stop_all EXIT

@@ -76,6 +76,20 @@ def test_same_seed_same_run_bit_for_bit_and_other_seed_differs():
     assert not np.array_equal(a.w, c.w)
 
 
+def test_compiling_the_kernel_changes_nothing_and_the_run_goes_on_as_without():
+    from rps_learner import rchp
+
+    warmed, plain = RCHPNetwork(seed=3), RCHPNetwork(seed=3)
+    drive(warmed, 50, seed=1)
+    drive(plain, 50, seed=1)
+    before = warmed.state_digest()
+    warmed.compile_kernels()
+    assert warmed.state_digest() == before and rchp.advance.signatures  # compiled, state untouched
+    drive(warmed, 300, seed=2)  # the random draws too: no number was drawn for the 0 steps
+    drive(plain, 300, seed=2)
+    assert warmed.state_digest() == plain.state_digest()
+
+
 def test_save_and_resume_continue_bit_for_bit(tmp_path):
     ref = RCHPNetwork(seed=11)
     drive(ref, 200, seed=1)

@@ -22,7 +22,7 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     out = tmp_path / "session"
     env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
     proc = subprocess.run(
-        ["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "1", "--seed", "4", "--out", str(out)],
+        ["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "2", "--seed", "4", "--out", str(out)],
         capture_output=True, text=True, timeout=240, env=env,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
@@ -37,6 +37,8 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     # command-line values win over the params files (--seed reaches the nodes)
     assert "seed 4, checkpoints to" in (out / "logs" / "learner.log").read_text()
     summary = json.loads((out / "summary.json").read_text())
+    # 2 simulated minutes hold 8-12 trials; on a loaded 2-core machine at 10x the game driver has
+    # started its first one up to 40 s late (a CI run of 1 minute once had 3 trials)
     assert summary["trials"] >= 4 and summary["answered"] >= 1, (summary, _log_tails(out))
     # no node is left behind
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)

@@ -77,6 +77,8 @@ class LearnerNode(Node):
         except ValueError as exc:
             raise ParameterValueError(f"node 'learner': {exc}") from None
         net = self._network(params, seed, resume)
+        net.compile_kernels()  # before the subscriptions: the session's monitor counts this node up
+        #   once it subscribes (rps_session.monitor_node.READY_SUBSCRIPTION), and the clock then starts
         self.loop = LearnerLoop(net, protocol)
         self.feedback_episodes = int(net.saved_extra.get("feedback_episodes", 0))  # ended, all time
         self.loop.trial = int(net.saved_extra.get("trial", -1))

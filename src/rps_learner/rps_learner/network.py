@@ -202,8 +202,11 @@ class RCHPNetwork:
                 raise ValueError(f"reward must have shape ({n_steps},), got {reward.shape}")
             if not np.all(np.isfinite(reward)):
                 raise ValueError("reward contains NaN or Inf")
+        return self._run_kernel(n_steps, noise, reward)
+
+    def _run_kernel(self, n_steps: int, noise: np.ndarray, reward: np.ndarray) -> StepRecord:
         rec = StepRecord(
-            output_activity=np.empty((n_steps, p.n_outputs)),
+            output_activity=np.empty((n_steps, self.params.n_outputs)),
             modulation=np.empty(n_steps),
             thresholds=np.empty((n_steps, 2)),
             counts=np.empty((n_steps, 2), dtype=np.int64),
@@ -215,6 +218,13 @@ class RCHPNetwork:
             rec.output_activity, rec.modulation, rec.thresholds, rec.counts,
         )  # fmt: skip
         return rec
+
+    def compile_kernels(self) -> None:
+        """Compile the step kernel (or load it from numba's cache) now, for this network's arrays,
+        by running it for 0 steps: nothing changes, no random number is drawn.  A node calls this
+        before it subscribes, so that the compile (seconds on a cold cache) is over before the
+        session's clock starts, not taken from its first trial."""
+        self._run_kernel(0, np.empty((0, self.params.n_neurons)), np.zeros(0))
 
     # ---------------------------------------------------------------- read-outs
     @property
