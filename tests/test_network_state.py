@@ -1,6 +1,5 @@
 """Threshold adaptation, determinism, save/resume, refusal of bad state files, pathways."""
 
-import ast
 import subprocess
 import sys
 from dataclasses import replace
@@ -10,6 +9,7 @@ import numpy as np
 import pytest
 from rps_learner.network import RCHPNetwork, StateFileError
 from rps_learner.params import LearnerParams
+from source_imports import imported_modules
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -168,17 +168,8 @@ def test_parameter_out_of_range_is_named():
 
 
 def test_learner_never_imports_the_rules():
-    src = ROOT / "src" / "rps_learner" / "rps_learner"
-    for path in src.rglob("*.py"):
-        tree = ast.parse(path.read_text())
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                names = [node.module or ""]
-            for name in names:
-                assert not name.startswith("rps_tutor_sim"), f"{path} imports {name}"
+    imports = imported_modules(ROOT / "src" / "rps_learner" / "rps_learner")
+    assert not [name for name in imports if name.startswith("rps_tutor_sim")], sorted(imports)
     code = (
         "import sys, rps_learner.network, rps_learner.params; "
         "print(any(m.startswith('rps_tutor_sim') for m in sys.modules))"

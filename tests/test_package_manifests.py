@@ -1,12 +1,12 @@
 """Every package's package.xml declares what its code imports, so that ``rosdep install`` on a
 stock Jazzy machine brings all of it (the venv's requirements.txt is the other way in)."""
 
-import ast
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from source_imports import imported_modules
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGES = sorted(p.parent.name for p in SRC.glob("*/package.xml"))
@@ -39,14 +39,8 @@ def declared(pkg: str) -> set[str]:
 
 def imported(pkg: str) -> set[str]:
     """The top-level modules the package's own code (not setup.py, not tests) imports."""
-    out = set()
-    for path in (SRC / pkg / pkg).rglob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text(), str(path))):
-            if isinstance(node, ast.Import):
-                out |= {a.name.split(".")[0] for a in node.names}
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                out.add(node.module.split(".")[0])
-    return out - set(sys.stdlib_module_names) - {pkg}
+    top = {name.split(".")[0] for name in imported_modules(SRC / pkg / pkg)}
+    return top - set(sys.stdlib_module_names) - {pkg}
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)
