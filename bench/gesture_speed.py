@@ -63,6 +63,15 @@ def mediapipe_labels(frames: np.ndarray) -> tuple[list[str], float] | str:
     return res["labels"], float(res["ms_per_frame"])
 
 
+def add_frame_source_args(ap: argparse.ArgumentParser, data_help: str = "an image folder instead") -> None:
+    """The options that choose the frames a look bench reads: rendered (--n, --seed) or --data,
+    thinned by --every."""
+    ap.add_argument("--n", type=int, default=2000, help="rendered frames (without --data)")
+    ap.add_argument("--seed", type=int, default=2, help="their seed (without --data)")
+    ap.add_argument("--data", type=Path, default=None, help=data_help)
+    ap.add_argument("--every", type=int, default=1, help="take every K-th frame")
+
+
 def held_out(args) -> tuple[np.ndarray, list[str]]:
     if args.data:
         items = list_images(args.data)

@@ -29,7 +29,7 @@ import json  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from gesture_speed import held_out  # noqa: E402
+from gesture_speed import add_frame_source_args, held_out  # noqa: E402
 from rps_perception.classifier import GestureClassifier, limit_blas_threads  # noqa: E402
 from rps_perception.look_replay import by_class, compare, look_names, record, replay  # noqa: E402
 from tqdm import tqdm  # noqa: E402
@@ -76,10 +76,7 @@ def figure(results: list, names: list[str], path: Path) -> None:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", type=int, default=2000, help="rendered frames (without --data)")
-    ap.add_argument("--seed", type=int, default=2, help="their seed (without --data)")
-    ap.add_argument("--data", type=Path, default=None, help="an image folder instead")
-    ap.add_argument("--every", type=int, default=1, help="take every K-th frame")
+    add_frame_source_args(ap)
     ap.add_argument("--without", action="append", default=[],
                     help="one more policy: looks to leave out, comma-separated (repeatable)")
     ap.add_argument("--figure", type=Path, default=None, help="PNG of what each later look adds and costs")

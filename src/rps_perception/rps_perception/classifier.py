@@ -301,6 +301,17 @@ class FrameRegions:
         return self._grey
 
 
+@dataclass(frozen=True)
+class ScoredLook:
+    """The candidates one look scored (:meth:`GestureClassifier.scored_look`) and their rows."""
+
+    candidates: list[Candidate]  # the regions (and the other palms read), then the colour parts
+    scores: np.ndarray  # (n, classes) the committee's scores of each
+    cls: np.ndarray  # (n,) the index of each one's best hand class
+    margin: np.ndarray  # (n,) its best hand score minus its none score
+    n_regions: int  # the rows before the colour parts
+
+
 def frame_regions(rgb: np.ndarray, skin: SkinFilterParams = DEFAULT_SKIN_FILTER, max_candidates: int = 3,
                   min_area: int = MIN_AREA) -> FrameRegions:  # fmt: skip
     """A frame at half resolution, its skin mask and its largest skin regions.
@@ -668,9 +679,10 @@ class GestureClassifier:
         its clearest candidate's hand class even when the margin is not above ``min_margin``."""
         return self._look(frame, forced)
 
-    def _look(self, frame: FrameRegions, forced: bool = False) -> GestureResult:
-        """The answer from one skin mask's regions (and their colour parts if needed); ``forced``:
-        the best candidate's hand class even when its margin is not above ``min_margin``."""
+    def scored_look(self, frame: FrameRegions) -> ScoredLook:
+        """Every candidate one look scores, as :meth:`read_look` scores them: the skin regions (and
+        the other palms it reads), then, when no region is a hand by more than SPLIT_SKIP_MARGIN,
+        the colour parts of the large ones (and their other palms)."""
         cands, scores, cls, margin = self._palms_scored(region_candidate_list(frame), frame)
         n_regions = len(cands)  # the regions' rows (and their other palms'); the parts' come after
         confident = len(scores) > 0 and float(margin.max()) > SPLIT_SKIP_MARGIN
@@ -680,6 +692,13 @@ class GestureClassifier:
                 cands = cands + parts
                 scores = np.concatenate([scores, part_scores])
                 cls, margin = np.concatenate([cls, part_cls]), np.concatenate([margin, part_margin])
+        return ScoredLook(cands, scores, cls, margin, n_regions)
+
+    def _look(self, frame: FrameRegions, forced: bool = False) -> GestureResult:
+        """The answer from one skin mask's regions (and their colour parts if needed); ``forced``:
+        the best candidate's hand class even when its margin is not above ``min_margin``."""
+        look = self.scored_look(frame)
+        cands, scores, cls, margin, n_regions = look.candidates, look.scores, look.cls, look.margin, look.n_regions
         label, k, best_margin, best = self._decided(scores, cls, margin)
         if forced and label == NONE and k is not None:
             label = str(self.model.classes_[cls[k]])

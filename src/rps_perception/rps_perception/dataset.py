@@ -8,7 +8,7 @@ from types import ModuleType
 
 import cv2
 import numpy as np
-from rps_interfaces.gesture_data import CLASSES
+from rps_interfaces.gesture_data import CLASSES, mask_path
 from rps_interfaces.images import CAMERA_HEIGHT, CAMERA_WIDTH
 
 HEIF_SUFFIXES = {".heic", ".heif"}  # what phones (iPhones by default) save photos as: read through
@@ -91,6 +91,15 @@ def tinted(rgb: np.ndarray, gains: tuple[float, float, float]) -> np.ndarray:
     if tuple(gains) == (1.0, 1.0, 1.0):
         return rgb.copy()
     return np.clip(rgb.astype(np.float32) * np.float32(gains), 0, 255).round().astype(np.uint8)
+
+
+def read_hand_mask(image: str | Path, label: str) -> np.ndarray | None:
+    """The hand mask of ``image`` (``DIR/masks/<label>/<stem>.png``, as ``rps-render-hands --masks``
+    writes it) fitted to the camera like the image, as booleans; None if it has none."""
+    path = mask_path(image, label)
+    if label == "none" or not path.is_file():
+        return None
+    return fit_to_camera(np.ascontiguousarray(read_rgb(path)[:, :, 0])) > 127  # a grey PNG: equal channels
 
 
 def read_rgb(path: str | Path) -> np.ndarray:

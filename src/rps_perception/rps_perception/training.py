@@ -27,11 +27,10 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from rps_interfaces.gesture_data import mask_path
 
 from rps_perception.classifier import NONE, WORK_SCALE, GestureClassifier, frame_candidates
 from rps_perception.committee import ELMCommittee, MemberSpec
-from rps_perception.dataset import CLASSES, fit_to_camera, read_rgb
+from rps_perception.dataset import CLASSES, fit_to_camera, read_hand_mask, read_rgb
 from rps_perception.features import HOG_MIRROR, N_FEATURES, N_OUTER_FEATURES, N_SHAPE_FEATURES
 
 ROUNDS = 3
@@ -149,10 +148,8 @@ def candidate_ious(cands: Sequence, hand: np.ndarray) -> np.ndarray:
 def _extract_one(item: tuple[str, str]) -> Sample:
     path, label = item
     cands, feats, alt_of = frame_candidates(fit_to_camera(read_rgb(path)))
-    ious = None
-    mpath = mask_path(path, label)
-    if label != NONE and mpath.is_file():  # a grey PNG: its three channels are equal
-        ious = candidate_ious(cands, fit_to_camera(np.ascontiguousarray(read_rgb(mpath)[:, :, 0])) > 127)
+    hand = read_hand_mask(path, label)
+    ious = None if hand is None else candidate_ious(cands, hand)
     return Sample(path, label, feats, boxes_of(cands), ious, alt_of)
 
 
