@@ -697,7 +697,10 @@ class GestureClassifier:
     def _look(self, frame: FrameRegions, forced: bool = False) -> GestureResult:
         """The answer from one skin mask's regions (and their colour parts if needed); ``forced``:
         the best candidate's hand class even when its margin is not above ``min_margin``."""
-        look = self.scored_look(frame)
+        return self.look_answer(self.scored_look(frame), forced)
+
+    def look_answer(self, look: ScoredLook, forced: bool = False) -> GestureResult:
+        """The answer :meth:`read_look` gives from a look's scored candidates (:meth:`scored_look`)."""
         cands, scores, cls, margin, n_regions = look.candidates, look.scores, look.cls, look.margin, look.n_regions
         label, k, best_margin, best = self._decided(scores, cls, margin)
         if forced and label == NONE and k is not None:

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rps_perception.classifier import NONE, GestureClassifier
+from rps_perception.look_replay import unforced
 from rps_perception.training import MASK_HAND_IOU, candidate_ious
 
 MATCH_IOU = MASK_HAND_IOU  # a candidate holds the hand when it overlaps it by this much: the
@@ -70,19 +71,20 @@ class FrameBound:
 
 def bound_of(clf: GestureClassifier, rgb: np.ndarray, truth: str, hand: np.ndarray | None = None) -> FrameBound:
     """``rgb``'s answer, and over every look the candidates' overlap with ``hand`` (a boolean mask
-    of the frame's size; needed unless ``truth`` is none) and what they read."""
-    answer = clf.classify(rgb).label
-    if truth == NONE:
-        return FrameBound(truth, answer, 0.0, "", False)
-    if hand is None or hand.shape != rgb.shape[:2]:
+    of the frame's size; needed unless ``truth`` is none) and what they read.  Each look is scored
+    once: the answer is :meth:`GestureClassifier.choose` over the looks' answers, which is what
+    ``classify`` answers (``rps_perception.look_replay`` checks that on every frame)."""
+    if truth != NONE and (hand is None or hand.shape != rgb.shape[:2]):
         raise ValueError(f"a {truth} frame needs its hand mask of shape {rgb.shape[:2]}, got "
                          f"{None if hand is None else hand.shape}")  # fmt: skip
-    hand = hand.astype(bool)
+    hand = None if truth == NONE else hand.astype(bool)
     classes = clf.model.classes_.tolist()
     best_iou, best_look, read_right = 0.0, "", False
+    answers = []  # each look's forced answer: the frame's answer is chosen from them (as classify does)
     for frame in clf.looks(rgb):
         look = clf.scored_look(frame)
-        if not look.candidates:
+        answers.append(unforced(clf, clf.look_answer(look, forced=True)))
+        if hand is None or not look.candidates:
             continue
         ious = candidate_ious(look.candidates, hand)
         k = int(np.argmax(ious))
@@ -90,6 +92,7 @@ def bound_of(clf: GestureClassifier, rgb: np.ndarray, truth: str, hand: np.ndarr
             best_iou, best_look = float(ious[k]), frame.name
         holding = ious >= MATCH_IOU
         read_right = read_right or any(classes[c] == truth for c in look.cls[holding].tolist())
+    answer = clf.choose(answers[0], iter(answers[1:])).label
     return FrameBound(truth, answer, best_iou, best_look if best_iou >= MATCH_IOU else "", read_right)
 
 
