@@ -143,7 +143,8 @@ for n in "${chosen[@]}"; do
     case "$n" in
         game_driver) start game_driver rps_motion game_driver $(params game_driver) -p seed:="$seed" ;;
         tutor) start tutor rps_tutor_sim tutor $(params tutor) -p seed:="$seed" "${tutor_args[@]}" ;;
-        gesture) start gesture rps_perception gesture $(params gesture) ;;
+        # the simulated tutor shows rendered frames: the skin front end reads them best (docs/perception.md)
+        gesture) start gesture rps_perception gesture $(params gesture) -p front_end:=skin ;;
         skin_reader) start skin_reader rps_perception skin_reader $(params skin_reader) ;;
         learner)  # a --learner-params file may set the seed; --seed, if given, wins
             learner_seed=(-p seed:="$seed")

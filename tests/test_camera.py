@@ -159,14 +159,22 @@ def test_sources_that_cannot_be_opened_say_why(tmp_path):
         open_source("0", capture=lambda target: closed())
 
 
-def test_the_camera_node_shows_real_photos_and_the_gesture_node_reads_them():
-    """The photos of an open hand, each held 12 frames with 6 blank frames between, through the
-    gesture node: one "paper" per photo of a hand, nothing for the photos without one."""
+# what each front end reads in tests/data/real_photos, photo by photo: the 8 open hands of paper/
+# and nothing for none/, except that the landmark front end finds the footballer's own open hand
+# in none/messi5.jpg (40 px at 320x240; the skin front end does not, see SOURCES.md)
+READ_IN_REAL_PHOTOS = {"skin": ["paper"] * 8, "landmarks": ["paper"] * 9}
+
+
+@pytest.mark.parametrize("front_end", sorted(READ_IN_REAL_PHOTOS))
+def test_the_camera_node_shows_real_photos_and_the_gesture_node_reads_them(front_end):
+    """The photos, each held 12 frames with 6 blank frames between, through the gesture node:
+    one "paper" per photo of a hand, nothing for the photos without one."""
     with ros_context() as (ctx, ex):
         camera = CameraNode(context=ctx, parameter_overrides=[
             Parameter("source", value=str(PHOTOS)), Parameter("rate_hz", value=60.0),
             Parameter("hold_s", value=0.2), Parameter("gap_s", value=0.1), Parameter("loop", value=False)])  # fmt: skip
-        gesture = GestureNode(context=ctx, parameter_overrides=[Parameter("stable_frames", value=4)])
+        gesture = GestureNode(context=ctx, parameter_overrides=[Parameter("stable_frames", value=4),
+                                                                Parameter("front_end", value=front_end)])
         got, frames = [], []
         gesture.create_subscription(String, topics.TUTOR_MOVE, lambda m: got.append(m.data),
                                     topics.qos_profile(topics.TUTOR_MOVE))  # fmt: skip
@@ -177,7 +185,7 @@ def test_the_camera_node_shows_real_photos_and_the_gesture_node_reads_them():
         spin_until(ex, lambda: False, timeout=0.5)
         n_photos = len(camera.source.paths)
         assert n_photos == 11 and camera.counts["published"] == n_photos * 18
-        assert got == ["paper"] * 8  # the 3 photos without a hand ("none/") give nothing
+        assert got == READ_IN_REAL_PHOTOS[front_end]
         assert gesture.counts["rejected"] == 0 and len(frames) > 0
         first = frames[0]
         assert (first.width, first.height, first.encoding, first.header.frame_id) == (320, 240, "rgb8", "icub_left_eye")

@@ -15,14 +15,18 @@ from std_msgs.msg import String
 
 from rps_interfaces import topics
 
+SKIN = Parameter("front_end", value="skin")
 
-def frames_classified_as(label: str, n: int = 1) -> list[np.ndarray]:
-    """Rendered frames the shipped model classifies as ``label`` (the node test is about the
-    node, not about the classifier's accuracy)."""
-    clf = GestureClassifier()
+
+def frames_classified_as(label: str, n: int = 1, classifier=None) -> list[np.ndarray]:
+    """Rendered frames the shipped skin model (or ``classifier``) reads as ``label`` (the node
+    test is about the node, not about the classifier's accuracy)."""
+    clf = classifier or GestureClassifier()
     out, i = [], 0
     while len(out) < n:
         img = render_scene(label, scene_rng(4242, i)).image
+        if hasattr(clf, "reset"):
+            clf.reset()
         if clf.classify(img).label == label:
             out.append(img)
         i += 1
@@ -41,7 +45,7 @@ def test_frames_in_one_move_out_per_showing():
     paper = frames_classified_as("paper")[0]
     empty = frames_classified_as("none")[0]
     with ros_context() as (ctx, ex):
-        node = GestureNode(context=ctx, parameter_overrides=[Parameter("stable_frames", value=3)])
+        node = GestureNode(context=ctx, parameter_overrides=[SKIN, Parameter("stable_frames", value=3)])
         helper = Node("helper", context=ctx)
         got: list[str] = []
         qos = topics.qos_profile(topics.TUTOR_MOVE)
@@ -71,8 +75,8 @@ def test_the_debug_image_shows_each_frame_with_what_was_read():
 
     rock = frames_classified_as("rock")[0]
     with ros_context() as (ctx, ex):
-        node = GestureNode(context=ctx, parameter_overrides=[Parameter("debug_image", value=True)])
-        plain = GestureNode(context=ctx, parameter_overrides=[Parameter("debug_image", value=False)],
+        node = GestureNode(context=ctx, parameter_overrides=[SKIN, Parameter("debug_image", value=True)])
+        plain = GestureNode(context=ctx, parameter_overrides=[SKIN, Parameter("debug_image", value=False)],
                             namespace="plain")  # fmt: skip
         helper = Node("helper", context=ctx)
         shown: list[Image] = []
@@ -136,9 +140,10 @@ def bad_images() -> list[tuple[str, Image]]:
     return cases
 
 
-def test_bad_frames_are_dropped_counted_and_the_node_lives():
+@pytest.mark.parametrize("front_end", ["skin", "landmarks"])
+def test_bad_frames_are_dropped_counted_and_the_node_lives(front_end):
     with ros_context() as (ctx, ex):
-        node = GestureNode(context=ctx)
+        node = GestureNode(context=ctx, parameter_overrides=[Parameter("front_end", value=front_end)])
         helper = Node("helper", context=ctx)
         pub = helper.create_publisher(Image, topics.CAMERA_LEFT, topics.qos_profile(topics.CAMERA_LEFT))
         ex.add_node(node)
@@ -150,7 +155,7 @@ def test_bad_frames_are_dropped_counted_and_the_node_lives():
         assert spin_until(ex, lambda: node.counts["rejected"] >= len(cases), timeout=5)
         assert node.counts["published"] == 0
         # still working afterwards
-        rock = frames_classified_as("rock")[0]
+        rock = frames_classified_as("rock", classifier=node.classifier)[0]
         node.counts.clear()
         publish_frames(ex, pub, [rock], 6)
         assert spin_until(ex, lambda: node.counts["published"] == 1, timeout=5)
@@ -181,7 +186,7 @@ def test_retry_skin_boxes_parameter_sets_the_classifier_looks(retry):
         overrides = [Parameter("retry_skin_boxes", value=retry), Parameter("relook_margin", value=relook),
                      Parameter("part_relook_margin", value=part_relook),
                      Parameter("dark_look", value=retry), Parameter("balance_look", value=retry)]  # fmt: skip
-        node = GestureNode(context=ctx, parameter_overrides=overrides)
+        node = GestureNode(context=ctx, parameter_overrides=[SKIN, *overrides])
         assert node.classifier.retry_skins == (RETRY_SKIN_FILTERS if retry else ())
         assert node.classifier.dark_look is retry and node.classifier.balance_look is retry
         assert node.classifier.relook_margin == relook and RELOOK_MARGIN == 0.0

@@ -31,7 +31,8 @@ def run_loop(ctx, ex, seconds: float, faults: dict[str, dict] | None = None):
         "game_driver": GameDriverNode(context=ctx, parameter_overrides=[*SIM, Parameter("seed", value=1)]),
         "tutor": TutorNode(context=ctx, parameter_overrides=[*SIM, Parameter("seed", value=2),
                                                              Parameter("delay_max", value=2.0)]),  # fmt: skip
-        "gesture": GestureNode(context=ctx, parameter_overrides=SIM, cli_args=remap("gesture")),
+        "gesture": GestureNode(context=ctx, parameter_overrides=[*SIM, Parameter("front_end", value="skin")],
+                               cli_args=remap("gesture")),
         "skin_reader": SkinReaderNode(context=ctx, parameter_overrides=SIM, cli_args=remap("skin_reader")),
         "learner": LearnerNode(context=ctx, parameter_overrides=[*SIM, Parameter("seed", value=3)]),
     }

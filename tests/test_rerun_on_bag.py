@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rosbags.typesys import Stores, get_typestore
 from rosutil import ros_context, spin_until
 from rps_perception.gesture_node import GestureNode
@@ -43,7 +44,8 @@ def test_fresh_perception_nodes_reproduce_the_recorded_moves_and_rewards(session
     assert recorded_moves and recorded_rewards
     inputs = plan(msgs, include=[topics.CAMERA_LEFT, topics.SKIN_LEFT_FOREARM, topics.SKIN_RIGHT_FOREARM])
     with ros_context() as (ctx, ex):
-        gesture, skin = GestureNode(context=ctx), SkinReaderNode(context=ctx)
+        gesture = GestureNode(context=ctx, parameter_overrides=[Parameter("front_end", value="skin")])
+        skin = SkinReaderNode(context=ctx)
         probe = Node("probe", context=ctx)
         moves, rewards = [], []
         probe.create_subscription(

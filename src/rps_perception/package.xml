@@ -3,7 +3,7 @@
 <package format="3">
   <name>rps_perception</name>
   <version>0.1.0</version>
-  <description>Seeing the tutor's hand: skin-colour filter, hand finder, features and an extreme learning machine (paper section II.D), and the gesture node.</description>
+  <description>Seeing the tutor's hand: MediaPipe's hand landmarks run by LiteRT, or the paper's skin-colour filter and hand finder (section II.D), read by an extreme learning machine; the gesture, camera and skin_reader nodes.</description>
   <maintainer email="rps@example.org">rps team</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
@@ -19,6 +19,7 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-ai-edge-litert-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>rps_session</test_depend>
   <export>

@@ -6,7 +6,9 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["models/*.npz", "models/*.json"]},
+    package_data={
+        package_name: ["models/*.npz", "models/*.json", "models/*.tflite", "models/MEDIAPIPE_LICENSE"],
+    },
     include_package_data=True,
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
@@ -16,7 +18,7 @@ setup(
     zip_safe=False,
     maintainer="rps team",
     maintainer_email="rps@example.org",
-    description="Skin-colour filter + extreme learning machine gesture recognition; gesture, camera and skin nodes.",
+    description="Gesture recognition (hand landmarks or skin colour, read by an ELM); gesture, camera, skin nodes.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

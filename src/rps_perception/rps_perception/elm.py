@@ -23,6 +23,8 @@ from __future__ import annotations
 import io
 import json
 import os
+import zipfile
+import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -338,7 +340,7 @@ def read_model_file(path: str | os.PathLike[str]) -> tuple[dict, dict[str, np.nd
             arrays = {k: data[k] for k in data.files if k != "header"}
     except FileNotFoundError:
         raise ModelFileError(f"{path}: no such model file") from None
-    except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error, json.JSONDecodeError) as exc:
         raise ModelFileError(f"{path}: not a readable rps ELM model ({exc})") from None
     if not isinstance(header, dict):
         raise ModelFileError(f"{path}: not a readable rps ELM model (header is not a mapping)")

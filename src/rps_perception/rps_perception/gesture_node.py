@@ -1,9 +1,12 @@
 """``ros2 run rps_perception gesture``: the tutor's move from the iCub's left eye camera.
 
-Subscribes to ``/icub/cam/left/image_raw`` (sensor-data QoS), classifies every frame (skin
-filter + ELM) and publishes one ``/rps/tutor_move`` per shown gesture once its class is
-stable; nothing while no hand is seen.  Bad frames are dropped with a rate-limited warning
-saying what was wrong, and counted on ``/diagnostics``; the node never dies of its input.
+Subscribes to ``/icub/cam/left/image_raw`` (sensor-data QoS), classifies every frame and
+publishes one ``/rps/tutor_move`` per shown gesture once its class is stable; nothing while no
+hand is seen.  ``front_end`` chooses the reader: ``landmarks`` (the default, for a real camera:
+MediaPipe's hand landmarks, tracked from frame to frame, read by an ELM) or ``skin`` (the
+paper's skin-colour filter + ELM, which reads the simulated tutor's rendered frames best).
+Bad frames are dropped with a rate-limited warning saying what was wrong, and counted on
+``/diagnostics``; the node never dies of its input.
 """
 
 from __future__ import annotations
@@ -40,6 +43,9 @@ from rps_perception.classifier import (
 )
 from rps_perception.dataset import fit_to_camera
 from rps_perception.elm import ModelFileError
+from rps_perception.landmark_classifier import MIN_MARGIN as LANDMARK_MIN_MARGIN
+from rps_perception.landmark_classifier import LandmarkClassifier
+from rps_perception.landmark_models import LandmarkModelError
 from rps_perception.overlay import annotated
 from rps_perception.stability import GestureDebouncer
 
@@ -49,7 +55,18 @@ class GestureNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("gesture", **kwargs)
-        model_path = declare(self, "model_path", "", "ELM model file; empty for the model shipped in the package")
+        front_end = declare(
+            self, "front_end", "landmarks",
+            "landmarks: hand landmarks + ELM (real cameras); skin: skin-colour filter + ELM (rendered frames)",
+            choices=("landmarks", "skin"),
+        )
+        model_path = declare(
+            self, "model_path", "", "ELM model file of the chosen front end; empty for the one shipped in the package"
+        )
+        landmark_margin = declare(
+            self, "landmark_min_margin", LANDMARK_MIN_MARGIN,
+            "landmarks: best-over-runner-up ELM margin at or below which a hand shows no move", lo=0.0, hi=2.0,
+        )
         stable = declare(self, "stable_frames", 4, "frames of one class in a row before it is published", lo=1, hi=60)
         release = declare(self, "release_frames", 3, "frames without a hand that end a showing", lo=1, hi=120)
         min_margin = declare(
@@ -96,12 +113,15 @@ class GestureNode(Node):
             self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
         )
         try:
-            self.classifier = GestureClassifier(
-                model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
-                relook_margin=relook, segments=segments, part_relook_margin=part_relook, dark_look=dark,
-                balance_look=balance,
-            )
-        except (ModelFileError, ValueError) as exc:
+            if front_end == "landmarks":  # frames of a camera come in order: follow the hand
+                self.classifier = LandmarkClassifier(model_path or None, min_margin=landmark_margin, track=True)
+            else:
+                self.classifier = GestureClassifier(
+                    model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
+                    relook_margin=relook, segments=segments, part_relook_margin=part_relook, dark_look=dark,
+                    balance_look=balance,
+                )
+        except (ModelFileError, LandmarkModelError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None
         self.debouncer = GestureDebouncer(stable, release)
         self.health = InputHealth(self, "rps_perception/gesture", "icub_left_eye")

@@ -1,5 +1,8 @@
 """``rps-train-elm``: train the gesture ELM from an image folder.
 
+``--front-end landmarks`` trains the landmark front end's ELM instead
+(:mod:`rps_perception.landmark_training`); the rest of this text is the skin front end's.
+
     rps-train-elm --data DIR [--data DIR2 ...] [--weights 1,10] --out MODEL [--groups shape+hog+inner]
                   [--hidden 2500,2500,2500] [--components 0,64,64] [--alpha 1e-2] [--balance 0.7]
                   [--separate-outputs] [--seed 0] [--holdout 0.2] [--cache FEATURES.npz]
@@ -114,7 +117,22 @@ def _folder_weights(text: str | None, n_folders: int) -> list[float]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    front = argparse.ArgumentParser(add_help=False)
+    front.add_argument("--front-end", choices=("skin", "landmarks"), default="skin")
+    chosen, rest = front.parse_known_args(sys.argv[1:] if argv is None else argv)
+    if chosen.front_end == "landmarks":
+        from rps_perception import landmark_training
+
+        return landmark_training.main(rest)
+    return train_skin(rest)
+
+
+def train_skin(argv: list[str]) -> int:
+    """The skin front end's training (the paper's section II.D)."""
     ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
+    ap.add_argument("--front-end", choices=("skin", "landmarks"), default="skin",
+                    help="skin: the skin filter + ELM committee (this help); landmarks: hand landmarks + ELM "
+                         "(rps-train-elm --front-end landmarks --help)")  # fmt: skip
     ap.add_argument("--data", required=True, type=Path, action="append",
                     help="image folder with rock/ paper/ scissors/ none/ (repeat it to train on several)")
     ap.add_argument("--weights", default=None,
