@@ -7,7 +7,6 @@ import cv2
 import numpy as np
 import pytest
 from rps_perception.camera_source import CaptureSource, open_source
-from rps_perception.classifier import GestureClassifier
 from rps_perception.collect import (
     CollectError,
     FrameWriter,
@@ -19,6 +18,7 @@ from rps_perception.collect import (
     record_segments,
 )
 from rps_perception.dataset import list_images, read_rgb
+from rps_perception.landmark_classifier import LandmarkClassifier
 
 from rps_perception import collect, collect_gestures
 
@@ -130,7 +130,7 @@ def test_a_video_is_labelled_by_its_time_ranges(tmp_path):
 
 def test_frames_of_a_real_hand_collected_from_a_video_are_read_by_the_classifier(tmp_path, capsys):
     hand = cv2.resize(read_rgb(PHOTOS / "paper" / "handSrc.jpg"), (320, 240))
-    nobody = cv2.resize(read_rgb(PHOTOS / "none" / "messi5.jpg"), (320, 240))
+    nobody = cv2.resize(read_rgb(PHOTOS / "none" / "230501201_1.jpg"), (320, 240))  # a portrait, no hand
     video = _video(tmp_path / "take.avi", [nobody] * 10 + [hand] * 12, fps=10)
     rc = collect_gestures.main(["--source", str(video), "--out", str(tmp_path / "mine"), "--prefix", "t",
                                 "--segments", "none=0-0.9,paper=1.1-2.2", "--every", "3"])  # fmt: skip
@@ -139,7 +139,7 @@ def test_frames_of_a_real_hand_collected_from_a_video_are_read_by_the_classifier
     assert "none: 3 of 3 read right" in out and "paper: 4 of 4 read right" in out
     items = list_images(tmp_path / "mine")
     assert sorted({c for _, c in items}) == ["none", "paper"] and len(items) == 3 + 4
-    clf = GestureClassifier()
+    clf = LandmarkClassifier()  # the front end the take was checked with
     assert [clf.classify(read_rgb(p)).label for p, _ in items] == [c for _, c in items]
 
 

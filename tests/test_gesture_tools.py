@@ -1,5 +1,6 @@
-"""rps-train-elm and rps-eval-gestures end to end on a small rendered folder and on photos of
-the kinds users bring (JPEG, other sizes, grey, 16-bit, an unreadable file)."""
+"""rps-train-elm and rps-eval-gestures of the skin front end end to end on a small rendered
+folder and on photos of the kinds users bring (JPEG, other sizes, grey, 16-bit, an unreadable
+file); the landmark front end's are in test_landmark_tools.py."""
 
 import json
 from pathlib import Path
@@ -14,6 +15,11 @@ from rps_tutor_sim.render_hands import render_dataset
 from rps_perception import eval_gestures, train_elm
 
 PHOTOS = Path(__file__).parent / "data" / "real_photos"
+
+
+def eval_skin(argv: list[str]) -> int:
+    """rps-eval-gestures of the skin front end (what this file's models are; landmarks is the default)."""
+    return eval_gestures.main(["--front-end", "skin", *argv])
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +44,7 @@ def test_train_then_evaluate_a_folder(rendered, tmp_path, capsys):
 
     sheet = tmp_path / "errors.png"
     argv = ["--data", str(rendered), "--model", str(out), "--json", "--errors", str(sheet)]
-    assert eval_gestures.main(argv) == 0
+    assert eval_skin(argv) == 0
     res = json.loads(capsys.readouterr().out)
     assert set(res) >= {"accuracy", "per_class", "confusion", "ms_per_frame"}
     assert res["n"] == 160 and np.array(res["confusion"]).sum() == 160
@@ -116,7 +122,7 @@ def test_evaluate_photos_of_any_format_and_size(rendered, tmp_path, capsys):
     cv2.imwrite(str(folder / "c.png"), cv2.cvtColor(imgs[2], cv2.COLOR_BGR2GRAY))
     cv2.imwrite(str(folder / "d.png"), imgs[3].astype(np.uint16) * 257)
     (folder / "e.jpg").write_bytes(b"\xff\xd8 not really a jpeg")
-    assert eval_gestures.main(["--data", str(tmp_path / "photos"), "--json"]) == 0
+    assert eval_skin(["--data", str(tmp_path / "photos"), "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["n"] == 4 and res["unreadable"] == 1 and res["classes"] == ["paper"]
 
@@ -124,7 +130,7 @@ def test_evaluate_photos_of_any_format_and_size(rendered, tmp_path, capsys):
 def test_the_hand_over_none_margin_moves_frames_between_none_and_the_hands(rendered, capsys):
     counts = {}
     for margin in ("-5", "-0.1", "5"):
-        assert eval_gestures.main(["--data", str(rendered), "--json", "--min-margin", margin]) == 0
+        assert eval_skin(["--data", str(rendered), "--json", "--min-margin", margin]) == 0
         conf = np.array(json.loads(capsys.readouterr().out)["confusion"])
         counts[margin] = conf[:, 3].sum()  # frames read as none
     # a margin no score reaches calls every frame none; one every candidate beats leaves only
@@ -136,7 +142,7 @@ def test_the_hand_over_none_margin_moves_frames_between_none_and_the_hands(rende
 def test_retries_only_turn_frames_read_as_none_into_hands(rendered, capsys):
     conf = {}
     for flag in ([], ["--no-retry"]):  # no second look at a weak colour part: that may change a hand
-        assert eval_gestures.main(["--data", str(rendered), "--json", "--part-relook-margin", "0", *flag]) == 0
+        assert eval_skin(["--data", str(rendered), "--json", "--part-relook-margin", "0", *flag]) == 0
         conf[bool(flag)] = np.array(json.loads(capsys.readouterr().out)["confusion"])
     one, retried = conf[True], conf[False]
     assert (retried[:, :3] >= one[:, :3]).all()  # a hand read on the first look stays that hand
@@ -154,7 +160,7 @@ def test_frames_are_classified_on_one_blas_thread_and_the_limit_is_lifted_after(
     real = eval_gestures.evaluate_folder
     monkeypatch.setattr(eval_gestures, "evaluate_folder", lambda *a: seen.append(blas_threads()) or real(*a))
     before = blas_threads()
-    assert eval_gestures.main(["--data", str(rendered), "--json"]) == 0
+    assert eval_skin(["--data", str(rendered), "--json"]) == 0
     assert seen == [{1}] and blas_threads() == before
     assert json.loads(capsys.readouterr().out)["n"] == 160
 
@@ -163,7 +169,7 @@ def test_a_model_of_another_feature_version_is_refused_clearly(rendered, tmp_pat
     rng = np.random.default_rng(0)
     old = ExtremeLearningMachine(20).fit(rng.normal(size=(40, 10)), rng.choice(["rock", "none"], 40))
     path = old.save(tmp_path / "old.npz")
-    assert eval_gestures.main(["--data", str(rendered), "--model", str(path)]) == 2
+    assert eval_skin(["--data", str(rendered), "--model", str(path)]) == 2
     err = capsys.readouterr().err
     assert "expects 10 features" in err and "retrain" in err
 
@@ -220,7 +226,7 @@ def test_heic_phone_photos_are_read_upright_and_scored(tmp_path, capsys):
     Image.open(real).save(folder / "hand.HEIC", quality=90)
     (folder / "broken.heif").write_bytes(b"not a heif file")
     assert [p.name for p, _ in list_images(tmp_path / "photos")] == ["broken.heif", "hand.HEIC"]
-    assert eval_gestures.main(["--data", str(tmp_path / "photos"), "--json"]) == 0
+    assert eval_skin(["--data", str(tmp_path / "photos"), "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["n"] == 1 and res["unreadable"] == 1 and res["accuracy"] == 1.0
 
@@ -359,7 +365,7 @@ def test_hands_only_reads_every_frame_of_a_hand_as_its_clearest_hand(rendered, t
         (hands / c).symlink_to(rendered / c, target_is_directory=True)
     res = {}
     for flag in ([], ["--hands-only"]):
-        assert eval_gestures.main(["--data", str(hands), "--json", *flag]) == 0
+        assert eval_skin(["--data", str(hands), "--json", *flag]) == 0
         res[bool(flag)] = json.loads(capsys.readouterr().out)
     free, forced = res[False], res[True]
     assert forced["hands_only"] and not free["hands_only"] and forced["n"] == free["n"] == 120
@@ -369,7 +375,7 @@ def test_hands_only_reads_every_frame_of_a_hand_as_its_clearest_hand(rendered, t
     assert (conf_forced[:, :3] >= conf_free[:, :3]).all() and forced["accuracy"] > free["accuracy"]
     missed = conf_forced[:, 3].sum() if forced["predicted_classes"][-1:] == ["none"] else 0
     assert missed < conf_free[:, 3].sum()  # none is left only to frames without any candidate
-    assert eval_gestures.main(["--data", str(rendered), "--hands-only"]) == 2  # none/ has images
+    assert eval_skin(["--data", str(rendered), "--hands-only"]) == 2  # none/ has images
     assert "--hands-only" in capsys.readouterr().err
 
 
@@ -378,12 +384,12 @@ def test_against_reads_every_image_with_a_second_model_and_tests_the_difference(
     argv = ["--data", str(rendered), "--out", str(small), "--hidden", "200,100,100", "--quiet", "--workers", "1"]
     assert train_elm.main(argv) == 0
     capsys.readouterr()
-    assert eval_gestures.main(["--data", str(rendered), "--json", "--against", "shipped"]) == 0
+    assert eval_skin(["--data", str(rendered), "--json", "--against", "shipped"]) == 0
     same = json.loads(capsys.readouterr().out)
     assert same["against"]["accuracy"] == same["accuracy"] and same["against"]["confusion"] == same["confusion"]
     assert (same["against"]["gains"], same["against"]["losses"], same["against"]["p_value"]) == (0, 0, 1.0)
 
-    assert eval_gestures.main(["--data", str(rendered), "--json", "--model", str(small), "--against", "shipped"]) == 0
+    assert eval_skin(["--data", str(rendered), "--json", "--model", str(small), "--against", "shipped"]) == 0
     res = json.loads(capsys.readouterr().out)
     other, n = res["against"], res["n"]
     assert other["n"] == n == 160 and other["accuracy"] == same["accuracy"]  # the shipped model's own reading
@@ -391,9 +397,9 @@ def test_against_reads_every_image_with_a_second_model_and_tests_the_difference(
     assert res["accuracy"] - other["accuracy"] == pytest.approx((other["gains"] - other["losses"]) / n)
     assert 0.0 < other["p_value"] <= 1.0
 
-    assert eval_gestures.main(["--data", str(rendered), "--model", str(small), "--against", "shipped"]) == 0
+    assert eval_skin(["--data", str(rendered), "--model", str(small), "--against", "shipped"]) == 0
     line = capsys.readouterr().out.strip().splitlines()[-1]
     assert line.startswith("against shipped: accuracy") and f"{other['gains']} images only this model" in line
     assert "McNemar p = " in line
-    assert eval_gestures.main(["--data", str(rendered), "--against", str(tmp_path / "missing.npz")]) == 2
+    assert eval_skin(["--data", str(rendered), "--against", str(tmp_path / "missing.npz")]) == 2
     assert "missing.npz" in capsys.readouterr().err

@@ -11,12 +11,12 @@ on a terminal), counted down, and ``--frames`` frames are kept, one in every ``-
 (a video file or a recorded session's bag, and ``--segments``, seconds from the first frame):
 the frames shown within each class's time ranges are kept.
 Frames are written as 320x240 PNGs to ``DIR/<class>/<prefix>_<n>.png``; a second take adds to
-the first.  At the end the shipped model reads the take's frames and says how many of each class
-it reads right (``--model``: another model; ``--no-check``: not).  Then see why, and train a
-model that has seen your hand:
+the first.  At the end the shipped model of ``--front-end`` (landmarks, the default, or skin)
+reads the take's frames and says how many of each class it reads right (``--model``: another
+model; ``--no-check``: not).  Then see why, and train a model that has seen your hand:
 
     rps-eval-gestures --data DIR --errors errors.png
-    rps-train-elm --data RENDERED --data DIR --out my_model.npz
+    rps-train-elm --front-end landmarks --data DIR --beside-shipped --out my_model.npz
     ros2 run rps_perception gesture --ros-args -p model_path:=my_model.npz
 """
 
@@ -47,6 +47,8 @@ from rps_perception.collect import (
     record_segments,
 )
 from rps_perception.elm import ModelFileError
+from rps_perception.landmark_classifier import LandmarkClassifier
+from rps_perception.landmark_models import LandmarkModelError
 
 COUNTDOWN_S = 3.0  # seconds between "show ROCK" and the first frame kept: time to raise the hand
 TOPIC_PREFIX = "topic"  # --source topic (the eye camera's ROS topic) or topic:/a/topic
@@ -112,7 +114,7 @@ class _Progress:
         print(f"\r  {label}: {kept}" + (f"/{wanted}" if wanted else "") + " frames", end=end, flush=True)
 
 
-def _report(take: Take, clf: GestureClassifier | None, model: str | None) -> None:
+def _report(take: Take, clf, model: str | None, front_end: str) -> None:
     print()
     for label, n in take.kept.items():
         print(f"{label}: {n} frames in {take.out / label}")
@@ -125,8 +127,13 @@ def _report(take: Take, clf: GestureClassifier | None, model: str | None) -> Non
         for line in check_lines(checked):
             print("  " + line)
     print(f"{take.total} frames written. Next:")
-    print(f"  rps-eval-gestures --data {take.out} --errors errors.png  # how the shipped model reads them")
-    print(f"  rps-train-elm --data RENDERED --data {take.out} --out my_model.npz  # a model that has seen them")
+    print(f"  rps-eval-gestures --front-end {front_end} --data {take.out} --errors errors.png"
+          "  # how the shipped model reads them")  # fmt: skip
+    if front_end == "landmarks":
+        print(f"  rps-train-elm --front-end landmarks --data {take.out} --beside-shipped --out my_model.npz"
+              "  # a model that has seen them")  # fmt: skip
+    else:
+        print(f"  rps-train-elm --data RENDERED --data {take.out} --out my_model.npz  # a model that has seen them")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -153,8 +160,10 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"the image topic of a session bag given as --source (default {topics.CAMERA_LEFT})")
     ap.add_argument("--no-check", action="store_true",
                     help="do not read the take's frames with the model afterwards (how well it knows your hand)")
+    ap.add_argument("--front-end", choices=("landmarks", "skin"), default="landmarks",
+                    help="the reader the take is checked with afterwards (default landmarks, as for a camera)")
     ap.add_argument("--model", default=None,
-                    help="model the frames are read with afterwards (default: the shipped one)")
+                    help="model the frames are read with afterwards (default: the front end's shipped one)")
     ap.add_argument("--prefix", default=None,
                     help="file name stem of this take's frames (default take-<date>-<time>)")
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -167,10 +176,11 @@ def main(argv: list[str] | None = None) -> int:
         classes = parse_classes(args.classes)
         if args.countdown < 0:
             raise CollectError(f"--countdown must be >= 0, got {args.countdown}")
-        clf = None if args.no_check else GestureClassifier(args.model)  # loaded first: a bad model
-        #   file stops the take before anyone shows a hand
+        clf = None  # loaded first: a bad model file stops the take before anyone shows a hand
+        if not args.no_check:
+            clf = (LandmarkClassifier(args.model) if args.front_end == "landmarks" else GestureClassifier(args.model))
         source = open_frames(args.source, ros_args, args.bag_topic)
-    except (CollectError, SourceError, ModelFileError, OSError) as exc:
+    except (CollectError, SourceError, ModelFileError, LandmarkModelError, OSError) as exc:
         print(f"rps-collect-gestures: {exc}", file=sys.stderr)
         return 2
     try:
@@ -205,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     finally:
         source.close()
-    _report(take, clf, args.model)
+    _report(take, clf, args.model, args.front_end)
     return 1 if take.stopped else 0
 
 

@@ -1,8 +1,13 @@
 """``rps-eval-gestures``: accuracy of a gesture model on an image folder.
 
-    rps-eval-gestures --data DIR [--model MODEL] [--min-margin M] [--no-retry] [--no-segments]
-                      [--no-dark-look] [--no-balance-look] [--relook-margin R] [--part-relook-margin P]
+    rps-eval-gestures --data DIR [--front-end landmarks|skin] [--model MODEL] [--min-margin M]
+                      [--no-retry] [--no-segments] [--no-dark-look] [--no-balance-look]
+                      [--relook-margin R] [--part-relook-margin P]
                       [--hands-only] [--against MODEL] [--json] [--errors PNG]
+
+``--front-end`` picks the reader: ``landmarks`` (the default, as for a real camera: each image
+read as a photo on its own) or ``skin`` (the paper's skin filter + ELM, the simulated session's);
+the options about looks and margins of the skin filter are the skin front end's only.
 
 Images of any size and usual format are fitted to the camera's 320x240 without distortion.
 Prints accuracy, per-class recall, the confusion matrix (rows true, columns predicted, in the
@@ -51,6 +56,9 @@ from rps_perception.classifier import (
 )
 from rps_perception.dataset import CLASSES, DatasetError, fit_to_camera, list_images, read_rgb
 from rps_perception.elm import ModelFileError
+from rps_perception.landmark_classifier import MIN_MARGIN as LANDMARK_MIN_MARGIN
+from rps_perception.landmark_classifier import LandmarkClassifier
+from rps_perception.landmark_models import LandmarkModelError
 from rps_perception.paired import paired_p_value
 from rps_perception.train_elm import format_confusion
 
@@ -143,9 +151,12 @@ def error_sheet(errors: list, path: Path, columns: int = 8) -> Path:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-eval-gestures", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
-    ap.add_argument("--model", type=Path, default=None, help="model file (default: the one shipped)")
-    ap.add_argument("--min-margin", type=float, default=MIN_MARGIN,
-                    help=f"hand-over-none margin a frame must beat to show a hand (default {MIN_MARGIN})")  # fmt: skip
+    ap.add_argument("--front-end", choices=("landmarks", "skin"), default="landmarks",
+                    help="landmarks: hand landmarks + ELM (default); skin: skin-colour filter + ELM")  # fmt: skip
+    ap.add_argument("--model", type=Path, default=None, help="model file of the front end (default: the one shipped)")
+    ap.add_argument("--min-margin", type=float, default=None,
+                    help=f"margin a frame's best class must beat to show a hand (default: skin {MIN_MARGIN}, "
+                         f"landmarks {LANDMARK_MIN_MARGIN})")  # fmt: skip
     ap.add_argument("--no-retry", action="store_true",
                     help="one look per frame, none through the retry skin boxes (faster, less accurate)")  # fmt: skip
     ap.add_argument("--no-segments", action="store_true",
@@ -169,22 +180,36 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
     ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
+    skin_only = [flag for flag, given in (("--no-retry", args.no_retry), ("--no-segments", args.no_segments),
+                 ("--no-dark-look", args.no_dark_look), ("--no-balance-look", args.no_balance_look),
+                 ("--relook-margin", args.relook_margin != RELOOK_MARGIN),
+                 ("--part-relook-margin", args.part_relook_margin != PART_RELOOK_MARGIN)) if given]  # fmt: skip
+    if args.front_end == "landmarks" and skin_only:
+        ap.error(f"{', '.join(skin_only)}: options of the skin front end (add --front-end skin)")
     errors: list | None = [] if args.errors else None
     try:
-        retries = () if args.no_retry else RETRY_SKIN_FILTERS
-        settings = dict(min_margin=args.min_margin, retry_skins=retries, relook_margin=args.relook_margin,
-                        segments=not (args.no_retry or args.no_segments), part_relook_margin=args.part_relook_margin,
-                        dark_look=not (args.no_retry or args.no_dark_look),
-                        balance_look=not (args.no_retry or args.no_balance_look))  # fmt: skip
-        clf = GestureClassifier(args.model, **settings)
+        if args.front_end == "landmarks":
+            margin = LANDMARK_MIN_MARGIN if args.min_margin is None else args.min_margin
+            make = lambda model: LandmarkClassifier(model, min_margin=margin)  # noqa: E731
+        else:
+            retries = () if args.no_retry else RETRY_SKIN_FILTERS
+            settings = dict(min_margin=MIN_MARGIN if args.min_margin is None else args.min_margin,
+                            retry_skins=retries, relook_margin=args.relook_margin,
+                            segments=not (args.no_retry or args.no_segments),
+                            part_relook_margin=args.part_relook_margin,
+                            dark_look=not (args.no_retry or args.no_dark_look),
+                            balance_look=not (args.no_retry or args.no_balance_look))  # fmt: skip
+            make = lambda model: GestureClassifier(model, **settings)  # noqa: E731
+        clf = make(args.model)
         against = None
         if args.against is not None:
-            against = GestureClassifier(None if args.against == "shipped" else Path(args.against), **settings)
+            against = make(None if args.against == "shipped" else Path(args.against))
         with limit_blas_threads():  # as the gesture node runs (classifier.FRAME_BLAS_THREADS)
             result = evaluate_folder(clf, args.data, errors, args.hands_only, against)
+        result["front_end"] = args.front_end
         if args.errors:
             error_sheet(errors, args.errors)
-    except (DatasetError, ModelFileError, OSError) as exc:
+    except (DatasetError, ModelFileError, LandmarkModelError, OSError) as exc:
         print(f"rps-eval-gestures: {exc}", file=sys.stderr)
         return 2
     if args.json:

@@ -129,6 +129,10 @@ class HandLandmarker:
         self.max_hands = max_hands
         self._tracked: HandRegion | None = None
         self.palm_runs = 0  # how often the palm detector ran (the cost tracking saves)
+        # one run of each on a blank frame now: an interpreter's first run prepares its kernels
+        # (tens of ms), which would otherwise fall on the first frame a person shows
+        self.landmarks(np.zeros((LANDMARK_INPUT, LANDMARK_INPUT, 3), np.uint8), HandRegion(112, 112, 224, 0))
+        detect_palms(self.palm_model, np.zeros((LANDMARK_INPUT, LANDMARK_INPUT, 3), np.uint8), 1.0)
 
     def reset(self) -> None:
         """Forget the tracked hand (the next :meth:`track` detects palms again)."""
