@@ -79,7 +79,7 @@ def crop_region(rgb: np.ndarray, region: HandRegion, size: int = LANDMARK_INPUT)
 def project_landmarks(raw: np.ndarray, region: HandRegion, size: int = LANDMARK_INPUT) -> np.ndarray:
     """TensorsToLandmarksCalculator + LandmarkProjectionCalculator: the model's 63 values (x, y, z
     in crop pixels) as (21, 3) frame pixels; z scaled as x and y are."""
-    pts = raw.reshape(21, 3).astype(np.float64)
+    pts = np.asarray(raw, dtype=np.float64).reshape(21, 3)
     m = region_matrix(region, size)
     xy = pts[:, :2] @ m[:, :2].T + m[:, 2]
     z = pts[:, 2] * (region.size / size)

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from rps_perception.classifier import GestureResult
-from rps_perception.elm import ExtremeLearningMachine, ModelFileError
+from rps_perception.elm import MODEL_FORMAT, ExtremeLearningMachine, ModelFileError, read_model_file
 from rps_perception.hand_kinematics import MOVES, NONE, sample_poses
 from rps_perception.hand_landmarker import Hand, HandLandmarker
 from rps_perception.landmark_features import N_FEATURES, features_of, landmark_features
@@ -56,7 +56,11 @@ def load_landmark_model(path: str | Path | None = None) -> ExtremeLearningMachin
     """The landmark ELM at ``path`` (None: the shipped one); ModelFileError for a file that is not
     one (a skin front-end model included: the message says which front end it is for)."""
     path = Path(path) if path is not None else default_landmark_model_path()
-    model = ExtremeLearningMachine.load(path)
+    header, arrays = read_model_file(path)
+    if header.get("format") != MODEL_FORMAT:  # the skin front end's committee, or not ours at all
+        owner = "a model of the 'skin' front end" if "committee" in str(header.get("format")) else "not an rps ELM"
+        raise ModelFileError(f"{path}: {owner}, not of {FRONT_END!r}")
+    model = ExtremeLearningMachine.from_state(header, arrays, str(path))
     front_end = model.meta.get("front_end", "skin")
     if front_end != FRONT_END:
         raise ModelFileError(f"{path}: a model of the {front_end!r} front end, not of {FRONT_END!r}")
