@@ -6,7 +6,7 @@
 Every look of every frame is made and each candidate scored as the classifier scores it; with
 the true hand's mask (the renderer's, or ``DIR/masks/<class>/<stem>.png`` from
 ``rps-render-hands --masks``) each misread frame is put down to one cause
-(``rps_perception.look_bounds``): no candidate holds the hand (IoU under 0.5), candidates hold it
+(``bench/looks/bounds.py``): no candidate holds the hand (IoU under 0.5), candidates hold it
 but none reads its class, one reads it right but another answer is chosen, or a hand is read
 where there is none.  Prints the accuracy, the two upper bounds (every hand a candidate holds
 read right; every hand a candidate reads right chosen) and the misread frames by cause.  A
@@ -27,9 +27,9 @@ import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from gesture_speed import add_frame_source_args  # noqa: E402
+from looks.bounds import bound_of, summarise  # noqa: E402
 from rps_perception.classifier import NONE, GestureClassifier, limit_blas_threads  # noqa: E402
 from rps_perception.dataset import DatasetError, fit_to_camera, list_images, read_hand_mask, read_rgb  # noqa: E402
-from rps_perception.look_bounds import bound_of, summarise  # noqa: E402
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 

@@ -3,7 +3,7 @@
     .venv/bin/python bench/look_replay.py [--n 2000] [--seed 2] [--data DIR] [--every K]
                                           [--without "retry 2,segments"] [--figure PNG] [--json]
 
-Each frame's every look is made once, with its answer and time (``rps_perception.look_replay``);
+Each frame's every look is made once, with its answer and time (``bench/looks/replay.py``);
 the classifier's choice is then replayed with each later look left out in turn, and with all of
 them (one look), and with any ``--without`` set.  Prints one line per policy: accuracy, ms per
 frame (the looks it made), looks per frame, and the frames it alone reads right or wrong against
@@ -30,8 +30,8 @@ import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from gesture_speed import add_frame_source_args, held_out  # noqa: E402
+from looks.replay import by_class, compare, look_names, record, replay  # noqa: E402
 from rps_perception.classifier import GestureClassifier, limit_blas_threads  # noqa: E402
-from rps_perception.look_replay import by_class, compare, look_names, record, replay  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 

@@ -11,3 +11,6 @@ if _share.is_dir():  # ROS from the ros-jazzy-* wheels: the venv is an ament pre
         os.environ["AMENT_PREFIX_PATH"] = os.pathsep.join([sys.prefix, *paths])
 # tests never talk to other machines or sessions; each test's nodes share one context
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
+# the benchmarks' research code (bench/looks: what the skin front end's looks add and what
+# limits them) is tested too, though no package ships it
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))

@@ -1,4 +1,4 @@
-"""What limits a frame's answer (rps_perception.look_bounds, bench/look_bounds.py): the regions, the
+"""What limits a frame's answer (bench/looks/bounds.py, bench/look_bounds.py): the regions, the
 reading of the hand's candidates, the choice among them, or a hand read where there is none."""
 
 import json
@@ -8,8 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rps_perception.classifier import GestureClassifier
-from rps_perception.look_bounds import (
+from looks.bounds import (
     CAUSES,
     CHOICE,
     FALSE_HAND,
@@ -20,6 +19,7 @@ from rps_perception.look_bounds import (
     bound_of,
     summarise,
 )
+from rps_perception.classifier import GestureClassifier
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 from rps_tutor_sim.render_hands import render_dataset
 

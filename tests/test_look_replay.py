@@ -1,12 +1,12 @@
-"""Every look made once and the classifier's choice replayed over them (rps_perception.look_replay):
+"""Every look made once and the classifier's choice replayed over them (bench/looks/replay.py):
 the replay must give what the classifier itself gives, with all looks and with some left out."""
 
 import math
 
 import numpy as np
 import pytest
+from looks.replay import by_class, compare, look_names, record, replay
 from rps_perception.classifier import GestureClassifier
-from rps_perception.look_replay import by_class, compare, look_names, record, replay
 from rps_perception.paired import paired_p_value
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 

@@ -82,7 +82,7 @@ SPLIT_SKIP_MARGIN = 1.0  # a region that is a hand by this margin is not split b
 #   part scored; at 0.8, 33 % of frames skip the split (2.9 candidates described per frame
 #   instead of 3.6); after the class weights went to 0.7, 0.8 again lost nothing there (0.8985)
 #   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
-#   model's calibration, so check it after retraining: python -m rps_perception.thresholds
+#   model's calibration, so check it after retraining: python bench/thresholds.py
 #   (the retrain of session 12, 2026-12-17, on 5715 unseen seed-1 frames with the screen at -1.0:
 #   0.9522 / 0.9528 / 0.9531 / 0.9542 at 0.4 / 0.6 / 0.8 / 1.0, every candidate described 0.9540;
 #   1.3: 0.9533.  With the retries on 2000 frames each of seeds 2, 3, 4 and unseen seed 1,
@@ -99,7 +99,7 @@ SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" a
 #   (training.NONE_SHARE): 0.9452 at -1.0, 0.9459 at -1.5, 0.9463 at -2.0 (13 %); kept at -1.0 for
 #   the speed.  (With the first three-member model, -1.5 was the lossless one: 0.8915 against 0.89
 #   at -1.0.)  Re-check after a retrain, with SPLIT_SKIP_MARGIN:
-#   python -m rps_perception.thresholds --data DIR
+#   python bench/thresholds.py --data DIR
 
 OTHER_PALM_SKIP_MARGIN = 1.5  # a candidate that is a hand by more than this (its best hand score over
 #   its none score) is not read about its other palm (Candidate.other_palm): it is clear enough

@@ -18,7 +18,6 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-
 from rps_perception.classifier import NONE, GestureClassifier, GestureResult
 from rps_perception.paired import paired_p_value
 

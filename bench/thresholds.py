@@ -7,7 +7,7 @@ moves with the model's calibration.  This scores every candidate of every frame 
 replays :meth:`GestureClassifier.classify`'s decisions (its retries through the other skin boxes
 included) for a grid of both thresholds:
 
-    .venv/bin/python -m rps_perception.thresholds --data DIR [--model MODEL] [--every N]
+    .venv/bin/python bench/thresholds.py --data DIR [--model MODEL] [--every N]
 
 Use frames the model never saw (e.g. ``rps-render-hands --seed 1 --start 40000``).  A setting
 is safe when its accuracy equals the last row's, which scores and describes every candidate.
@@ -22,10 +22,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from rps_perception import classifier as clf_module
 from rps_perception.classifier import NONE, GestureClassifier
 from rps_perception.dataset import DatasetError, fit_to_camera, list_images, read_rgb
+
+from rps_perception import classifier as clf_module
 
 
 @dataclass

@@ -26,10 +26,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-
 from rps_perception.classifier import NONE, GestureClassifier
-from rps_perception.look_replay import unforced
 from rps_perception.training import MASK_HAND_IOU, candidate_ious
+
+from looks.replay import unforced
 
 MATCH_IOU = MASK_HAND_IOU  # a candidate holds the hand when it overlaps it by this much: the
 #   overlap at which training takes a candidate as the hand's example
@@ -73,7 +73,7 @@ def bound_of(clf: GestureClassifier, rgb: np.ndarray, truth: str, hand: np.ndarr
     """``rgb``'s answer, and over every look the candidates' overlap with ``hand`` (a boolean mask
     of the frame's size; needed unless ``truth`` is none) and what they read.  Each look is scored
     once: the answer is :meth:`GestureClassifier.choose` over the looks' answers, which is what
-    ``classify`` answers (``rps_perception.look_replay`` checks that on every frame)."""
+    ``classify`` answers (``bench/looks/replay.py`` checks that on every frame)."""
     if truth != NONE and (hand is None or hand.shape != rgb.shape[:2]):
         raise ValueError(f"a {truth} frame needs its hand mask of shape {rgb.shape[:2]}, got "
                          f"{None if hand is None else hand.shape}")  # fmt: skip
