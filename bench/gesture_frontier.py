@@ -29,7 +29,7 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-from gesture_speed import held_out  # noqa: E402
+from frames import held_out  # noqa: E402
 from rps_perception.classifier import GestureClassifier  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,181 +1,151 @@
-"""Gesture recognition: speed and accuracy of ours (skin filter + ELM) and of MediaPipe Hands.
+"""Gesture readers side by side: both front ends and MediaPipe Hands, on photos and on video.
 
-    .venv/bin/python bench/gesture_speed.py [--n 2000] [--seed 2] [--data DIR] [--train-n 5000]
+    .venv/bin/python bench/gesture_speed.py [--data DIR ...] [--n 2000] [--seed 2] [--clips]
+                                            [--no-peer] [--json FILE]
 
-Held-out frames: ``--n`` freshly rendered 320x240 scenes (seed ``--seed``, never used for the
-shipped model), or an image folder ``--data`` (e.g. your own photos), fitted to 320x240.
-Prints, on one core: ms per frame for filter + features + ELM and the accuracy of the shipped
-model, of the same without its second look at weak colour parts (``part_relook_margin``), without
-its look at the graph segments of the skin mask, without its look at a dark frame brightened
-(``dark_look``), without its last look (a frame with a colour cast white-balanced,
-``balance_look``), with one look per frame (none of those) and with a second look at weak hands
-(``relook_margin``);
-the time to train an ELM on ``--train-n`` rendered images (feature extraction on all cores, and on
-one); and, when bench/peers/setup_mediapipe.sh has been run,
-MediaPipe Hands with a finger-counting rule on the same frames.
+Frame sets: every ``--data`` folder (default: tests/data/real_photos, the real photos in the
+repository; add your own, e.g. the MediaPipe gesture photos) fitted to the camera's 320x240, and
+``--n`` freshly rendered frames of the simulated tutor (seed ``--seed``, never trained on; 0: none).
+Readers, each on one thread, in one run: the landmark front end (hand landmarks + ELM), the skin
+front end (skin filter + ELM, the paper's), and MediaPipe Hands 0.10.21 (legacy solution, full
+models) with a finger rule, when bench/peers/setup_mediapipe.sh has been run.
+
+Photos: each frame read on its own (the landmark front end and MediaPipe detect a palm in every
+frame).  Video (``--clips``, on for the photo folders): each photo held CLIP_FRAMES frames while
+it drifts (frames.clips), read in order with tracking; a stand-in for a webcam clip, labelled as
+such.  Printed per set and reader: accuracy, per-class recall, ms a frame (mean of every frame
+timed, and the median); for the landmark front end and MediaPipe, how well their landmarks agree
+(mean point distance in % of the hand's size, the diagonal of MediaPipe's points' box, and the
+share of frames where both or neither find a hand); and the teaching time: landmarks of 160
+rendered frames (40 a class) and the ELM fit on them.
 """
 
 from __future__ import annotations
 
 import os
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, as the target says
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, as the targets say
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import json  # noqa: E402
-import subprocess  # noqa: E402
 import sys  # noqa: E402
-import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
-from rps_perception.classifier import GestureClassifier  # noqa: E402
-from rps_perception.dataset import CLASSES, fit_to_camera, list_images, read_rgb  # noqa: E402
-from rps_tutor_sim.hand_renderer import render_scene, scene_rng  # noqa: E402
-from rps_tutor_sim.render_hands import render_dataset  # noqa: E402
+from frames import REAL_PHOTOS, clips, folder_frames, mediapipe_peer, rendered_frames, score  # noqa: E402
+from rps_perception.classifier import GestureClassifier, limit_blas_threads  # noqa: E402
+from rps_perception.landmark_classifier import LandmarkClassifier, train_landmark_model  # noqa: E402
 
-from rps_perception import training  # noqa: E402
-
-BENCH_RELOOK = 1.2  # the relook margin timed beside the default: the knee of accuracy against looks
-#   (docs/perception.md, "an option for accuracy over speed")
-
-HERE = Path(__file__).resolve().parent
-PEER_PY = HERE / "peers" / ".venv-mediapipe" / "bin" / "python"
+WARM_UP = 5  # frames each reader reads before the timed pass
+TEACH_PER_CLASS = 40  # frames a class in the teaching measurement (rps-collect-gestures' default)
 
 
-def mediapipe_labels(frames: np.ndarray) -> tuple[list[str], float] | str:
-    """The MediaPipe peer's answers and ms per frame for ``frames`` (N, 240, 320, 3) uint8 rgb, one
-    thread, in its own venv; or a line saying why it did not run."""
-    if not PEER_PY.exists():
-        return f"MediaPipe peer not set up ({PEER_PY} missing): bash bench/peers/setup_mediapipe.sh"
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "frames.npy"
-        np.save(path, frames)
-        env = {**os.environ, "OMP_NUM_THREADS": "1"}
-        out = subprocess.run([str(PEER_PY), str(HERE / "peers" / "mediapipe_peer.py"), str(path)],
-                             capture_output=True, text=True, env=env, check=False)  # fmt: skip
-    if out.returncode != 0:
-        return f"MediaPipe peer failed: {out.stderr.strip().splitlines()[-1] if out.stderr else out.returncode}"
-    res = json.loads(out.stdout.strip().splitlines()[-1])
-    return res["labels"], float(res["ms_per_frame"])
+def read_all(reader, frames: np.ndarray) -> tuple[list, np.ndarray]:
+    """Every frame's answer and its time in ms, after WARM_UP frames read untimed (first calls
+    compile and fill caches; a tracker is reset after them)."""
+    for f in frames[:WARM_UP]:
+        reader.classify(f)
+    if hasattr(reader, "reset"):
+        reader.reset()
+    answers, times = [], []
+    for f in frames:
+        t0 = time.perf_counter()
+        answers.append(reader.classify(f))
+        times.append(time.perf_counter() - t0)
+    return answers, np.array(times) * 1e3
 
 
-def add_frame_source_args(ap: argparse.ArgumentParser, data_help: str = "an image folder instead") -> None:
-    """The options that choose the frames a look bench reads: rendered (--n, --seed) or --data,
-    thinned by --every."""
-    ap.add_argument("--n", type=int, default=2000, help="rendered frames (without --data)")
-    ap.add_argument("--seed", type=int, default=2, help="their seed (without --data)")
-    ap.add_argument("--data", type=Path, default=None, help=data_help)
-    ap.add_argument("--every", type=int, default=1, help="take every K-th frame")
+def agreement(ours: list, peer: list) -> dict:
+    """Landmark agreement of ours with MediaPipe's: mean point distance in % of the hand's size
+    (the diagonal of MediaPipe's points' box) where both find a hand, and the share of frames
+    where both or neither do."""
+    errors, same = [], 0
+    for result, theirs in zip(ours, peer, strict=True):
+        mine = None if result.hand is None else result.hand.points[:, :2]
+        same += (mine is None) == (theirs is None)
+        if mine is not None and theirs is not None:
+            theirs = np.asarray(theirs)
+            size = np.linalg.norm(theirs.max(0) - theirs.min(0))
+            errors.append(100 * np.linalg.norm(mine - theirs, axis=1).mean() / max(size, 1e-9))
+    return {"point_error_pct": float(np.mean(errors)) if errors else float("nan"), "both_found": len(errors),
+            "detection_agreement": same / max(len(ours), 1)}  # fmt: skip
 
 
-def held_out(args) -> tuple[np.ndarray, list[str]]:
-    if args.data:
-        items = list_images(args.data)
-        return np.stack([fit_to_camera(read_rgb(p)) for p, _ in items]), [c for _, c in items]
-    scenes = [render_scene(CLASSES[i % 4], scene_rng(args.seed, i)) for i in range(args.n)]
-    return np.stack([s.image for s in scenes]), [s.label for s in scenes]
+def line(name: str, labels: list[str], truth: list[str], ms: np.ndarray | float) -> dict:
+    acc, per = score(labels, truth)
+    mean, median = (float(np.mean(ms)), float(np.median(ms))) if np.ndim(ms) else (float(ms), float("nan"))
+    print(f"  {name:<44} accuracy {acc:.4f} ({sum(a == b for a, b in zip(labels, truth, strict=True))}"
+          f"/{len(truth)})  {mean:6.2f} ms/frame (median {median:.2f})  "
+          + " ".join(f"{k} {v:.3f}" for k, v in per.items()))  # fmt: skip
+    return {"accuracy": acc, "per_class": per, "ms_mean": mean, "ms_median": median}
 
 
-def score(labels: list[str], truth: list[str]) -> tuple[float, dict[str, float]]:
-    acc = float(np.mean([a == b for a, b in zip(labels, truth, strict=True)]))
-    per = {}
-    for c in CLASSES:
-        idx = [i for i, t in enumerate(truth) if t == c]
-        if idx:
-            per[c] = float(np.mean([labels[i] == c for i in idx]))
-    return acc, per
+def bench_set(name: str, frames: np.ndarray, truth: list[str], video: bool, peer: bool) -> dict:
+    mode = "video, tracked" if video else "photos, each frame alone"
+    print(f"{name}: {len(frames)} frames ({mode})")
+    out: dict = {"frames": len(frames), "mode": mode}
+    landmarks = LandmarkClassifier(track=video)
+    ours, ms = read_all(landmarks, frames)
+    out["landmarks"] = line("landmarks (hand landmarks + ELM)", [r.label for r in ours], truth, ms)
+    out["landmarks"]["palm_runs"] = landmarks.landmarker.palm_runs - WARM_UP * (not video)
+    skin, ms_skin = read_all(GestureClassifier(), frames)
+    out["skin"] = line("skin (skin filter + ELM, the paper's)", [r.label for r in skin], truth, ms_skin)
+    if peer:
+        res = mediapipe_peer(frames, video=video)
+        if isinstance(res, str):
+            print("  " + res)
+        else:
+            out["mediapipe"] = line("MediaPipe Hands 0.10.21 + finger rule", res["labels"], truth, res["ms_per_frame"])
+            out["agreement"] = agreement(ours, res["landmarks"])
+            a = out["agreement"]
+            print(f"  landmark agreement with MediaPipe: {a['point_error_pct']:.1f} % of hand size over "
+                  f"{a['both_found']} frames both read, detection agreement {a['detection_agreement']:.3f}")
+    return out
+
+
+def teaching(seed: int) -> dict:
+    """Time to teach: the landmarks of TEACH_PER_CLASS rendered frames a class, then the ELM fit."""
+    frames, truth = rendered_frames(4 * TEACH_PER_CLASS, seed)
+    reader = LandmarkClassifier()
+    t0 = time.perf_counter()
+    hands = [reader.hand(f) for f in frames]
+    t1 = time.perf_counter()
+    found = [(h.points, lab) for h, lab in zip(hands, truth, strict=True) if h is not None]
+    train_landmark_model([p for p, _ in found], [lab for _, lab in found])
+    t2 = time.perf_counter()
+    print(f"teaching: landmarks of {len(frames)} frames {t1 - t0:.2f} s ({len(found)} hands), "
+          f"ELM fit {t2 - t1:.3f} s, together {t2 - t0:.2f} s")
+    return {"frames": len(frames), "hands": len(found), "landmarks_s": t1 - t0, "fit_s": t2 - t1}
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", type=int, default=2000)
-    ap.add_argument("--seed", type=int, default=2)
-    ap.add_argument("--data", type=Path, default=None)
-    ap.add_argument("--train-n", type=int, default=5000)
+    ap.add_argument("--data", type=Path, action="append", default=None, help="labelled photo folder (repeatable)")
+    ap.add_argument("--n", type=int, default=2000, help="rendered frames (0: none)")
+    ap.add_argument("--seed", type=int, default=2, help="seed of the rendered frames")
+    ap.add_argument("--no-clips", action="store_true", help="no video made of the photo folders")
+    ap.add_argument("--no-peer", action="store_true", help="leave MediaPipe out")
+    ap.add_argument("--json", type=Path, default=None, help="also write the figures to this file")
     args = ap.parse_args()
     cv2.setNumThreads(1)
-    frames, truth = held_out(args)
-    source = f"folder {args.data}" if args.data else f"rendered, seed {args.seed}"
-    print(f"held-out frames: {len(frames)} ({source})")
-
-    # the shipped classifier, the same without its second look at weak colour parts, without its
-    # graph-segment look, without its dark look, without its last look (a cast frame
-    # white-balanced), with one look per frame (no retry through the wider and narrower skin
-    # boxes, no segments, no dark or balance look) and
-    # with a second look at weak hands, alternated pass by pass so that all see the same machine
-    variants = {
-        "ours (skin filter + ELM, shipped model)": GestureClassifier(),
-        "ours, without the second look at weak colour parts (--part-relook-margin 0)": GestureClassifier(
-            part_relook_margin=0.0
-        ),
-        "ours, without the graph-segment look (--no-segments)": GestureClassifier(segments=False),
-        "ours, without the look at dark frames brightened (--no-dark-look)": GestureClassifier(dark_look=False),
-        "ours, without the look at cast frames white-balanced (--no-balance-look)": GestureClassifier(
-            balance_look=False
-        ),
-        "ours, one look per frame (--no-retry)": GestureClassifier(
-            retry_skins=(), segments=False, dark_look=False, balance_look=False
-        ),
-        f"ours, weak hands looked at again (--relook-margin {BENCH_RELOOK})": GestureClassifier(
-            relook_margin=BENCH_RELOOK
-        ),
-    }
-    for clf in variants.values():
-        for f in frames[:20]:
-            clf.classify(f)
-    # three passes, every frame timed: the median frame is what a quiet core gives; the mean
-    # of the best pass is the figure compared with the target; a shared machine's stolen
-    # cycles show in the spread between passes
-    passes: dict[str, list[np.ndarray]] = {name: [] for name in variants}
-    answers: dict[str, list[str]] = {}
-    for _ in range(3):
-        for name, clf in variants.items():
-            per_frame, labels = [], []
-            for f in frames:
-                t0 = time.perf_counter()
-                labels.append(clf.classify(f).label)
-                per_frame.append(time.perf_counter() - t0)
-            passes[name].append(np.array(per_frame) * 1000)
-            answers[name] = labels
-    for name, runs in passes.items():
-        means = [p.mean() for p in runs]
-        allp = np.concatenate(runs)
-        acc_v, per_v = score(answers[name], truth)
-        print(f"{name}: {min(means):.2f} ms/frame (best of 3 passes; passes "
-              + ", ".join(f"{m:.2f}" for m in means) + f"; median frame {np.median(allp):.2f}, "
-              f"p90 {np.percentile(allp, 90):.2f}), accuracy {acc_v:.4f}  "
-              + " ".join(f"{k} {v:.3f}" for k, v in per_v.items()))  # fmt: skip
-    first = next(iter(variants))
-    ms = min(p.mean() for p in passes[first])
-    acc, _ = score(answers[first], truth)
-
-    if args.train_n:
-        with tempfile.TemporaryDirectory() as tmp:
-            render_dataset(Path(tmp), args.train_n, seed=1, quiet=True)
-            items = list_images(tmp)
-            for workers in (0, 1):
-                t0 = time.perf_counter()
-                samples = training.extract(items, workers)
-                t1 = time.perf_counter()
-                training.fit(samples)
-                t2 = time.perf_counter()
-                label = "all cores" if workers == 0 else "one core"
-                print(f"training on {len(items)} images ({label}): {t2 - t0:.1f} s "
-                      f"(features {t1 - t0:.1f} s, ELM fit {t2 - t1:.1f} s)")  # fmt: skip
-
-    peer = mediapipe_labels(frames)
-    if isinstance(peer, str):
-        print(peer)
-    else:
-        labels, ms_p = peer
-        acc_p, per_p = score(labels, truth)
-        print(f"MediaPipe Hands 0.10.21 + finger rule: {ms_p:.2f} ms/frame, accuracy {acc_p:.4f}  "
-              + " ".join(f"{k} {v:.3f}" for k, v in per_p.items()))  # fmt: skip
-        print(f"ratio: ours is {ms_p / ms:.1f}x faster; accuracy {acc:.3f} vs {acc_p:.3f}")
+    limit_blas_threads()
+    peer = not args.no_peer
+    report: dict = {}
+    for folder in args.data or [REAL_PHOTOS]:
+        frames, truth = folder_frames(folder)
+        report[f"{folder} photos"] = bench_set(f"{folder}", frames, truth, False, peer)
+        if not args.no_clips:
+            video, vtruth = clips(frames, truth)
+            report[f"{folder} video"] = bench_set(f"{folder} as video", video, vtruth, True, peer)
+    if args.n:
+        frames, truth = rendered_frames(args.n, args.seed)
+        report[f"rendered seed {args.seed}"] = bench_set(f"rendered, seed {args.seed}", frames, truth, False, peer)
+    report["teaching"] = teaching(args.seed + 1000)
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1))
     return 0
 
 

@@ -26,7 +26,7 @@ import json  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from gesture_speed import add_frame_source_args  # noqa: E402
+from frames import add_frame_source_args  # noqa: E402
 from looks.bounds import bound_of, summarise  # noqa: E402
 from rps_perception.classifier import NONE, GestureClassifier, limit_blas_threads  # noqa: E402
 from rps_perception.dataset import DatasetError, fit_to_camera, list_images, read_hand_mask, read_rgb  # noqa: E402

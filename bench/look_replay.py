@@ -29,7 +29,7 @@ import json  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from gesture_speed import add_frame_source_args, held_out  # noqa: E402
+from frames import add_frame_source_args, held_out  # noqa: E402
 from looks.replay import by_class, compare, look_names, record, replay  # noqa: E402
 from rps_perception.classifier import GestureClassifier, limit_blas_threads  # noqa: E402
 from tqdm import tqdm  # noqa: E402

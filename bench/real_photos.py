@@ -11,7 +11,7 @@ the camera, ``dataset.farther``), darkened by each ``--dimmer`` factor (dimmer l
 ``dataset.CASTS`` and ``dataset.tinted``; default neutral alone), then classified by each
 setting (GestureClassifier keyword arguments; ``default`` is always there).  Prints, per setting,
 the frames read right at each condition and every frame read wrong with its answer and margin;
-``--mediapipe`` adds the peer of ``gesture_speed.py`` (MediaPipe Hands with a finger rule, when
+``--mediapipe`` adds the peer of ``frames.py`` (MediaPipe Hands with a finger rule, when
 bench/peers/setup_mediapipe.sh has been run) on the same frames.  A change that helps on rendered
 frames should not cost any of these: session 17's watershed look with ``relook_margin`` 0.8
 (+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.  With
@@ -30,7 +30,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from gesture_speed import mediapipe_labels
+from frames import mediapipe_peer
 from rps_perception.classifier import GestureClassifier, limit_blas_threads
 from rps_perception.dataset import CASTS, dimmer, farther, fit_to_camera, list_images, read_rgb, tinted
 
@@ -98,11 +98,11 @@ def main(argv: list[str] | None = None) -> int:
             report(f"{name} {kwargs or ''}", frames, [g.label for g in got],
                    [f" ({g.margin:+.2f})" for g in got], len(photos), names, quiet=args.quiet)  # fmt: skip
     if args.mediapipe:
-        peer = mediapipe_labels(np.stack([frame for *_, frame in frames]))
+        peer = mediapipe_peer(np.stack([frame for *_, frame in frames]))
         if isinstance(peer, str):
             print(peer)
             return 0
-        labels, ms = peer
+        labels, ms = peer["labels"], peer["ms_per_frame"]
         report("MediaPipe Hands + finger rule", frames, labels, [""] * len(labels), len(photos), names,
                f", {ms:.1f} ms/frame", quiet=args.quiet)  # fmt: skip
     return 0

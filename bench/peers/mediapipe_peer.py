@@ -1,7 +1,11 @@
-"""MediaPipe Hands + a finger-counting rule, the peer of bench/gesture_speed.py.
+"""MediaPipe Hands (legacy solution) + a finger-counting rule, the peer of the gesture benchmarks.
 
-Runs in bench/peers/.venv-mediapipe (numpy < 2).  Reads frames (N, 240, 320, 3) uint8 rgb from
-an .npy file, prints JSON: {"labels": [...], "ms_per_frame": ...}.
+Runs in bench/peers/.venv-mediapipe (numpy < 2).  Reads frames (N, H, W, 3) uint8 rgb from an
+.npy file and prints JSON: {"labels": [...], "ms_per_frame": ..., "landmarks": [...]}, where each
+landmarks entry is the 21 (x, y) points in pixels of the hand read, or null.  ``--video``: the
+frames are a video, read in order with the solution's tracking (static_image_mode off);
+otherwise each frame is a photo on its own.  model_complexity 1 (the full models, the solution's
+default), max_num_hands 1, confidences 0.5.
 
 Rule: a finger (index, middle, ring, pinky) is extended when its tip is farther from the wrist
 than its PIP joint by 10 %; 3 or 4 extended -> paper, 2 -> scissors, 0 or 1 -> rock; no hand
@@ -19,11 +23,9 @@ import numpy as np
 FINGERS = [(8, 6), (12, 10), (16, 14), (20, 18)]  # (tip, pip) landmark indices
 
 
-def classify(landmarks) -> str:
-    pts = np.array([(p.x, p.y) for p in landmarks.landmark])
+def classify(pts: np.ndarray) -> str:
     wrist = pts[0]
-    ext = [np.linalg.norm(pts[t] - wrist) > 1.1 * np.linalg.norm(pts[p] - wrist) for t, p in FINGERS]
-    n = sum(ext)
+    n = sum(np.linalg.norm(pts[t] - wrist) > 1.1 * np.linalg.norm(pts[p] - wrist) for t, p in FINGERS)
     if n >= 3:
         return "paper"
     if n == 2:
@@ -33,15 +35,26 @@ def classify(landmarks) -> str:
 
 def main() -> int:
     frames = np.load(sys.argv[1])
-    labels = []
-    with mp.solutions.hands.Hands(static_image_mode=True, max_num_hands=1, min_detection_confidence=0.5) as hands:
-        hands.process(frames[0])  # warm-up (graph start)
+    video = "--video" in sys.argv[2:]
+    labels, points = [], []
+    h, w = frames.shape[1:3]
+    with mp.solutions.hands.Hands(static_image_mode=not video, max_num_hands=1, min_detection_confidence=0.5,
+                                  min_tracking_confidence=0.5) as hands:
+        with mp.solutions.hands.Hands(static_image_mode=True, max_num_hands=1) as warm:
+            warm.process(frames[0])  # the graph's first run, outside the timing
+        hands.process(frames[0])
         t0 = time.perf_counter()
         for f in frames:
             res = hands.process(np.ascontiguousarray(f))
-            labels.append(classify(res.multi_hand_landmarks[0]) if res.multi_hand_landmarks else "none")
+            if res.multi_hand_landmarks:
+                pts = np.array([(p.x * w, p.y * h) for p in res.multi_hand_landmarks[0].landmark])
+                labels.append(classify(pts))
+                points.append(pts.round(2).tolist())
+            else:
+                labels.append("none")
+                points.append(None)
         ms = (time.perf_counter() - t0) * 1000 / len(frames)
-    print(json.dumps({"labels": labels, "ms_per_frame": ms}))
+    print(json.dumps({"labels": labels, "ms_per_frame": ms, "landmarks": points}))
     return 0
 
 

@@ -19,6 +19,7 @@ from rps_perception.landmark_models import LANDMARK_MODEL, PALM_MODEL, TfliteMod
 from rps_perception.palm_detection import (
     MIN_PALM_SCORE,
     HandRegion,
+    as_unit_float,
     detect_palms,
     palm_region,
     rotation_of,
@@ -70,10 +71,11 @@ def region_matrix(region: HandRegion, size: int = LANDMARK_INPUT) -> np.ndarray:
 
 def crop_region(rgb: np.ndarray, region: HandRegion, size: int = LANDMARK_INPUT) -> np.ndarray:
     """ImageToTensorCalculator with a rotated ROI: the (1, size, size, 3) float32 [0, 1] crop
-    (border replicated, that calculator's default)."""
+    (border replicated, that calculator's default) of a uint8 or float32 [0, 1] frame."""
     to_crop = cv2.invertAffineTransform(region_matrix(region, size))
-    crop = cv2.warpAffine(rgb, to_crop, (size, size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    return (crop.astype(np.float32) * np.float32(1 / 255))[None]
+    crop = cv2.warpAffine(as_unit_float(rgb), to_crop, (size, size), flags=cv2.INTER_LINEAR,
+                          borderMode=cv2.BORDER_REPLICATE)  # fmt: skip
+    return crop[None]
 
 
 def project_landmarks(raw: np.ndarray, region: HandRegion, size: int = LANDMARK_INPUT) -> np.ndarray:
@@ -148,6 +150,7 @@ class HandLandmarker:
         """Every hand present in one frame (palm detection first): up to ``max_hands``."""
         self.palm_runs += 1
         hands = []
+        rgb = as_unit_float(rgb)
         for palm in detect_palms(self.palm_model, rgb, self.min_palm_score, MAX_PALMS_READ):
             region = palm_region(palm)
             if region.size < MIN_REGION:

@@ -63,15 +63,22 @@ class HandRegion:
     rotation: float  # radians: the angle that turns the wrist-to-fingers direction upright
 
 
+def as_unit_float(rgb: np.ndarray) -> np.ndarray:
+    """A uint8 frame as float32 in [0, 1] (a float32 frame as it is): the models' value range.
+    Converting the frame once is cheaper than converting each model's input."""
+    return rgb if rgb.dtype == np.float32 else rgb.astype(np.float32) * np.float32(1 / 255)
+
+
 def letterbox(rgb: np.ndarray, size: int = PALM_INPUT) -> tuple[np.ndarray, Letterbox]:
-    """ImageToTensorCalculator: the (1, size, size, 3) float32 tensor in [0, 1] and its letterbox."""
+    """ImageToTensorCalculator: the (1, size, size, 3) float32 tensor in [0, 1] and its letterbox
+    (``rgb``: uint8, or float32 in [0, 1])."""
     h, w = rgb.shape[:2]
     scale = size / max(h, w)
     dx, dy = (size - w * scale) / 2, (size - h * scale) / 2
     matrix = np.float32([[scale, 0, dx], [0, scale, dy]])
-    tensor = cv2.warpAffine(rgb, matrix, (size, size), flags=cv2.INTER_LINEAR,
+    tensor = cv2.warpAffine(as_unit_float(rgb), matrix, (size, size), flags=cv2.INTER_LINEAR,
                             borderMode=cv2.BORDER_CONSTANT, borderValue=0)  # fmt: skip
-    return (tensor.astype(np.float32) * np.float32(1 / 255))[None], Letterbox(scale, dx, dy)
+    return tensor[None], Letterbox(scale, dx, dy)
 
 
 def ssd_anchors(size: int = PALM_INPUT) -> np.ndarray:
