@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Train a gesture model that has seen your own hand: the shipped model's training frames (40000
+# The skin front end's model that has seen your own hand (the landmark front end, the default for
+# a camera, needs no script: rps-train-elm --front-end landmarks --data DIR --beside-shipped
+# --out my_model.npz takes seconds).  The shipped skin model's training frames (40000
 # rendered frames of seed 1 with their hand masks) beside the frames in DIR, an image folder
 # DIR/<class>/ (rps-collect-gestures writes one; photos sorted by hand into DIR/rock/ ... do too).
 #
@@ -30,5 +32,5 @@ if [ ! -f "$rendered/.complete" ]; then  # the shipped model's frames (scripts/t
 fi
 "$root/.venv/bin/rps-train-elm" --data "$rendered" --data "$mine" --weights "1,$weight" --out "$model" \
     --seed 0 --refit-all --cache "$work/features.npz"
-echo "model: $model   (ros2 run rps_perception gesture --ros-args -p model_path:=$(realpath "$model"))"
-echo "on photos it was not trained on: .venv/bin/rps-eval-gestures --data HELD_OUT --model $model --against shipped"
+echo "model: $model   (ros2 run rps_perception gesture --ros-args -p front_end:=skin -p model_path:=$(realpath "$model"))"
+echo "on photos it was not trained on: .venv/bin/rps-eval-gestures --front-end skin --data HELD_OUT --model $model --against shipped"

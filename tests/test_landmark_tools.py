@@ -122,3 +122,16 @@ def test_the_gesture_node_refuses_a_damaged_model_naming_the_parameter(tmp_path,
             with pytest.raises(ParameterValueError, match=f"model_path.*{path.name}"):
                 GestureNode(context=ctx, parameter_overrides=[Parameter("front_end", value=front_end),
                                                               Parameter("model_path", value=str(path))])  # fmt: skip
+
+
+@pytest.mark.parametrize("track", [False, True])
+def test_frames_of_any_size_get_an_answer_and_other_arrays_a_clear_error(track):
+    from rps_perception.landmark_classifier import LandmarkClassifier
+
+    clf = LandmarkClassifier(track=track)
+    for shape in [(0, 0, 3), (1, 1, 3), (2, 3000, 3), (3000, 2, 3), (1080, 1920, 3)]:
+        for value in (0, 255):
+            assert clf.classify(np.full(shape, value, np.uint8)).label == "none"
+    for bad in (np.zeros((240, 320), np.uint8), np.zeros((240, 320, 3), np.uint16), np.zeros((240, 320, 4), np.uint8)):
+        with pytest.raises(ValueError, match=r"\(H, W, 3\) uint8 rgb frame, got shape"):
+            clf.classify(bad)

@@ -124,9 +124,13 @@ class LandmarkClassifier:
         return replace(self.read_points(hand.points), box=hand.box, hand=hand)
 
     def classify(self, rgb: np.ndarray) -> LandmarkResult:
-        """Classify one (H, W, 3) uint8 rgb frame."""
+        """Classify one (H, W, 3) uint8 rgb frame of any size (an empty one shows no hand);
+        ValueError naming the shape and type of anything else."""
+        rgb = np.asarray(rgb)
+        if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+            raise ValueError(f"expected an (H, W, 3) uint8 rgb frame, got shape {rgb.shape} of {rgb.dtype}")
         start = time.perf_counter()
-        result = self.read_hand(self.hand(rgb))
+        result = self.read_hand(self.hand(rgb) if rgb.size else None)
         self.last_ms = (time.perf_counter() - start) * 1e3
         return result
 
