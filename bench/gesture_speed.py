@@ -16,8 +16,9 @@ it drifts (frames.clips), read in order with tracking; a stand-in for a webcam c
 such.  Printed per set and reader: accuracy, per-class recall, ms a frame (mean of every frame
 timed, and the median); for the landmark front end and MediaPipe, how well their landmarks agree
 (mean point distance in % of the hand's size, the diagonal of MediaPipe's points' box, and the
-share of frames where both or neither find a hand); and the teaching time: landmarks of 160
-rendered frames (40 a class) and the ELM fit on them.
+share of frames where both or neither find a hand); the teaching time: landmarks of 160
+rendered frames (40 a class) and the ELM fit on them; and the landmark front end's time by step
+on one real photo.
 """
 
 from __future__ import annotations
@@ -121,6 +122,36 @@ def teaching(seed: int) -> dict:
     return {"frames": len(frames), "hands": len(found), "landmarks_s": t1 - t0, "fit_s": t2 - t1}
 
 
+def profile_steps(frame: np.ndarray, repeats: int = 50) -> dict:
+    """ms of each step of the landmark front end on one photo, each step run ``repeats`` times."""
+    from rps_perception.hand_landmarker import crop_region
+    from rps_perception.palm_detection import as_unit_float, decode_palms, letterbox, weighted_nms
+
+    reader = LandmarkClassifier()
+    lm = reader.landmarker
+    hand = lm.find(frame)
+    unit = as_unit_float(frame)
+    tensor, _ = letterbox(unit)
+    raw = lm.palm_model(tensor)
+    crop = crop_region(unit, hand.region) if hand is not None else None
+    decode = lambda: weighted_nms(*decode_palms(raw["Identity"][0], raw["Identity_1"][0]))  # noqa: E731
+    steps = {"to float": lambda: as_unit_float(frame), "letterbox": lambda: letterbox(unit),
+             "palm model": lambda: lm.palm_model(tensor), "decoding + NMS": decode}  # fmt: skip
+    if hand is not None:
+        steps |= {"crop": lambda: crop_region(unit, hand.region), "landmark model": lambda: lm.landmark_model(crop),
+                  "features + ELM": lambda: reader.read_hand(hand)}  # fmt: skip
+    steps["whole photo"] = lambda: reader.classify(frame)
+    out = {}
+    for name, step in steps.items():
+        step()
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            step()
+        out[name] = (time.perf_counter() - t0) * 1e3 / repeats
+    print("landmark front end, one photo, by step: " + ", ".join(f"{k} {v:.2f} ms" for k, v in out.items()))
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", type=Path, action="append", default=None, help="labelled photo folder (repeatable)")
@@ -144,6 +175,7 @@ def main() -> int:
         frames, truth = rendered_frames(args.n, args.seed)
         report[f"rendered seed {args.seed}"] = bench_set(f"rendered, seed {args.seed}", frames, truth, False, peer)
     report["teaching"] = teaching(args.seed + 1000)
+    report["steps"] = profile_steps(folder_frames(REAL_PHOTOS)[0][-1])  # handSrc.jpg, an open hand
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
     return 0
