@@ -135,3 +135,17 @@ def test_frames_of_any_size_get_an_answer_and_other_arrays_a_clear_error(track):
     for bad in (np.zeros((240, 320), np.uint8), np.zeros((240, 320, 3), np.uint16), np.zeros((240, 320, 4), np.uint8)):
         with pytest.raises(ValueError, match=r"\(H, W, 3\) uint8 rgb frame, got shape"):
             clf.classify(bad)
+
+
+def test_the_gesture_node_takes_a_new_model_while_running_and_refuses_a_bad_one(teaching_folder, tmp_path):
+    out = tmp_path / "mine.npz"
+    assert train_elm.main(["--front-end", "landmarks", "--data", str(teaching_folder), "--out", str(out),
+                           "--quiet", "--holdout", "0"]) == 0  # fmt: skip
+    with ros_context() as (ctx, _):
+        node = GestureNode(context=ctx)
+        shipped = node.classifier
+        bad = node.set_parameters([Parameter("model_path", value=str(default_model_path()))])[0]
+        assert not bad.successful and "'skin' front end" in bad.reason and node.classifier is shipped
+        assert node.set_parameters([Parameter("model_path", value=str(out))])[0].successful
+        assert node.classifier is not shipped and node.classifier.classes == ["rock", "paper", "scissors"]
+        node.destroy_node()

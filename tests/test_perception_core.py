@@ -1052,7 +1052,9 @@ def test_committee_file_that_does_not_fit_together_is_refused(tmp_path, joint, s
 def test_threshold_check_replays_what_classify_answers(relook):
     import math
 
-    from rps_perception import classifier, thresholds
+    import thresholds  # bench/thresholds.py
+
+    from rps_perception import classifier
 
     clf = GestureClassifier(relook_margin=relook)
     table, answers = [], []

@@ -14,11 +14,12 @@ setup(
     zip_safe=True,
     maintainer="rps team",
     maintainer_email="rps@example.org",
-    description="The game choreography: speech, right-arm and hand trajectories, face, simulated joint states.",
+    description="The game choreography (speech, arm and hand trajectories, face, joint states) and the voice.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
             "game_driver = rps_motion.game_driver_node:main",
+            "speech = rps_motion.speech_node:main",
         ],
     },
 )

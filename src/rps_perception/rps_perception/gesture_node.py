@@ -15,7 +15,9 @@ import sys
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rps_interfaces.images import (
     CAMERA_HEIGHT,
     CAMERA_WIDTH,
@@ -112,17 +114,19 @@ class GestureNode(Node):
         self.fit_other_sizes = declare(
             self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
         )
+        if front_end == "landmarks":  # frames of a camera come in order: follow the hand
+            self._make = lambda path: LandmarkClassifier(path or None, min_margin=landmark_margin, track=True)
+        else:
+            self._make = lambda path: GestureClassifier(
+                path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
+                relook_margin=relook, segments=segments, part_relook_margin=part_relook, dark_look=dark,
+                balance_look=balance,
+            )  # fmt: skip
         try:
-            if front_end == "landmarks":  # frames of a camera come in order: follow the hand
-                self.classifier = LandmarkClassifier(model_path or None, min_margin=landmark_margin, track=True)
-            else:
-                self.classifier = GestureClassifier(
-                    model_path or None, min_margin=min_margin, retry_skins=RETRY_SKIN_FILTERS if retry else (),
-                    relook_margin=relook, segments=segments, part_relook_margin=part_relook, dark_look=dark,
-                    balance_look=balance,
-                )
+            self.classifier = self._make(model_path)
         except (ModelFileError, LandmarkModelError, ValueError) as exc:
             raise ParameterValueError(f"parameter 'model_path' of node 'gesture': {exc}") from None
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.debouncer = GestureDebouncer(stable, release)
         self.health = InputHealth(self, "rps_perception/gesture", "icub_left_eye")
         self.counts = self.health.counts
@@ -135,6 +139,21 @@ class GestureNode(Node):
         self.create_subscription(Image, topics.CAMERA_LEFT, self.on_image, topics.qos_profile(topics.CAMERA_LEFT))
         self.create_timer(2.0, self.publish_diagnostics)
         self._last: tuple[np.ndarray, GestureResult] | None = None  # the last frame classified, its answer
+
+    def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """A new ``model_path`` at run time (the play page's "teach me your hand"): the model is
+        loaded and used from the next frame on; a file that is not a model of this front end is
+        refused with the reason, and the old model stays."""
+        for param in params:
+            if param.name == "model_path":
+                try:
+                    classifier = self._make(param.value)
+                except (ModelFileError, LandmarkModelError, ValueError) as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+                self.classifier, self._last = classifier, None
+                self.debouncer.reset()
+                self.get_logger().info(f"gesture model now {param.value or 'the shipped one'}")
+        return SetParametersResult(successful=True)
 
     def on_image(self, msg: Image) -> None:
         """Classify one frame; publish the move when a showing becomes stable."""

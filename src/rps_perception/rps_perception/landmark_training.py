@@ -19,6 +19,7 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,7 @@ from tqdm import tqdm
 
 from rps_perception import training
 from rps_perception.dataset import DatasetError, list_images, read_rgb
-from rps_perception.elm import ModelFileError
+from rps_perception.elm import ExtremeLearningMachine, ModelFileError
 from rps_perception.hand_kinematics import MOVES, NONE, sample_poses
 from rps_perception.hand_landmarker import HandLandmarker
 from rps_perception.landmark_classifier import (
@@ -36,7 +37,7 @@ from rps_perception.landmark_classifier import (
     LandmarkClassifier,
     train_landmark_model,
 )
-from rps_perception.landmark_models import models_dir
+from rps_perception.landmark_models import LandmarkModelError, models_dir
 
 TRAINING_SET = "landmark_training.npz"  # the shipped model's training hands: points and labels
 
@@ -85,6 +86,56 @@ def held_out_accuracy(clf: LandmarkClassifier, points: list, labels: list[str]) 
             "per_class": per_class, "confusion": confusion}  # fmt: skip
 
 
+@dataclass
+class Taught:
+    """A landmark model trained on folders of frames, and what the training measured."""
+
+    model: ExtremeLearningMachine
+    report: dict
+    points: list[np.ndarray]  # every hand trained on (the extra hands first), and their labels
+    labels: list[str]
+
+
+def train_on_folders(folders: list[list[tuple[Path, str]]], landmarker: HandLandmarker,
+                     extra_points: list[np.ndarray] = (), extra_labels: list[str] = (), hidden: int = HIDDEN,
+                     alpha: float = ALPHA, seed: int = 0, holdout: float = 0.2, progress=None) -> Taught:  # fmt: skip
+    """Read each folder's hands, hold out a stratified share of each for the accuracy, fit, then
+    refit on every hand (``extra_points`` too) and return the model with its report.  ValueError
+    when fewer than two classes have a hand to learn from."""
+    t0 = time.perf_counter()
+    read = [folder_landmarks(items, landmarker, progress) for items in folders]
+    landmarks_s = time.perf_counter() - t0
+    train_p, train_l, test_p, test_l = list(extra_points), list(extra_labels), [], []
+    no_hand: dict[str, int] = {}
+    for items, (points, labels) in zip(folders, read, strict=True):
+        index = {str(p): k for k, (p, _) in enumerate(items)}
+        train_items, test_items = training.split(items, holdout, seed)
+        for k in (index[str(p)] for p, _ in train_items):
+            if points[k] is None:
+                no_hand[labels[k]] = no_hand.get(labels[k], 0) + 1
+            else:
+                train_p.append(points[k])
+                train_l.append(labels[k])
+        test_p += [points[index[str(p)]] for p, _ in test_items]
+        test_l += [labels[index[str(p)]] for p, _ in test_items]
+    if len(set(train_l)) < 2:
+        raise ValueError("fewer than two classes with a hand found to train on")
+    t1 = time.perf_counter()
+    model = train_landmark_model(train_p, train_l, hidden, alpha, seed)
+    fit_s = time.perf_counter() - t1
+    report: dict = {"frames": sum(map(len, folders)), "train": len(train_l), "held_out": len(test_l),
+                    "no_hand_in_training_frames": no_hand, "landmarks_s": round(landmarks_s, 2),
+                    "fit_s": round(fit_s, 3)}  # fmt: skip
+    all_p, all_l = train_p, train_l
+    if test_l:
+        report["held_out_accuracy"] = held_out_accuracy(LandmarkClassifier(model, landmarker=landmarker),
+                                                        test_p, test_l)  # fmt: skip
+        found = [(p, lab) for p, lab in zip(test_p, test_l, strict=True) if p is not None]
+        all_p, all_l = train_p + [p for p, _ in found], train_l + [lab for _, lab in found]
+        model = train_landmark_model(all_p, all_l, hidden, alpha, seed)
+    return Taught(model, report, all_p, all_l)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="rps-train-elm --front-end landmarks", description=__doc__.split("\n")[0])
     ap.add_argument("--data", type=Path, action="append", default=[],
@@ -106,61 +157,34 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--synthetic must be >= 0 and --hidden >= 1")
     if not (args.data or args.beside_shipped or args.synthetic):
         ap.error("nothing to train on: give --data, --beside-shipped or --synthetic")
-    t0 = time.perf_counter()
     try:
         folders = [list_images(d) for d in args.data]
         landmarker = HandLandmarker(min_palm_score=MIN_PALM_SCORE)
-        bar = tqdm(total=sum(map(len, folders)), unit="img", desc="landmarks", disable=args.quiet or not folders)
-        read = [folder_landmarks(items, landmarker, bar.update) for items in folders]
-        bar.close()
         extra_points, extra_labels = shipped_training_set() if args.beside_shipped else ([], [])
-    except (DatasetError, ModelFileError, OSError) as exc:
+        if args.synthetic:
+            poses = sample_poses(args.synthetic, args.seed)
+            extra_points += [p.points for p in poses]
+            extra_labels += [p.label for p in poses]
+        bar = tqdm(total=sum(map(len, folders)), unit="img", desc="landmarks", disable=args.quiet or not folders)
+        taught = train_on_folders(folders, landmarker, extra_points, extra_labels, args.hidden, args.alpha,
+                                  args.seed, args.holdout, bar.update)  # fmt: skip
+        bar.close()
+    except (DatasetError, ModelFileError, LandmarkModelError, ValueError, OSError) as exc:
         print(f"rps-train-elm: {exc}", file=sys.stderr)
         return 2
-    if args.synthetic:
-        poses = sample_poses(args.synthetic, args.seed)
-        extra_points += [p.points for p in poses]
-        extra_labels += [p.label for p in poses]
-    landmarks_s = time.perf_counter() - t0
-    train_p, train_l, test_p, test_l = list(extra_points), list(extra_labels), [], []
-    no_hand: dict[str, int] = {}
-    for items, (points, labels) in zip(folders, read, strict=True):
-        index = {str(p): k for k, (p, _) in enumerate(items)}
-        train_items, test_items = training.split(items, args.holdout, args.seed)
-        for k in (index[str(p)] for p, _ in train_items):
-            if points[k] is None:
-                no_hand[labels[k]] = no_hand.get(labels[k], 0) + 1
-            else:
-                train_p.append(points[k])
-                train_l.append(labels[k])
-        test_p += [points[index[str(p)]] for p, _ in test_items]
-        test_l += [labels[index[str(p)]] for p, _ in test_items]
-    if len(set(train_l)) < 2:
-        print("rps-train-elm: fewer than two classes with a hand found to train on", file=sys.stderr)
-        return 2
-    t1 = time.perf_counter()
-    model = train_landmark_model(train_p, train_l, args.hidden, args.alpha, args.seed)
-    fit_s = time.perf_counter() - t1
-    report: dict = {"frames": sum(map(len, folders)), "train": len(train_l), "held_out": len(test_l),
-                    "no_hand_in_training_frames": no_hand, "landmarks_s": round(landmarks_s, 2),
-                    "fit_s": round(fit_s, 3)}  # fmt: skip
-    if test_l:
-        result = held_out_accuracy(LandmarkClassifier(model, landmarker=landmarker), test_p, test_l)
-        report["held_out_accuracy"] = result
+    report = taught.report
+    if "held_out_accuracy" in report:
+        result = report["held_out_accuracy"]
         print(f"held-out accuracy {result['accuracy']:.4f} on {result['n']} frames; per class: "
               + ", ".join(f"{c} {v:.3f}" for c, v in result["per_class"].items()))  # fmt: skip
-        all_p = [p for p in train_p[len(extra_points):]] + [p for p in test_p if p is not None]
-        all_l = train_l[len(extra_points):] + [lab for p, lab in zip(test_p, test_l, strict=True) if p is not None]
-        model = train_landmark_model(list(extra_points) + all_p, list(extra_labels) + all_l, args.hidden,
-                                     args.alpha, args.seed)  # fmt: skip
+    model = taught.model
     model.meta.update(data=[str(d) for d in args.data], beside_shipped=args.beside_shipped,
                       synthetic=args.synthetic, report=report)  # fmt: skip
     model.save(args.out)
     if args.save_training_set is not None:
-        save_training_set(args.save_training_set, train_p + [p for p in test_p if p is not None],
-                          train_l + [lab for p, lab in zip(test_p, test_l, strict=True) if p is not None])
+        save_training_set(args.save_training_set, taught.points, taught.labels)
     print(json.dumps(report))
-    print(f"model: {args.out} (landmarks {landmarks_s:.1f} s, fit {fit_s:.2f} s)")
+    print(f"model: {args.out} (landmarks {report['landmarks_s']:.1f} s, fit {report['fit_s']:.2f} s)")
     return 0
 
 
