@@ -512,6 +512,21 @@ def render_scene(label: str | Move | None, rng: np.random.Generator, width: int 
     return Scene(image=image, label=name, hand_mask=hand_mask, palm_width=palm_px, meta=meta)
 
 
+ROBOT_TONE_DARKNESS = 0.15  # the iCub's pale hand covers
+
+
+def hand_picture(move: Move | str, size: int = 200, seed: int = 0) -> np.ndarray:
+    """A (size, size, 3) uint8 rgb picture of one hand showing ``move``, fingers up, on a plain
+    light background: the robot's move as the play page draws it."""
+    move = Move.from_word(move) if isinstance(move, str) else move
+    rng = np.random.default_rng(seed)
+    img = np.full((size, size, 3), 235.0, np.float32)
+    palm_px = size * 0.26
+    _draw_hand(img, move, rng, skin_tone(ROBOT_TONE_DARKNESS, rng), palm_px, (size / 2, size * 0.62), 0.0,
+               False, False)  # fmt: skip
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
 def scene_rng(seed: int, index: int) -> np.random.Generator:
     """The generator of image ``index`` of a data set rendered with ``seed`` (independent streams)."""
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence([int(seed), int(index), 0x68616E64])))
