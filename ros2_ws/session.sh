@@ -6,6 +6,8 @@
 #                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
 #                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...]
 #   ros2_ws/session.sh --from-bag BAG [--learner-params FILE.yaml] [--speedup 10] [--seed 0] [--out DIR]
+#   ros2_ws/session.sh --live [--camera SOURCE] [--port 8080] [--minutes 20] [--out DIR]
+#                      [--gesture-model FILE] [--resume DIR] [--mute] [--no-browser]
 #
 # Starts every node with `ros2 run` (the ros2 CLI where one is installed, otherwise the same
 # executables from the venv), on its own ROS_DOMAIN_ID (the environment's if set, else a free
@@ -19,6 +21,12 @@
 # --from-bag re-teaches a recorded session to a fresh learner: the bag's /clock, moves and rewards
 # are replayed (at --speedup) into a new learner (other parameters from --learner-params, a
 # learner params file that wins over ros2_ws/params/learner.yaml), recorded and reported as usual.
+# --live: a person is the tutor, on wall-clock time, through the play page at
+# http://127.0.0.1:PORT/ (opened in the default browser unless --no-browser): the camera node
+# (SOURCE: a device index, a video, a folder of photos, or `browser`, the page's own webcam, the
+# default when there is no /dev/video0), the gesture node on hand landmarks (--gesture-model: a
+# model of your hand), the learner (--resume DIR: from a earlier live session's checkpoint), the
+# game driver, the skin reader, the speech node (--mute: silent), the play page and the recorder.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
@@ -27,6 +35,7 @@ float() {  # a number as a ROS double parameter ("10" would be an integer and be
     python3 -c 'import sys; print(float(sys.argv[1]))' "$1" 2>/dev/null || { echo "session.sh: $1 is not a number" >&2; exit 2; }
 }
 tutor_args=() faults=() from_bag="" learner_params="" seed_given=""
+live="" camera="" port=8080 gesture_model="" resume="" mute=false open_browser=1
 while [ $# -gt 0 ]; do
     case "$1" in
         --minutes) minutes="$2"; shift 2 ;;
@@ -41,10 +50,38 @@ while [ $# -gt 0 ]; do
         --fault) faults+=("$2"); shift 2 ;;
         --from-bag) from_bag="$2"; nodes=learner; shift 2 ;;
         --learner-params) learner_params="$2"; shift 2 ;;
-        -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+        --live) live=1; nodes="camera,gesture,skin_reader,learner,game_driver,speech,play"; shift ;;
+        --camera) camera="$2"; shift 2 ;;
+        --port) port="$2"; shift 2 ;;
+        --gesture-model) gesture_model="$2"; shift 2 ;;
+        --resume) resume="$2"; shift 2 ;;
+        --mute) mute=true; shift ;;
+        --no-browser) open_browser=""; shift ;;
+        -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
 done
+if [ -n "$live" ]; then  # the live options, checked before anything starts
+    [ -n "$camera" ] || { if [ -e /dev/video0 ]; then camera=0; else camera=browser; fi; }
+    if [ "$camera" != browser ] && ! [[ "$camera" =~ ^[0-9]+$ ]] && [ ! -e "$camera" ]; then
+        echo "session.sh: --camera $camera: no such device, video or photo folder (or: browser)" >&2; exit 2
+    fi
+    [[ "$port" =~ ^[0-9]+$ ]] && [ "$port" -le 65535 ] || { echo "session.sh: --port $port is not a port number" >&2; exit 2; }
+    python3 -c 'import socket, sys
+s = socket.socket(); s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+try:
+    s.bind(("127.0.0.1", int(sys.argv[1])))
+except OSError as e:
+    sys.exit(f"session.sh: port {sys.argv[1]} is in use ({e.strerror}): choose another with --port")' "$port" || exit 2
+    if [ -n "$gesture_model" ]; then
+        [ -f "$gesture_model" ] || { echo "session.sh: --gesture-model $gesture_model: no such file" >&2; exit 2; }
+        gesture_model="$(cd "$(dirname "$gesture_model")" && pwd)/$(basename "$gesture_model")"
+    fi
+    if [ -n "$resume" ]; then
+        [ -f "$resume/learner_state.npz" ] || { echo "session.sh: --resume $resume: no learner_state.npz there" >&2; exit 2; }
+    fi
+    [ "$camera" = browser ] && nodes="${nodes/camera,/}"
+fi
 bash "$root/scripts/setup.sh"
 export AMENT_PREFIX_PATH="$root/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 export PATH="$root/.venv/bin:$PATH"
@@ -113,10 +150,13 @@ for f in "${faults[@]}"; do
     relays+=("$topic $(float "$drop") $(float "${delay:-0}") $(float "${jitter:-0}")")
 done
 # --params-file must come before every -p: rcl lets a file given after a -p win over it
+sim_time=true
+[ -n "$live" ] && sim_time=false  # a person plays on the wall clock
 params() {
     local extra=""
     [ "$1" = learner ] && [ -n "$learner_params" ] && extra=" --params-file $learner_params"
-    echo "--ros-args --params-file $here/params/$1.yaml$extra -p use_sim_time:=true${remaps[$1]:-}"
+    [ -f "$here/params/$1.yaml" ] && extra=" --params-file $here/params/$1.yaml$extra"
+    echo "--ros-args$extra -p use_sim_time:=$sim_time${remaps[$1]:-}"
 }
 if [ -n "$from_bag" ]; then
     [ -f "$from_bag/metadata.yaml" ] || { echo "session.sh: --from-bag $from_bag: no rosbag2 directory there" >&2; exit 2; }
@@ -144,17 +184,31 @@ for n in "${chosen[@]}"; do
         game_driver) start game_driver rps_motion game_driver $(params game_driver) -p seed:="$seed" ;;
         tutor) start tutor rps_tutor_sim tutor $(params tutor) -p seed:="$seed" "${tutor_args[@]}" ;;
         # the simulated tutor shows rendered frames: the skin front end reads them best (docs/perception.md)
-        gesture) start gesture rps_perception gesture $(params gesture) -p front_end:=skin ;;
+        gesture) if [ -n "$live" ]; then
+                start gesture rps_perception gesture $(params gesture) -p front_end:=landmarks -p debug_image:=true \
+                    -p fit_other_sizes:=true ${gesture_model:+-p model_path:="$gesture_model"}
+            else
+                start gesture rps_perception gesture $(params gesture) -p front_end:=skin
+            fi ;;
+        camera) start camera rps_perception camera $(params camera) -p source:="$camera" ;;
+        speech) start speech rps_motion speech $(params speech) -p mute:=$mute ;;
+        play) start play rps_play play $(params play) -p port:="$port" -p session_dir:="$out" \
+                -p browser_camera:=$([ "$camera" = browser ] && echo true || echo false) ;;
         skin_reader) start skin_reader rps_perception skin_reader $(params skin_reader) ;;
         learner)  # a --learner-params file may set the seed; --seed, if given, wins
             learner_seed=(-p seed:="$seed")
             [ -n "$learner_params" ] && [ -z "$seed_given" ] && grep -qE '^\s*seed:' "$learner_params" && learner_seed=()
-            start learner rps_learner learner $(params learner) "${learner_seed[@]}" -p checkpoint_path:="$out/learner_state.npz" ;;
+            resumed=()
+            if [ -n "$resume" ]; then  # a person teaching across days: this session goes on from that one's state
+                cp "$resume/learner_state.npz" "$out/learner_state.npz"; resumed=(-p resume:=true)
+            fi
+            start learner rps_learner learner $(params learner) "${learner_seed[@]}" "${resumed[@]}" \
+                -p checkpoint_path:="$out/learner_state.npz" ;;
         *) echo "session.sh: unknown node $n" >&2; exit 2 ;;
     esac
     wait_for+=("$n")
 done
-sim=(--ros-args -p use_sim_time:=true)
+sim=(--ros-args -p use_sim_time:=$sim_time)
 for i in "${!relays[@]}"; do
     read -r topic drop delay jitter <<<"${relays[$i]}"
     start "fault_relay_$i" rps_session fault_relay "${sim[@]}" -r __node:="fault_relay_$i" -p topic:="$topic" \
@@ -162,7 +216,11 @@ for i in "${!relays[@]}"; do
     wait_for+=("fault_relay_$i")
 done
 start record rps_session record "${sim[@]}" -p output:="$out/bag"
-echo "session: ${minutes} min at ${speedup}x, seed ${seed}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
+if [ -n "$live" ]; then
+    echo "live session: ${minutes} min, camera ${camera}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
+else
+    echo "session: ${minutes} min at ${speedup}x, seed ${seed}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
+fi
 names=$(IFS=,; echo "${wait_for[*]}")
 (run rps_session monitor "${sim[@]}" -p duration:="$duration" -p "wait_for:=[$names]" -p ready_file:="$out/ready") &
 monitor=$!
@@ -198,6 +256,12 @@ if [ -n "$from_bag" ]; then  # the recording drives the clock and the game; it e
     wait "$replay" || { echo "session.sh: the replay failed:" >&2; tail -n 5 "$out/logs/replay.log" >&2; exit 1; }
     sleep 1  # the last messages reach the learner and the recorder
     kill -TERM "$monitor" 2>/dev/null || true
+elif [ -n "$live" ]; then  # the wall clock runs: the game starts as soon as every node is up
+    url="http://127.0.0.1:$port/"
+    echo "play at $url  (hold the left or right arrow key to touch the robot's left or right forearm; Ctrl-C ends)"
+    if [ -n "$open_browser" ]; then
+        "$root/.venv/bin/python" -m webbrowser -t "$url" >/dev/null 2>&1 || echo "open $url in a browser" >&2
+    fi
 else
     start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup"
 fi

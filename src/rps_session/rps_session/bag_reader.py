@@ -20,6 +20,9 @@ class BagReadError(ValueError):
     """Not a bag, or nothing in it can be read; the message says why."""
 
 
+WALL_CLOCK_S = 1e8  # s: a first message later than this (1973) is on wall-clock time, not simulated
+
+
 @dataclass
 class BagContents:
     """Decoded messages of the wanted topics, and what was wrong with the bag."""
@@ -27,6 +30,15 @@ class BagContents:
     messages: dict[str, list[tuple[float, object]]]  # topic -> [(t s, message)]
     problems: list[str] = field(default_factory=list)
     complete: bool = True
+    t0: float = 0.0  # s subtracted from every time: the first message's, for a wall-clock bag
+
+    def __post_init__(self) -> None:
+        """A live session runs on wall-clock time (ROS time since 1970), a simulated one from 0:
+        a wall-clock bag's times are made to count from its first message, as a simulated one's do."""
+        first = min((m[0][0] for m in self.messages.values() if m), default=0.0)
+        if first > WALL_CLOCK_S:
+            self.t0 = first
+            self.messages = {t: [(s - first, m) for s, m in ms] for t, ms in self.messages.items()}
 
     def values(self, topic: str) -> list[tuple[float, object]]:
         """(t, ``data``) of each message on ``topic``; multi-array data as float arrays."""

@@ -2,7 +2,8 @@
 
 Waits until the nodes named in ``wait_for`` are up (then touches ``ready_file``, the session
 script's cue to start the clock), prints one line per trial (moves, answer, feedback, errors so
-far), and exits once simulated time reaches ``duration`` seconds.
+far), and exits ``duration`` seconds of ROS time after that (simulated, or wall-clock in a live
+session).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ class MonitorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("monitor", **kwargs)
-        self.duration = declare(self, "duration", 1200.0, "s of simulated time until the end", lo=1.0, hi=1e7)
+        self.duration = declare(self, "duration", 1200.0, "s of ROS time from the start until the end", lo=1.0, hi=1e7)
         self.wait_for = declare(self, "wait_for", [""], "node names that must be up before the clock starts")
         self.ready_file = declare(self, "ready_file", "", "file touched once every node is up")
         qos = topics.qos_profile
@@ -56,12 +57,15 @@ class MonitorNode(Node):
         self.create_timer(2.0, lambda: diag.publish(self.health.diagnostics()))
         self.done = False
         self.ready = False
+        self.t_ready = 0.0
         self._settled_at: float | None = None
         self.create_timer(0.2, self.check_ready, clock=rclpy.clock.Clock())  # wall clock: works before /clock runs
         self.create_timer(0.1, self.check_end)
 
     def now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        """s since the session started: the clock's time less its time when every node was up (0 on
+        simulated time, whose clock starts then; the wall-clock time of then in a live session)."""
+        return self.get_clock().now().nanoseconds * 1e-9 - self.t_ready
 
     def check_ready(self) -> None:
         if self.ready:
@@ -84,6 +88,7 @@ class MonitorNode(Node):
             return
         if time.monotonic() - self._settled_at >= READY_SETTLE_S:
             self.ready = True
+            self.t_ready = self.get_clock().now().nanoseconds * 1e-9
             if self.ready_file:
                 Path(self.ready_file).touch()
             names = ", ".join(n for n in self.wait_for if n)
