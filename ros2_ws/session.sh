@@ -243,6 +243,11 @@ for _ in $(seq 1 3000); do  # up to 300 s: nodes compiling their kernels on a co
     sleep 0.1
 done
 [ -e "$out/ready" ] || { echo "session.sh: the nodes did not come up (see $out/logs)" >&2; exit 1; }
+started=$(date +%s.%N)
+interrupted=""
+# from here Ctrl-C (or SIGTERM) ends the session as its end does: nodes stopped, bag closed, the
+# summary and report written, for the minutes it ran
+trap 'interrupted=1; kill -TERM "$monitor" 2>/dev/null || true' INT TERM
 if [ -n "$from_bag" ]; then  # the recording drives the clock and the game; it ends the session
     replay_topics=(/clock /rps/robot_move /rps/tutor_move /rps/reward)
     # every replayed topic is read by the learner, the recorder and the monitor: the replay starts
@@ -252,8 +257,12 @@ if [ -n "$from_bag" ]; then  # the recording drives the clock and the game; it e
         --min-subscribers 3) \
         >"$out/logs/replay.log" 2>&1 &
     replay=$!
-    while kill -0 "$replay" 2>/dev/null; do died_early && exit 1; sleep 0.5; done
-    wait "$replay" || { echo "session.sh: the replay failed:" >&2; tail -n 5 "$out/logs/replay.log" >&2; exit 1; }
+    while kill -0 "$replay" 2>/dev/null && [ -z "$interrupted" ]; do died_early && exit 1; sleep 0.5 || true; done
+    if [ -n "$interrupted" ]; then
+        kill -TERM "$replay" 2>/dev/null || true; wait "$replay" || true
+    else
+        wait "$replay" || { echo "session.sh: the replay failed:" >&2; tail -n 5 "$out/logs/replay.log" >&2; exit 1; }
+    fi
     sleep 1  # the last messages reach the learner and the recorder
     kill -TERM "$monitor" 2>/dev/null || true
 elif [ -n "$live" ]; then  # the wall clock runs: the game starts as soon as every node is up
@@ -266,12 +275,19 @@ else
     start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup"
 fi
 while kill -0 "$monitor" 2>/dev/null; do  # until the session is over; stop if a node dies
+    [ -n "$interrupted" ] && break  # Ctrl-C: the nodes stop of it too, which is not dying early
     died_early && exit 1
-    sleep 0.5
+    sleep 0.5 || true  # a sleep cut short by Ctrl-C fails, which set -e must not take as the end
 done
 wait "$monitor" || true
 stop_all
 rm -f "$out/ready"
+if [ -n "$interrupted" ]; then  # the session's length is what ran (ROS time: wall clock x speed-up)
+    [ -n "$live" ] && speedup=1.0
+    minutes=$(python3 -c 'import sys, time; print(round((time.time() - float(sys.argv[1])) * float(sys.argv[2]) / 60, 3))' \
+        "$started" "$speedup")
+    echo "session.sh: stopped after ${minutes} min" >&2
+fi
 "$root/.venv/bin/rps-session-summary" "$out/bag" --minutes "$minutes" --out "$out/summary.json"
 "$root/.venv/bin/rps-report" "$out/bag" --out "$out/report" --quiet >/dev/null
 echo "bag: $out/bag   summary: $out/summary.json   figures: $out/report/report.html"

@@ -6,7 +6,7 @@ const TEACH_COUNTDOWN = Number(params.get("countdown") || 5);  // s to get ready
 const TEACH_SECONDS = Number(params.get("collect") || 2);  // s of frames kept of each move
 const TEACH_CLASSES = ["rock", "paper", "scissors", "none"];
 const WEBCAM_FPS = 15;
-const FACES = { happy: "\u{1F642}", sad: "\u{1F641}", neutral: "\u{1F610}" };
+const MOUTHS = { happy: "M11 24 Q20 33 29 24", sad: "M11 30 Q20 21 29 30", neutral: "M12 27 L28 27" };
 const $ = (id) => document.getElementById(id);
 
 let ws = null;
@@ -66,7 +66,8 @@ function render(s) {
   if (s.robot_move) { hand.src = `/robot_hand/${s.robot_move}.png`; hand.alt = s.robot_move; hand.hidden = false; }
   else hand.hidden = true;
   $("answer").textContent = s.sentence || "\u00a0";
-  $("face").textContent = FACES[s.face] || FACES.neutral;
+  $("face").dataset.face = s.face;
+  $("mouth").setAttribute("d", MOUTHS[s.face] || MOUTHS.neutral);
   $("tutor-move").textContent = s.tutor_move || "-";
   $("webcam-row").hidden = !s.browser_camera;
   renderPathways(s);
