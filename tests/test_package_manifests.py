@@ -22,6 +22,7 @@ ROSDEP_KEY = {  # Python module -> the rosdep key that installs it
     "threadpoolctl": "python3-threadpoolctl",
     "rosbags": "python3-rosbags-pip",
     "ai_edge_litert": "python3-ai-edge-litert-pip",
+    "aiohttp": "python3-aiohttp",
 }
 OPTIONAL = {  # imported only where a feature needs it, with a message naming the pip package when absent
     "PIL", "pillow_heif",  # HEIC / HEIF phone photos (rps_perception.dataset)

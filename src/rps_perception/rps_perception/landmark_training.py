@@ -98,12 +98,20 @@ class Taught:
 
 def train_on_folders(folders: list[list[tuple[Path, str]]], landmarker: HandLandmarker,
                      extra_points: list[np.ndarray] = (), extra_labels: list[str] = (), hidden: int = HIDDEN,
-                     alpha: float = ALPHA, seed: int = 0, holdout: float = 0.2, progress=None) -> Taught:  # fmt: skip
+                     alpha: float = ALPHA, seed: int = 0, holdout: float = 0.2, progress=None,
+                     known: dict[str, np.ndarray | None] | None = None) -> Taught:  # fmt: skip
     """Read each folder's hands, hold out a stratified share of each for the accuracy, fit, then
-    refit on every hand (``extra_points`` too) and return the model with its report.  ValueError
-    when fewer than two classes have a hand to learn from."""
+    refit on every hand (``extra_points`` too) and return the model with its report.  ``known``:
+    images' landmarks already read (by path; None: no hand), not read again.  ValueError when
+    fewer than two classes have a hand to learn from."""
     t0 = time.perf_counter()
-    read = [folder_landmarks(items, landmarker, progress) for items in folders]
+    known = known or {}
+    read = []
+    for items in folders:
+        todo = [(p, lab) for p, lab in items if str(p) not in known]
+        points, _ = folder_landmarks(todo, landmarker, progress)
+        found = dict(zip((str(p) for p, _ in todo), points, strict=True)) | known
+        read.append(([found[str(p)] for p, _ in items], [lab for _, lab in items]))
     landmarks_s = time.perf_counter() - t0
     train_p, train_l, test_p, test_l = list(extra_points), list(extra_labels), [], []
     no_hand: dict[str, int] = {}

@@ -18,6 +18,7 @@ import shutil
 import sys
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import cv2
@@ -74,6 +75,9 @@ class PlayNode(Node):
         self._teach_lock = threading.Lock()
         self.teaching = False
         self.taught: dict | None = None
+        self._teach_pool = ThreadPoolExecutor(1, thread_name_prefix="teach")  # teaching's landmarks and fit
+        self._teach_landmarker = None
+        self._teach_read: dict[str, np.ndarray | None] = {}
         qos = topics.qos_profile
         self.skin_pubs = {arm: self.create_publisher(Float32MultiArray, topic, qos(topic))
                           for arm, topic in ARMS.items()}  # fmt: skip
@@ -229,6 +233,7 @@ class PlayNode(Node):
             folder = self.session_dir / "teach" / label
             if message.get("first"):
                 shutil.rmtree(self.session_dir / "teach", ignore_errors=True)
+                self._teach_read = {}
             folder.mkdir(parents=True, exist_ok=True)
             with self._teach_lock:
                 self._teach = {"label": label, "until": time.monotonic() + seconds, "kept": 0, "seen": 0,
@@ -238,7 +243,7 @@ class PlayNode(Node):
             if self.teaching:
                 return {"type": "error", "error": "already training"}
             self.teaching = True
-            threading.Thread(target=self._train, name="teach", daemon=True).start()
+            self._teach_pool.submit(self._train, time.monotonic())  # after the frames' landmarks still queued
             return {"type": "training"}
         raise ValueError(f"teach action {action!r}: expected collect or train")
 
@@ -258,21 +263,34 @@ class PlayNode(Node):
                 rgb = colour_frame(msg)
             except ImageFormatError:
                 return
-            cv2.imwrite(str(teach["dir"] / f"{teach['kept']:03d}.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+            path = teach["dir"] / f"{teach['kept']:03d}.png"
+            cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
             teach["kept"] += 1
+        # its landmarks now, on the teaching thread: at the end only the fit is left to do
+        self._teach_pool.submit(self._read_teach_frame, path, rgb)
 
-    def _train(self) -> None:
+    def _read_teach_frame(self, path: Path, rgb: np.ndarray) -> None:
+        if self._teach_landmarker is None:
+            from rps_perception.hand_landmarker import HandLandmarker
+            from rps_perception.landmark_classifier import MIN_PALM_SCORE
+
+            self._teach_landmarker = HandLandmarker(min_palm_score=MIN_PALM_SCORE)
+        hand = self._teach_landmarker.find(rgb)
+        self._teach_read[str(path)] = None if hand is None else hand.points
+
+    def _train(self, asked: float) -> None:
         from rps_perception.dataset import list_images
         from rps_perception.hand_landmarker import HandLandmarker
         from rps_perception.landmark_classifier import MIN_PALM_SCORE
         from rps_perception.landmark_training import shipped_training_set, train_on_folders
 
-        start = time.monotonic()
+        start = asked  # the page asks once the last move's frames are in: seconds to the model in use
         try:
             items = list_images(self.session_dir / "teach")
             points, labels = shipped_training_set()
-            taught = train_on_folders([items], HandLandmarker(min_palm_score=MIN_PALM_SCORE), points, labels,
-                                      holdout=TEACH_HOLDOUT)  # fmt: skip
+            landmarker = self._teach_landmarker or HandLandmarker(min_palm_score=MIN_PALM_SCORE)
+            taught = train_on_folders([items], landmarker, points, labels, holdout=TEACH_HOLDOUT,
+                                      known=self._teach_read)  # fmt: skip
             n = len(list(self.session_dir.glob("taught_model_*.npz")))
             path = self.session_dir / f"taught_model_{n + 1}.npz"
             taught.model.meta.update(data=[str(self.session_dir / "teach")], beside_shipped=True, report=taught.report)
@@ -309,6 +327,7 @@ class PlayNode(Node):
 
     def destroy_node(self) -> None:
         self.touch.release_all()
+        self._teach_pool.shutdown(wait=False, cancel_futures=True)
         self.server.stop()
         super().destroy_node()
 
