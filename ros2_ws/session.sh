@@ -63,7 +63,9 @@ while [ $# -gt 0 ]; do
 done
 if [ -n "$live" ]; then  # the live options, checked before anything starts
     [ -n "$camera" ] || { if [ -e /dev/video0 ]; then camera=0; else camera=browser; fi; }
-    if [ "$camera" != browser ] && ! [[ "$camera" =~ ^[0-9]+$ ]] && [ ! -e "$camera" ]; then
+    if [[ "$camera" =~ ^[0-9]+$ ]] && [ ! -e "/dev/video$camera" ]; then
+        echo "session.sh: --camera $camera: no camera device /dev/video$camera (--camera browser: the page's webcam)" >&2; exit 2
+    elif [ "$camera" != browser ] && ! [[ "$camera" =~ ^[0-9]+$ ]] && [ ! -e "$camera" ]; then
         echo "session.sh: --camera $camera: no such device, video or photo folder (or: browser)" >&2; exit 2
     fi
     [[ "$port" =~ ^[0-9]+$ ]] && [ "$port" -le 65535 ] || { echo "session.sh: --port $port is not a port number" >&2; exit 2; }

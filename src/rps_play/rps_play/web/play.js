@@ -50,7 +50,15 @@ function waitFor(type, ms) {
   });
 }
 
+let lastFrameAt = 0;
+setInterval(() => {  // a camera unplugged, or a webcam not lent yet: say so over the view
+  const quiet = lastFrameAt ? (Date.now() - lastFrameAt) / 1000 : null;
+  $("camera-status").textContent = quiet === null ? "waiting for the camera's first frame"
+    : quiet > 3 ? `no frames from the camera for ${quiet.toFixed(0)} s` : "";
+}, 1000);
+
 function showCamera(blob) {
+  lastFrameAt = Date.now();
   const url = URL.createObjectURL(blob);
   $("camera").onload = () => { if (cameraUrl && cameraUrl !== url) URL.revokeObjectURL(cameraUrl); cameraUrl = url; };
   $("camera").src = url;
