@@ -268,3 +268,23 @@ def test_teach_me_your_hand_trains_a_model_and_the_gesture_node_takes_it(tmp_pat
         page.close()
         for node in (play, gesture, camera):
             node.destroy_node()
+
+
+def test_a_tab_closed_with_a_key_held_lets_go_and_a_new_tab_gets_the_game(tmp_path):
+    with ros_context() as (ctx, ex):
+        play = make_play(ctx, session_dir=str(tmp_path))
+        ex.add_node(play)
+        page = PageClient(play.server.url)
+        assert spin_until(ex, lambda: page.of_type("state"))
+        page.send({"type": "touch", "arm": "right", "down": True, "strength": 0.8})
+        assert spin_until(ex, lambda: play.counts["skin_right"] >= 5)
+        page.close()  # closed while the key is held
+        assert spin_until(ex, lambda: not play.touch.held())
+        sent = play.counts["skin_right"]
+        spin_until(ex, lambda: False, timeout=0.3)
+        assert play.counts["skin_right"] == sent
+        again = PageClient(play.server.url)  # reopened: the rules and the state come first
+        assert spin_until(ex, lambda: again.of_type("rules") and again.of_type("state"))
+        assert again.received[0]["type"] == "rules"
+        again.close()
+        play.destroy_node()
