@@ -10,8 +10,8 @@ command -v espeak-ng >/dev/null 2>&1 || need+=(espeak-ng)
 [ "${#need[@]}" -eq 0 ] && exit 0
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "[setup] apt-get install ${need[*]}" >&2
-    apt-get update -qq >/dev/null
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}"; } \
+        >/tmp/rps-apt.log 2>&1 || echo "[setup] apt-get could not install ${need[*]} (see /tmp/rps-apt.log): their tests are skipped" >&2
 else
     echo "[setup] missing Debian packages (their tests are skipped): ${need[*]}" >&2
 fi
