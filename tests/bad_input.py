@@ -253,7 +253,7 @@ def monitor_items() -> st.SearchStrategy[list[tuple[str, Any, bool]]]:
 # ---------------------------------------------------------------- the node types
 def node_types() -> list[str]:
     """Every node type with subscriptions of its own callbacks (record subscribes raw bytes)."""
-    return ["learner", "skin_reader", "gesture", "game_driver", "tutor", "monitor"]
+    return ["learner", "skin_reader", "gesture", "gesture_skin", "game_driver", "tutor", "monitor", "speech", "play"]
 
 
 def make_driver(kind: str, ctx) -> tuple[Any, st.SearchStrategy]:
@@ -271,11 +271,39 @@ def make_driver(kind: str, ctx) -> tuple[Any, st.SearchStrategy]:
         node = SkinReaderNode(context=ctx)
         routes = {side: (lambda m, s=side: node.on_skin(s, m)) for side in ("left", "right")}
         return CallbackDriver(node, routes), skin_items()
-    if kind == "gesture":
+    if kind in ("gesture", "gesture_skin"):  # landmarks (the default), and the skin front end
         from rps_perception.gesture_node import GestureNode
 
-        node = GestureNode(context=ctx)
+        front = [Parameter("front_end", value="skin")] if kind == "gesture_skin" else []
+        node = GestureNode(context=ctx, parameter_overrides=front)
         return CallbackDriver(node, {"image": node.on_image}), image_items()
+    if kind == "speech":
+        from rps_motion.speech_node import SpeechNode
+
+        node = SpeechNode(context=ctx, parameter_overrides=[Parameter("command", value="no-such-espeak-ng")])
+        return CallbackDriver(node, {"speech": node.on_sentence}), speech_items()
+    if kind == "play":
+        from rps_play.play_node import PlayNode
+
+        node = PlayNode(context=ctx, parameter_overrides=[Parameter("port", value=0)])
+
+        def page(message: dict) -> None:  # as the page's server hands it over: an error is a reply
+            try:
+                node.on_message(message)
+            except (ValueError, TypeError, KeyError):
+                pass
+
+        def play_ok(n) -> None:
+            state = n.state()
+            assert _finite(state["pathways"]), "non-finite pathways on the play page"
+            assert _finite([t["feedback"] for t in state["trials"]] or [0.0]), "non-finite feedback on the play page"
+            n.touch.release_all()
+
+        routes = {"robot": node.on_robot_move, "tutor": node.on_tutor_move, "answer": node.on_answer,
+                  "speech": lambda m: node._event(node.view.on_speech, m.data),
+                  "face": lambda m: node._event(node.view.on_face, m.data), "reward": node.on_reward,
+                  "pathways": node.on_pathways, "page": page}  # fmt: skip
+        return CallbackDriver(node, routes, play_ok), play_items()
     if kind == "game_driver":
         from rps_motion.game_driver_node import GameDriverNode
 
@@ -309,3 +337,49 @@ def make_driver(kind: str, ctx) -> tuple[Any, st.SearchStrategy]:
 def rejected(driver) -> int:
     """Messages the driver's node has counted as rejected so far (on its /diagnostics)."""
     return driver.node.counts["rejected"]
+
+
+def speech_items() -> st.SearchStrategy[list[tuple[str, Any, bool]]]:
+    blank = st.sampled_from(["", " ", "\t\n", "   "]).map(lambda w: ("speech", String(data=w), True))
+    text = st.one_of(st.sampled_from(SPEECH), garbage_text()).map(
+        lambda w: ("speech", String(data=w), not w.strip()))  # fmt: skip
+    return st.lists(st.one_of(blank, text), min_size=1, max_size=30)
+
+
+@st.composite
+def page_messages(draw) -> tuple[dict, bool]:
+    """What a page (or anything on the port) might send: good and bad touches, teaching, junk."""
+    good = st.one_of(
+        st.builds(lambda arm, down, s: {"type": "touch", "arm": arm, "down": down, "strength": s},
+                  st.sampled_from(["left", "right"]), st.booleans(), st.floats(0, 1)),
+    )  # fmt: skip
+    bad = st.one_of(
+        st.builds(lambda arm: {"type": "touch", "arm": arm, "down": True}, garbage_text().filter(
+            lambda a: a not in ("left", "right"))),  # fmt: skip
+        st.builds(lambda s: {"type": "touch", "arm": "left", "down": True, "strength": s},
+                  st.one_of(st.floats(allow_nan=True).filter(lambda v: not 0 <= v <= 1), st.text(max_size=5))),
+        st.builds(lambda t: {"type": t}, garbage_text().filter(lambda t: t not in ("touch", "teach"))),
+        st.builds(lambda lab: {"type": "teach", "action": "collect", "label": lab}, garbage_text().filter(
+            lambda lab: lab not in ("rock", "paper", "scissors", "none"))),  # fmt: skip
+        st.builds(lambda a: {"type": "teach", "action": a},
+                  garbage_text().filter(lambda a: a not in ("collect", "train"))),  # fmt: skip
+    )
+    if draw(st.booleans()):
+        return draw(good), False
+    return draw(bad), True
+
+
+def play_items() -> st.SearchStrategy[list[tuple[str, Any, bool]]]:
+    move = words(MOVE_WORDS)
+    answer = words(ANSWER_WORDS)
+    items = st.one_of(
+        st.tuples(st.sampled_from(["robot", "tutor"]), move).map(lambda x: (x[0], String(data=x[1][0]), x[1][1])),
+        answer.map(lambda wb: ("answer", String(data=wb[0]), wb[1])),
+        st.one_of(st.sampled_from(SPEECH), garbage_text()).map(lambda w: ("speech", String(data=w), False)),
+        garbage_text().map(lambda w: ("face", String(data=w), False)),
+        float32s().map(lambda vb: ("reward", Float32(data=vb[0]), vb[1])),
+        st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), max_size=30).map(
+            lambda v: ("pathways", Float32MultiArray(data=v), len(v) != 27 or not _finite(v))),  # fmt: skip
+        page_messages().map(lambda mb: ("page", mb[0], mb[1])),
+    )
+    return st.lists(items, min_size=1, max_size=30)

@@ -9,7 +9,7 @@ from bad_input import make_driver, node_types, rejected
 from hypothesis import HealthCheck, given, settings
 from rosutil import ros_context
 
-EXAMPLES = {"gesture": 60, "tutor": 60}  # these two render or classify 320x240 frames
+EXAMPLES = {"gesture": 60, "gesture_skin": 60, "tutor": 60}  # these render or classify 320x240 frames
 DEFAULT_EXAMPLES = 150
 
 

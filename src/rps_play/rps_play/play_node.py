@@ -14,6 +14,7 @@ an error or dropped and counted; they never stop the node.
 
 from __future__ import annotations
 
+import math
 import shutil
 import sys
 import threading
@@ -31,7 +32,7 @@ from rps_interfaces.images import ImageFormatError, colour_frame, fill_image
 from rps_interfaces.node_health import InputHealth
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
-from rps_interfaces.vocabulary import Move
+from rps_interfaces.vocabulary import Move, Outcome
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32, Float32MultiArray, String
 
@@ -86,16 +87,12 @@ class PlayNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos(topics.DIAGNOSTICS))
         self.create_subscription(String, topics.SPEECH, lambda m: self._event(self.view.on_speech, m.data),
                                  qos(topics.SPEECH))  # fmt: skip
-        self.create_subscription(String, topics.ROBOT_MOVE, lambda m: self._event(self.view.on_robot_move, m.data),
-                                 qos(topics.ROBOT_MOVE))  # fmt: skip
-        self.create_subscription(String, topics.TUTOR_MOVE, lambda m: self._event(self.view.on_tutor_move, m.data),
-                                 qos(topics.TUTOR_MOVE))  # fmt: skip
-        self.create_subscription(String, topics.ANSWER, lambda m: self._event(self.view.on_answer, m.data),
-                                 qos(topics.ANSWER))  # fmt: skip
+        self.create_subscription(String, topics.ROBOT_MOVE, self.on_robot_move, qos(topics.ROBOT_MOVE))
+        self.create_subscription(String, topics.TUTOR_MOVE, self.on_tutor_move, qos(topics.TUTOR_MOVE))
+        self.create_subscription(String, topics.ANSWER, self.on_answer, qos(topics.ANSWER))
         self.create_subscription(String, topics.FACE, lambda m: self._event(self.view.on_face, m.data),
                                  qos(topics.FACE))  # fmt: skip
-        self.create_subscription(Float32, topics.REWARD, lambda m: self._event(self.view.on_reward, float(m.data)),
-                                 qos(topics.REWARD))  # fmt: skip
+        self.create_subscription(Float32, topics.REWARD, self.on_reward, qos(topics.REWARD))
         self.create_subscription(Float32MultiArray, topics.LEARNER_PATHWAYS, self.on_pathways,
                                  qos(topics.LEARNER_PATHWAYS))  # fmt: skip
         self.create_subscription(Image, DEBUG_IMAGE, self.on_debug_image, qos(topics.SENSOR_DATA))
@@ -121,6 +118,36 @@ class PlayNode(Node):
     def _event(self, handler, value) -> None:
         with self._lock:
             handler(value, self.now())
+
+    def _word(self, msg: String, parse, what: str) -> str | None:
+        """The message's word if ``parse`` takes it; else dropped, counted and warned about."""
+        try:
+            return parse(msg.data).word
+        except (ValueError, AttributeError):
+            self.health.reject(f"bad_{what}", f"ignored a {what} that is not one: {str(msg.data)[:40]!r}")
+            return None
+
+    def on_robot_move(self, msg: String) -> None:
+        word = self._word(msg, Move.from_word, "move")
+        if word is not None:
+            self._event(self.view.on_robot_move, word)
+
+    def on_tutor_move(self, msg: String) -> None:
+        word = self._word(msg, Move.from_word, "move")
+        if word is not None:
+            self._event(self.view.on_tutor_move, word)
+
+    def on_answer(self, msg: String) -> None:
+        word = self._word(msg, Outcome.from_word, "answer")
+        if word is not None:
+            self._event(self.view.on_answer, word)
+
+    def on_reward(self, msg: Float32) -> None:
+        reward = float(msg.data)
+        if not math.isfinite(reward):
+            self.health.reject("bad_reward", f"ignored a reward of {reward!r}: not finite")
+            return
+        self._event(self.view.on_reward, reward)
 
     def on_pathways(self, msg: Float32MultiArray) -> None:
         try:
@@ -190,6 +217,14 @@ class PlayNode(Node):
 
     # ------------------------------------------------------------------ the page's messages
     def on_message(self, message: dict) -> dict | None:
+        """A message from the page; a bad one is counted and raised for the page to hear of."""
+        try:
+            return self._on_message(message)
+        except (ValueError, TypeError, KeyError) as exc:
+            self.health.reject("bad_page_message", f"refused a message from the page: {exc}")
+            raise
+
+    def _on_message(self, message: dict) -> dict | None:
         kind = message.get("type")
         if kind == "touch":
             arm, down = message.get("arm"), bool(message.get("down"))

@@ -168,8 +168,11 @@ class PlayServer:
     async def _on_text(self, client: _Client, text: str) -> None:
         try:
             message = json.loads(text)
-            if not isinstance(message, dict):
-                raise ValueError("not a JSON object")
+        except ValueError:
+            message = {"type": None, "not_json": text[:60]}  # the handler refuses (and counts) it
+        if not isinstance(message, dict):
+            message = {"type": None, "not_an_object": message}
+        try:
             reply = await self.loop.run_in_executor(None, self.handlers.on_message, message)
         except (ValueError, TypeError, KeyError) as exc:
             reply = {"type": "error", "error": f"{type(exc).__name__}: {exc}"}

@@ -71,7 +71,7 @@ function render(s) {
   $("count").textContent = s.count ? (s.count === "go" ? "GO!" : s.count) : "\u00a0";
   $("robot-move").textContent = s.robot_move || "-";
   const hand = $("robot-hand");
-  if (s.robot_move) { hand.src = `/robot_hand/${s.robot_move}.png`; hand.alt = s.robot_move; hand.hidden = false; }
+  if (s.robot_move) { hand.src = `/robot_hand/${encodeURIComponent(s.robot_move)}.png`; hand.alt = s.robot_move; hand.hidden = false; }
   else hand.hidden = true;
   $("answer").textContent = s.sentence || "\u00a0";
   $("face").dataset.face = s.face;
@@ -90,7 +90,7 @@ function renderPathways(s) {
   const show = $("show-rules").checked;
   let html = "<tr><th>robot / you</th>" + rules.answers.map((a) => `<th>${a}</th>`).join("") + "</tr>";
   s.pathways.forEach((row, i) => {
-    html += `<tr><th>${rules.stimuli[i]}</th>`;
+    html += `<tr><th>${esc(rules.stimuli[i])}</th>`;
     row.forEach((v, j) => {
       const shade = Math.round(255 - 200 * Math.max(0, v) / max);
       const cls = show && rules.correct[i][j] ? ' class="rule"' : "";
@@ -107,11 +107,14 @@ function renderErrors(perMinute) {
     .map((n, m) => `<div title="minute ${m + 1}: ${n}" style="height: ${(100 * n) / max}%"></div>`).join("");
 }
 
+const esc = (text) => String(text).replace(/[&<>"']/g, (c) => `&#${c.charCodeAt(0)};`);
+
 function renderTrials(trials) {
   const rows = trials.slice().reverse().map((t) => {
     const verdict = t.correct === null ? "" : t.correct ? '<td class="right">right</td>' : '<td class="wrong">wrong</td>';
-    return `<tr><td>${t.trial}</td><td>${t.t_go.toFixed(1)}</td><td>${t.robot_move}</td><td>${t.tutor_move || "-"}</td>`
-      + `<td>${t.answer || "-"}</td>${verdict || "<td></td>"}<td>${t.feedback.toFixed(2)}</td></tr>`;
+    return `<tr><td>${t.trial}</td><td>${t.t_go.toFixed(1)}</td><td>${esc(t.robot_move)}</td>`
+      + `<td>${esc(t.tutor_move || "-")}</td><td>${esc(t.answer || "-")}</td>${verdict || "<td></td>"}`
+      + `<td>${t.feedback.toFixed(2)}</td></tr>`;
   });
   $("trials").querySelector("tbody").innerHTML = rows.join("");
 }
