@@ -9,17 +9,13 @@ is fitted to the camera's 320x240 and shrunk about its centre to each scale (a h
 the camera, ``dataset.farther``), darkened by each ``--dimmer`` factor (dimmer light,
 ``dataset.dimmer``; default 1 alone) and given each ``--casts`` white balance (per-channel gains,
 ``dataset.CASTS`` and ``dataset.tinted``; default neutral alone), then classified by each
-setting (GestureClassifier keyword arguments; ``default`` is always there).  Prints, per setting,
-the frames read right at each condition and every frame read wrong with its answer and margin;
-``--mediapipe`` adds the peer of ``frames.py`` (MediaPipe Hands with a finger rule, when
-bench/peers/setup_mediapipe.sh has been run) on the same frames.  A change that helps on rendered
-frames should not cost any of these: session 17's watershed look with ``relook_margin`` 0.8
-(+0.27 points on four rendered sets) read 4 of these 44 wrong, where the default reads 1.  With
-``--dimmer 1,0.8,0.6,0.45,0.35`` (220 frames), session 18's dark look (``dark_look``) reads 205
-right, 186 without it (``--setting off=dark_look:False``).  With ``--casts`` too (all of CASTS, dimmer
-1,0.6,0.35: 792 frames), the default reads 718: 676 without its balance look
-(``--setting nobal=balance_look:False``), 663 without the dark look, 624 with neither, and
-MediaPipe Hands, which reads no colour, 767 (session 18).
+setting of the skin front end (GestureClassifier keyword arguments; ``default`` is always there);
+``--landmarks`` adds the landmark front end, and ``--mediapipe`` the MediaPipe peer of
+``frames.py`` (MediaPipe Hands with a finger rule, once bench/peers/setup_mediapipe.sh has been
+run).  Every reader is scored against the folder's labels but for bench/frames.RELABELLED
+(messi5.jpg, whose footballer's open hand is in view, counts as paper).  Prints, per reader,
+the frames read right at each condition and every frame read wrong with its answer and margin.
+The figures are in docs/perception.md.
 """
 
 from __future__ import annotations
@@ -30,9 +26,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from frames import mediapipe_peer
+from frames import RELABELLED, mediapipe_peer
 from rps_perception.classifier import GestureClassifier, limit_blas_threads
 from rps_perception.dataset import CASTS, dimmer, farther, fit_to_camera, list_images, read_rgb, tinted
+from rps_perception.landmark_classifier import LandmarkClassifier
 
 ROOT = Path(__file__).resolve().parents[1]
 def parse_setting(text: str) -> tuple[str, dict]:
@@ -74,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quiet", action="store_true", help="totals only, not every frame read wrong")
     ap.add_argument("--setting", action="append", default=[], help="NAME=KEY:VALUE,... (repeatable)")
     ap.add_argument("--mediapipe", action="store_true", help="MediaPipe Hands + finger rule on the same frames")
+    ap.add_argument("--landmarks", action="store_true", help="the landmark front end on the same frames too")
     args = ap.parse_args(argv)
     scales = [float(s) for s in args.scales.split(",")]
     factors = [float(f) for f in args.dimmer.split(",")]
@@ -82,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         ap.error(f"--casts: unknown {', '.join(unknown)} (known: {', '.join(CASTS)})")
     settings = dict([("default", {})] + [parse_setting(s) for s in args.setting])
-    photos = [(p, label, fit_to_camera(read_rgb(p))) for p, label in list_images(args.data)]
+    photos = [(p, RELABELLED.get(p.name, label), fit_to_camera(read_rgb(p))) for p, label in list_images(args.data)]
     conditions = [(s, f, c, " ".join([str(s)] + ([f"x{f}"] if f != 1 else []) + ([c] if c != "neutral" else [])))
                   for c in casts for f in factors for s in scales]  # fmt: skip
     frames = [(path, label, name, tinted(dimmer(farther(rgb, s), f), CASTS[c]))
@@ -97,6 +95,11 @@ def main(argv: list[str] | None = None) -> int:
             got = [clf.classify(frame) for *_, frame in frames]
             report(f"{name} {kwargs or ''}", frames, [g.label for g in got],
                    [f" ({g.margin:+.2f})" for g in got], len(photos), names, quiet=args.quiet)  # fmt: skip
+    if args.landmarks:  # each frame a photo on its own
+        clf = LandmarkClassifier()
+        got = [clf.classify(frame) for *_, frame in frames]
+        report("landmarks (hand landmarks + ELM)", frames, [g.label for g in got], [f" ({g.margin:+.2f})" for g in got],
+               len(photos), names, quiet=args.quiet)  # fmt: skip
     if args.mediapipe:
         peer = mediapipe_peer(np.stack([frame for *_, frame in frames]))
         if isinstance(peer, str):
