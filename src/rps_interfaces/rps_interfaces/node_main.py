@@ -22,9 +22,8 @@ from rps_interfaces.ros_params import ParameterValueError
 CLEANUP_GRACE_S = 20.0  # s the node's own cleanup (bag closed, checkpoint written) may take; then
 #   exit anyway, with code 1
 TEARDOWN_GRACE_S = 3.0  # s the middleware's teardown may take after that cleanup; then exit with
-#   code 0 (nothing is lost by then).  Under session.sh's 10 s before SIGKILL: a session's last
-#   run (2026-12-17, session 13) had one node killed there, with the bag closed and the checkpoint
-#   written, and no word in its log of which one or why; now it says so and exits itself
+#   code 0 (nothing is lost by then).  Under session.sh's 10 s before SIGKILL, so that a node
+#   whose teardown hangs says so in its log and exits itself instead of being killed unnamed
 SPIN_TIMEOUT_S = 0.1  # s the main loop waits for work before it looks for a stop signal again: the
 #   longest a SIGINT or SIGTERM waits to be acted on (a wake-up costs some microseconds)
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)

@@ -70,7 +70,7 @@ MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its non
 #   0.1 keeps a frame without a hand called so about 98 times in 100 (the robot sees no hand
 #   most of the time, and every false hand is a move that was not made).  (With the mean of the
 #   members' scores, 0 / -0.1 gave 0.8995 / 0.9003 at none recall 0.979 / 0.968.)  Re-check after
-#   a retrain, with RETRY_MIN_MARGIN.  With the model of session 13 (2026-12-17), four-set means
+#   a retrain, with RETRY_MIN_MARGIN.  With the shipped model, four-set means
 #   (seeds 2, 3, 4, unseen seed 1) 0 / 0.1 / 0.2 / 0.3 / 0.4 / 0.5 gave 0.9541 / 0.9547 / 0.9557 /
 #   0.9564 / 0.9566 / 0.9551 a frame; but the README's session at 0.3 left 9 trials unperceived
 #   in both of two runs against 6 in both at 0.1 (a showing needs stable_frames frames above it):
@@ -83,7 +83,7 @@ SPLIT_SKIP_MARGIN = 1.0  # a region that is a hand by this margin is not split b
 #   instead of 3.6); after the class weights went to 0.7, 0.8 again lost nothing there (0.8985)
 #   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
 #   model's calibration, so check it after retraining: python bench/thresholds.py
-#   (the retrain of session 12, 2026-12-17, on 5715 unseen seed-1 frames with the screen at -1.0:
+#   (an earlier retrain, on 5715 unseen seed-1 frames with the screen at -1.0:
 #   0.9522 / 0.9528 / 0.9531 / 0.9542 at 0.4 / 0.6 / 0.8 / 1.0, every candidate described 0.9540;
 #   1.3: 0.9533.  With the retries on 2000 frames each of seeds 2, 3, 4 and unseen seed 1,
 #   0.8 / 1.0 / 1.3 gave a mean of 0.9538 / 0.9548 / 0.9553 at 0.95 / 0.97 / 1.00 splits a
@@ -163,7 +163,7 @@ DARK_LOOK = True  # a frame in which no other look found a hand and that is dark
 #   the half frame amplifies its rounding: 204 instead of 208 below).  Real photos
 #   (bench/real_photos.py --dimmer 1,0.8,0.6,0.45,0.35: the 11 at 1 / 0.7 / 0.5 / 0.35 of their
 #   size and 5 brightness levels, 220 frames): 186 right without, 205 with, and no fewer in any
-#   of the 20 conditions (session 18); the brightened skin box alone gave 200 of 220, the whole
+#   of the 20 conditions; the brightened skin box alone gave 200 of 220, the whole
 #   chain of looks brightened 207.  Rendered frames, 2000 each of seeds 2 / 3 / 4 / unseen
 #   seed 1: 0.9665 / 0.9610 / 0.9655 / 0.9680 -> 0.9675 / 0.9610 / 0.9650 / 0.9675 (the same mean,
 #   0.9653; 0-3 hands found that were missed, one more none frame read as paper in each set), at
@@ -188,7 +188,7 @@ BALANCE_LOOK = True  # after the dark look, a frame without a hand whose colours
 #   / unseen seed 1: 0.9675 / 0.9610 / 0.9650 / 0.9675 -> 0.9695 / 0.9655 / 0.9670 / 0.9690 (mean
 #   0.9653 -> 0.9678), hands found that were missed, and 0 / 0 / 1 / 1 more none frames read as
 #   a hand; about +10 % of a frame's time (most rendered frames are cast: the look is made at
-#   every frame without a hand).  Its graph segments as one more look added nothing (session 18)
+#   every frame without a hand).  Its graph segments as one more look added nothing
 CAST_MIN = 0.08  # a frame is cast when a channel's grey-world gain is off 1 by more than this (in
 #   log units; rendered frames: median 0.22, the real photos 0.06-0.24)
 
@@ -227,7 +227,7 @@ PART_RELOOK_MARGIN = 1.0  # a first-look hand that is a colour-split part of a r
 #   0.9680 (mean 0.9653) with 3.2-4.3 %; at 1.2, mean 0.9655 with 5-6 %; at 1.5, 0.9659 with 10.6 %
 #   on seed 2.  At 1.0 it costs +7 to +10 % of a frame's time (those frames have large merged
 #   regions, whose later looks cost the most): 3.63 against 3.40 ms in the bench, 3.51 against
-#   3.16 in the frontier (session 16).  It never makes a hand out of a frame's none (the first
+#   3.16 in the frontier.  It never makes a hand out of a frame's none (the first
 #   look's hand stays the answer when no later look finds a clearer one)
 
 
@@ -254,7 +254,7 @@ FRAME_BLAS_THREADS = 1  # numpy's BLAS threads in a process that classifies fram
 #   rps-eval-gestures): a frame's products are a few rows by 2500 units, too small to share out.
 #   On 2 cores, the whole pipeline on the 2000 frames of seed 2, one and two threads in turns of 50
 #   frames, two runs: 4.55 / 4.55 ms a frame with one, 4.78 / 4.73 with OpenBLAS's default of two
-#   (session 16, a slow hour), and the robot loop's other nodes keep the second core.  Training
+#   (in a slow hour), and the robot loop's other nodes keep the second core.  Training
 #   keeps every thread (its Gram matrices gain)
 
 

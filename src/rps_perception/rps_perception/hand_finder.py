@@ -48,8 +48,8 @@ SPLIT_MEDIAN_PX = 3  # the region's colours are median-filtered over this square
 #   filter gave 0.893-0.905, and the median applied before the skin filter too 0.904
 SPLIT_SAMPLE = 200  # pixels k-means is fitted on (every n-th of the region); the rest are assigned to
 #   the nearest centre.  Three colour centres are well fixed by a few hundred pixels, and this
-#   makes the split 4x cheaper on a region of several thousand pixels.  400 until session 13:
-#   mean frame accuracy over four sets 0.9547 at 400, 0.9559 at 200, 0.9544 at 150, 0.9533 at
+#   makes the split 4x cheaper on a region of several thousand pixels.  Mean frame accuracy
+#   over four sets: 0.9547 at 400, 0.9559 at 200, 0.9544 at 150, 0.9533 at
 #   100 (the model trained at 400), and k-means takes half the time
 SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the farthest colour centres for a split to count
 SPLIT_MAX_SHARE = 0.9  # a part with this share of its region or more is the region again: skipped
@@ -172,7 +172,7 @@ def colour_part_candidates(regions: list[Region], rgb: np.ndarray, min_area: int
         (x, y), (bw, bh) = r.origin, r.box_size
         crop = rgb[y : y + bh, x : x + bw]
         if r.scale < 1.0:  # bilinear: 8 us where the area average at this ratio takes 90, and the
-            #   colours are median-filtered and clustered after it (frame accuracy unchanged, session 13)
+            #   colours are median-filtered and clustered after it (frame accuracy unchanged)
             crop = cv2.resize(crop, (r.mask.shape[1], r.mask.shape[0]), interpolation=cv2.INTER_LINEAR)
         parts += _split_by_colour(r.mask, crop, r.origin, r.scale, min_area, (w, h))
     parts.sort(key=lambda p: -p[0])  # only the largest parts over all regions are described

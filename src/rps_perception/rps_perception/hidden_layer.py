@@ -2,7 +2,7 @@
 weights, the biases and tanh.
 
 A frame's candidates reach the committee a few rows at a time (1-8), where two things cost more
-than the arithmetic (session 18, docs/perception.md):
+than the arithmetic:
 
 - numpy's float32 ``tanh`` runs at about 6.5 ns an element on this machine's AVX2 (it took half
   of the hidden layer's time); :func:`bias_tanh` adds the biases and evaluates a rational

@@ -165,7 +165,7 @@ def chamfer_distance(filled: np.ndarray) -> np.ndarray:
     Each pass takes a row in two sweeps: first the steps from the row before (no pixel of the
     row depends on another's, so the sweep is vectorised), then the step along the row, in
     order.  The minimum of the same sums in another order is the same float: the distances are
-    those of the one-sweep passes to the bit (tested), in half the time (session 18)."""
+    those of the one-sweep passes to the bit (tested), in half the time."""
     h, w = filled.shape
     t = np.empty((h + 2, w + 2), np.float32)
     t[0, :] = DT_FAR

@@ -68,7 +68,7 @@ COMMITTEE = (
     #   member 5x cheaper to evaluate
     MemberSpec("inner_hog", N_OUTER_FEATURES, N_FEATURES, n_hidden=2500, n_components=64, mirror=HOG_MIRROR,
                layer_seed=1),  # the outer HOG member's random layer (the same sizes): read once, it
-    #   stays in the cache for both (session 13)
+    #   stays in the cache for both
 )
 SHAPE_HOG = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),

@@ -46,7 +46,7 @@ class TutorTiming:
     show_duration: float = 1.5  # the hand is held up about 1.5 s (DESIGN.md, the game loop)
     min_show_frames: int = 8  # and until the eye has been sent this many frames of it: a person keeps
     #   the hand up until the robot has seen it.  On a loaded 2-core machine at 10x the tutor node's
-    #   camera timer fell so far behind that a showing of 1.5 s got one frame (session 15), and the
+    #   camera timer fell so far behind that a showing of 1.5 s got one frame, and the
     #   gesture node needs 4 in a row (stable_frames); 8 leaves room for a misread frame or two
     press_duration: float = 1.0  # a touch of |r| = 1 lasts 1 s at full pressure
 
