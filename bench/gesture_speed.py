@@ -134,7 +134,7 @@ def profile_steps(frame: np.ndarray, repeats: int = 50) -> dict:
     tensor, _ = letterbox(unit)
     raw = lm.palm_model(tensor)
     crop = crop_region(unit, hand.region) if hand is not None else None
-    decode = lambda: weighted_nms(*decode_palms(raw["Identity"][0], raw["Identity_1"][0]))  # noqa: E731
+    decode = lambda: weighted_nms(*decode_palms(raw["Identity"][0], raw["Identity_1"][0]))
     steps = {"to float": lambda: as_unit_float(frame), "letterbox": lambda: letterbox(unit),
              "palm model": lambda: lm.palm_model(tensor), "decoding + NMS": decode}  # fmt: skip
     if hand is not None:

@@ -190,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.front_end == "landmarks":
             margin = LANDMARK_MIN_MARGIN if args.min_margin is None else args.min_margin
-            make = lambda model: LandmarkClassifier(model, min_margin=margin)  # noqa: E731
+            make = lambda model: LandmarkClassifier(model, min_margin=margin)
         else:
             retries = () if args.no_retry else RETRY_SKIN_FILTERS
             settings = dict(min_margin=MIN_MARGIN if args.min_margin is None else args.min_margin,
@@ -199,7 +199,7 @@ def main(argv: list[str] | None = None) -> int:
                             part_relook_margin=args.part_relook_margin,
                             dark_look=not (args.no_retry or args.no_dark_look),
                             balance_look=not (args.no_retry or args.no_balance_look))  # fmt: skip
-            make = lambda model: GestureClassifier(model, **settings)  # noqa: E731
+            make = lambda model: GestureClassifier(model, **settings)
         clf = make(args.model)
         against = None
         if args.against is not None:

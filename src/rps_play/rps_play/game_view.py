@@ -18,6 +18,7 @@ from rps_motion.choreography import COUNT_WORDS, FACE_HAPPY, FACE_SAD
 
 from rps_tutor_sim import rules
 
+ANSWER_WINDOW = 2 * PAIR_WINDOW  # s after "go" an answer still belongs to the trial (as rps_session.summary)
 TRIALS_SHOWN = 30  # rows of the trial table sent to the page (the newest)
 FACES = {FACE_HAPPY: "happy", FACE_SAD: "sad"}
 
@@ -53,7 +54,6 @@ class GameView:
         self.face = "neutral"
         self.robot_move: str | None = None
         self.tutor_move: str | None = None  # the last move the gesture node read
-        self.margin: float | None = None
         self.trials: list[Trial] = []
         self.pathways = np.zeros((N_STIMULI, N_ACTIONS))
         self.start: float | None = None
@@ -80,23 +80,23 @@ class GameView:
         self.trials.append(Trial(len(self.trials), round(t - self.start, 2), move))
         self._changed()
 
-    def current(self, t: float) -> Trial | None:
-        """The trial a move or an answer at ``t`` belongs to (within PAIR_WINDOW of its "go")."""
+    def current(self, t: float, window: float) -> Trial | None:
+        """The last trial, when ``t`` is at most ``window`` s after its "go"."""
         if not self.trials:
             return None
         trial = self.trials[-1]
-        return trial if t - (self.start or 0.0) - trial.t_go <= PAIR_WINDOW + 3.0 else None
+        return trial if t - (self.start or 0.0) - trial.t_go <= window else None
 
     def on_tutor_move(self, move: str, t: float) -> None:
         self.tutor_move = move
-        trial = self.current(t)
-        if trial is not None and trial.tutor_move is None and t - (self.start or 0.0) - trial.t_go <= PAIR_WINDOW:
+        trial = self.current(t, PAIR_WINDOW)
+        if trial is not None and trial.tutor_move is None:
             trial.tutor_move = move
             self._judge(trial)
         self._changed()
 
     def on_answer(self, word: str, t: float) -> None:
-        trial = self.current(t)
+        trial = self.current(t, ANSWER_WINDOW)
         if trial is not None and trial.answer is None:
             trial.answer = word
             self._judge(trial)
@@ -127,10 +127,6 @@ class GameView:
             raise ValueError(f"pathways: {arr.size} values (need {N_STIMULI * N_ACTIONS}, all finite)")
         self.pathways = arr.reshape(N_STIMULI, N_ACTIONS)
         self._changed()
-
-    def on_perceived(self, label: str, margin: float) -> None:
-        """What the gesture node reads in the frame being shown (for the camera panel)."""
-        self.margin = margin
 
     def errors_per_minute(self) -> list[int]:
         """Wrong answers in each minute since the first trial."""
