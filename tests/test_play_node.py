@@ -70,12 +70,6 @@ def test_the_view_judges_trials_by_the_rules_and_counts_errors_per_minute():
     assert rules["stimuli"][0] == "rock / rock" and rules["correct"][2] == [1, 0, 0]  # rock beats scissors
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 class PageClient:
     """A page stand-in: a WebSocket to the node on its own thread and loop."""
 
