@@ -17,6 +17,7 @@ SKIN_RATE_HZ = 50.0
 
 # camera, skin, speech, face, arm (the iCub's YARP ports)
 CAMERA_LEFT = "/icub/cam/left/image_raw"
+CAMERA_LEFT_COMPRESSED = CAMERA_LEFT + "/compressed"  # image_transport's name for its JPEG stream
 SKIN_LEFT_FOREARM = "/icub/skin/left_forearm_comp"
 SKIN_RIGHT_FOREARM = "/icub/skin/right_forearm_comp"
 SPEECH = "/iSpeak"
@@ -33,6 +34,10 @@ LEARNER_PATHWAYS = "/rps/learner/pathways"
 LEARNER_OUTPUT_ACTIVITY = "/rps/learner/output_activity"
 LEARNER_MODULATION = "/rps/learner/modulation"
 LEARNER_THRESHOLDS = "/rps/learner/thresholds"
+# the simulated tutor's ground truth, for evaluation only (no node of the robot reads them): the move
+# it showed, at "go", and each judgement as JSON (rps_tutor_sim.tutor_core.Judgement)
+TUTOR_SIM_SHOWN_MOVE = "/tutor_sim/shown_move"
+TUTOR_SIM_JUDGEMENT = "/tutor_sim/judgement"
 # rejected-input counters of every node (diagnostic_msgs/DiagnosticArray)
 DIAGNOSTICS = "/diagnostics"
 CLOCK = "/clock"
@@ -61,6 +66,7 @@ CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock
 # topic -> (message type, QoS)
 CONTRACT: dict[str, tuple[str, QosSpec]] = {
     CAMERA_LEFT: ("sensor_msgs/msg/Image", SENSOR_DATA),
+    CAMERA_LEFT_COMPRESSED: ("sensor_msgs/msg/CompressedImage", SENSOR_DATA),
     SKIN_LEFT_FOREARM: ("std_msgs/msg/Float32MultiArray", SKIN),
     SKIN_RIGHT_FOREARM: ("std_msgs/msg/Float32MultiArray", SKIN),
     SPEECH: ("std_msgs/msg/String", EVENTS),
@@ -75,6 +81,8 @@ CONTRACT: dict[str, tuple[str, QosSpec]] = {
     LEARNER_OUTPUT_ACTIVITY: ("std_msgs/msg/Float32MultiArray", STATE),
     LEARNER_MODULATION: ("std_msgs/msg/Float32", STATE),
     LEARNER_THRESHOLDS: ("std_msgs/msg/Float32MultiArray", STATE),
+    TUTOR_SIM_SHOWN_MOVE: ("std_msgs/msg/String", EVENTS),
+    TUTOR_SIM_JUDGEMENT: ("std_msgs/msg/String", EVENTS),
     DIAGNOSTICS: ("diagnostic_msgs/msg/DiagnosticArray", STATE),
     CLOCK: ("rosgraph_msgs/msg/Clock", CLOCK_QOS),
 }
@@ -86,7 +94,7 @@ PUBLISHER: dict[str, str] = {
     SPEECH: "game_driver", FACE: "game_driver", RIGHT_ARM_COMMAND: "game_driver", JOINT_STATES: "game_driver",
     ROBOT_MOVE: "game_driver", TUTOR_MOVE: "gesture", ANSWER: "learner", REWARD: "skin_reader",
     LEARNER_PATHWAYS: "learner", LEARNER_OUTPUT_ACTIVITY: "learner", LEARNER_MODULATION: "learner",
-    LEARNER_THRESHOLDS: "learner",
+    LEARNER_THRESHOLDS: "learner", TUTOR_SIM_SHOWN_MOVE: "tutor", TUTOR_SIM_JUDGEMENT: "tutor",
 }  # fmt: skip
 
 

@@ -16,10 +16,11 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rps_interfaces.node_health import InputHealth
+from rps_interfaces.node_log import session_info
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.protocol import TrialProtocol
 from rps_interfaces.ros_params import ParameterValueError, declare
-from rps_interfaces.vocabulary import Move, Outcome
+from rps_interfaces.vocabulary import Move, Outcome, stimulus_moves, table_cell
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 
 from rps_interfaces import topics
@@ -214,7 +215,9 @@ class LearnerNode(Node):
         if answer is not None:
             word = Outcome(answer.action).word
             self.pub_answer.publish(String(data=word))
-            self.get_logger().info(f"trial {answer.trial}: stimulus {answer.stimulus + 11}, answer {word}")
+            robot, tutor = stimulus_moves(answer.stimulus)
+            session_info(self, f"trial {answer.trial}: robot {robot.word}, tutor {tutor.word} "
+                               f"(stimulus {table_cell(answer.stimulus)}), answer {word}")  # fmt: skip
         net = self.loop.net
         self.pub_activity.publish(matrix_msg(net.output_activity(), 1, net.params.n_outputs, "sample", "output_group"))
         self.pub_modulation.publish(Float32(data=float(net.modulation)))

@@ -17,6 +17,7 @@ from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rps_interfaces.node_health import InputHealth
+from rps_interfaces.node_log import session_info
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.protocol import TrialProtocol
 from rps_interfaces.ros_params import ParameterValueError, declare
@@ -120,7 +121,7 @@ class GameDriverNode(Node):
             self.pub_arm.publish(traj)
         if cue.show_move:
             self.pub_move.publish(String(data=self.move.word))
-            self.get_logger().info(f"trial {self.trial}: robot plays {self.move.word}")
+            session_info(self, f"trial {self.trial}: robot plays {self.move.word}")
 
     def on_answer(self, msg: String) -> None:
         """Say the learner's answer, once per trial."""

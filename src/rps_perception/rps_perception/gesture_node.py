@@ -26,6 +26,7 @@ from rps_interfaces.images import (
     fill_image,
 )  # fmt: skip
 from rps_interfaces.node_health import InputHealth
+from rps_interfaces.node_log import session_info
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
 from sensor_msgs.msg import Image
@@ -181,7 +182,7 @@ class GestureNode(Node):
         if move is not None:
             self.pub.publish(String(data=move))
             self.counts["published"] += 1
-            self.get_logger().info(f"tutor shows {move} (margin {result.margin:.2f})")
+            session_info(self, f"tutor shows {move} (margin {result.margin:.2f})")
 
     def decode(self, msg: Image):
         """rgb array of a frame, or ImageFormatError saying what is wrong with it."""

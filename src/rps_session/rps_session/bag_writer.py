@@ -2,6 +2,12 @@
 
 No rclpy: messages arrive already serialized (CDR), as a ``raw=True`` subscription delivers
 them, so they are stored byte for byte.  Connections (topic, type, QoS) are added on first use.
+
+Chunks are compressed inside the MCAP file (zstd by default, as rosbag2 Jazzy's MCAP plugin does
+with ``--storage-preset-profile zstd_fast``): every MCAP reader decodes them, and metadata.yaml
+keeps ``compression_format`` and ``compression_mode`` empty, as rosbag2 does for storage-level
+compression (those two name rosbag2's own file or message compression, and ``ros2 bag play``
+would look for a compressor plugin).  ``custom_data.mcap_chunk_compression`` says which.
 """
 
 from __future__ import annotations
@@ -10,11 +16,18 @@ import time
 from pathlib import Path
 from types import TracebackType
 
+import yaml
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import Stores, get_typestore
+from rps_interfaces.files import atomic_write_bytes
 
 BAG_VERSION = 9  # the rosbag2 metadata version of ROS 2 Jazzy
+ROS_DISTRO = "jazzy"  # metadata.yaml's ros_distro, as rosbag2 writes it (rosbags writes "rosbags")
+COMPRESSIONS = ("zstd", "lz4", "none")  # MCAP chunk compression; zstd: about 0.16 of the size of a
+#   simulated session's chunks (rendered camera frames are 97 % of them); lz4: faster, larger
+DEFAULT_COMPRESSION = "zstd"
 FLUSH_INTERVAL_S = 1.0  # s (wall time) between flushes of the messages not yet on disk: rosbags
 #   keeps an MCAP chunk in memory until it holds 1 MiB, which a session without camera frames (a
 #   --from-bag re-run) never reaches, so a recorder killed before its bag was closed left an empty
@@ -45,18 +58,30 @@ def _qos(reliable: bool, depth: int) -> Qos:
 class BagRecorder:
     """Append serialized messages to a new bag directory; use as a context manager."""
 
-    def __init__(self, path: str | Path, flush_interval_s: float = FLUSH_INTERVAL_S) -> None:
+    def __init__(self, path: str | Path, flush_interval_s: float = FLUSH_INTERVAL_S,
+                 compression: str = DEFAULT_COMPRESSION) -> None:  # fmt: skip
         self.path = Path(path)
         self.flush_interval_s = float(flush_interval_s)
+        if compression not in COMPRESSIONS:
+            raise BagWriteError(f"compression {compression!r}: expected one of {', '.join(COMPRESSIONS)}")
+        self.compression = compression
         if self.path.exists():
             raise BagWriteError(f"{self.path}: already exists (a bag is never overwritten)")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._typestore = get_typestore(Stores.ROS2_JAZZY)
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+        if compression != "none":
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+            self._writer.set_custom_data("mcap_chunk_compression", compression)
         try:
             self._writer.open()
         except Exception as exc:  # noqa: BLE001 - rosbags raises its own and OS errors
             raise BagWriteError(f"{self.path}: cannot create the bag ({exc})") from exc
+        if compression == "lz4":  # rosbags 0.11 writes zstd chunks only; MCAP readers take lz4 frames too
+            import lz4.frame
+
+            storage = self._writer.storage
+            storage.compression, storage.compressor = "lz4", lz4.frame.compress
         self._connections: dict[str, object] = {}
         self.counts: dict[str, int] = {}
         self.closed = False
@@ -94,6 +119,14 @@ class BagRecorder:
         if not self.closed:
             self.closed = True
             self._writer.close()
+            self._set_ros_distro()
+
+    def _set_ros_distro(self) -> None:
+        """metadata.yaml's ros_distro as rosbag2 Jazzy writes it (rosbags puts its own name)."""
+        meta_path = self.path / "metadata.yaml"
+        meta = yaml.safe_load(meta_path.read_text())
+        meta["rosbag2_bagfile_information"]["ros_distro"] = ROS_DISTRO
+        atomic_write_bytes(meta_path, yaml.safe_dump(meta, sort_keys=False).encode())
 
     def __enter__(self) -> BagRecorder:
         return self

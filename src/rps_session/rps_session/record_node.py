@@ -4,8 +4,10 @@ MCAP storage, metadata.yaml version 9, written with rosbags; messages are stored
 byte for byte, stamped with the node's clock (sim time under ``use_sim_time``).  The bag is
 closed cleanly on SIGINT and SIGTERM, and what it holds is flushed to the file every second
 (``bag_writer.FLUSH_INTERVAL_S``), so that a killed recorder loses at most that.  Parameters:
-``output`` (the bag directory, which must not exist yet; default ``bags/<UTC timestamp>``) and
-``topics`` (default: all of the contract).
+``output`` (the bag directory, which must not exist yet; default ``bags/<UTC timestamp>``),
+``topics`` (default: all of the contract), ``compression`` (MCAP chunks: ``zstd``, ``lz4`` or
+``none``) and ``record_camera`` (``all`` frames, those around ``trials``, or ``none``:
+:mod:`rps_session.camera_gate`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,11 @@ from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
 
 from rps_interfaces import topics
-from rps_session.bag_writer import BagRecorder, BagWriteError
+from rps_session.bag_writer import COMPRESSIONS, DEFAULT_COMPRESSION, BagRecorder, BagWriteError
+from rps_session.camera_gate import MODES as CAMERA_MODES
+from rps_session.camera_gate import CameraGate
+
+CAMERA_TOPICS = (topics.CAMERA_LEFT, topics.CAMERA_LEFT_COMPRESSED)
 
 
 class RecordNode(Node):
@@ -32,8 +38,12 @@ class RecordNode(Node):
         output = declare(self, "output", default_out, "bag directory to create (must not exist)")
         wanted = declare(self, "topics", list(topics.CONTRACT), "topics to record (default: the whole contract)",
                          choices=tuple(topics.CONTRACT))  # fmt: skip
+        compression = declare(self, "compression", DEFAULT_COMPRESSION, "MCAP chunk compression", choices=COMPRESSIONS)
+        camera = declare(self, "record_camera", "all", "camera frames kept: all, around trials, none",
+                         choices=CAMERA_MODES)  # fmt: skip
+        self.camera = CameraGate(camera)
         try:
-            self.bag = BagRecorder(Path(output))
+            self.bag = BagRecorder(Path(output), compression=compression)
         except BagWriteError as exc:
             raise ParameterValueError(f"parameter 'output' of node 'record': {exc}") from None
         for topic in wanted:
@@ -46,17 +56,29 @@ class RecordNode(Node):
         # the bag's messages go to disk every second of wall time, also when none arrive (writes
         # flush as they come); wall time, so that they do when a sim clock has stopped
         self.create_timer(self.bag.flush_interval_s, self.bag.flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.get_logger().info(f"recording {len(wanted)} topics to {self.bag.path}")
+        self.get_logger().info(
+            f"recording {len(wanted)} topics to {self.bag.path} ({compression} chunks, camera frames: {camera})"
+        )
 
     def on_message(self, topic: str, msgtype: str, spec: topics.QosSpec, data: bytes) -> None:
-        """Append one serialized message."""
-        self.bag.write(topic, msgtype, self.get_clock().now().nanoseconds, data, spec.reliable, spec.depth)
+        """Append one serialized message (camera frames as the camera gate says)."""
+        stamp = self.get_clock().now().nanoseconds
+        item = (topic, msgtype, stamp, data, spec.reliable, spec.depth)
+        if topic in CAMERA_TOPICS:
+            items = self.camera.frame(stamp * 1e-9, item)
+        elif topic == topics.ROBOT_MOVE:
+            items = [*self.camera.trial(stamp * 1e-9), item]
+        else:
+            items = [item]
+        for it in items:
+            self.bag.write(*it)
 
     def destroy_node(self) -> None:
         """Close the bag (MCAP summary, metadata.yaml) before the node goes."""
         self.bag.close()
         total = sum(self.bag.counts.values())
-        self.get_logger().info(f"closed {self.bag.path}: {total} messages on {len(self.bag.counts)} topics")
+        dropped = f", {self.camera.dropped} camera frames left out" if self.camera.dropped else ""
+        self.get_logger().info(f"closed {self.bag.path}: {total} messages on {len(self.bag.counts)} topics{dropped}")
         super().destroy_node()
 
 

@@ -13,6 +13,7 @@ max(|r|, 1) x ``press_duration`` s, so the skin reader's reward is |r|.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +38,40 @@ class Press:
     duration: float
     pressure: float  # 0..1
     taxels: np.ndarray  # indices pressed
+
+
+@dataclass(frozen=True)
+class Judgement:
+    """What the tutor made of one answer: the ground truth the robot never sees."""
+
+    t: float  # s, when the answer was heard
+    robot: Move  # the robot's move, read from its hand
+    shown: Move  # the move the tutor showed
+    heard: Outcome  # the answer it heard
+    right: Outcome  # the answer the rules give for (robot, shown)
+    decision: str  # "give" (feedback as deserved), "forget" (none) or "err" (the wrong sign)
+    delay: float  # s from the answer to the touch (drawn also when forgotten)
+    reward: float  # signed |r| of the touch: > 0 left forearm, < 0 right; 0 when forgotten
+
+    @property
+    def correct(self) -> bool:
+        """The answer is right for the moves as they were."""
+        return self.heard == self.right
+
+    def to_json(self) -> str:
+        """The message of ``/tutor_sim/judgement``."""
+        return json.dumps({"t": round(self.t, 3), "robot": self.robot.word, "shown": self.shown.word,
+                           "heard": self.heard.word, "right": self.right.word, "correct": self.correct,
+                           "decision": self.decision, "delay_s": round(self.delay, 3),
+                           "reward": round(self.reward, 4)})  # fmt: skip
+
+    def describe(self) -> str:
+        """One log line."""
+        verdict = "right" if self.correct else "wrong"
+        what = {"give": f"touch {self.reward:+.2f} in {self.delay:.2f} s", "forget": "no touch (forgotten)",
+                "err": f"touch {self.reward:+.2f} in {self.delay:.2f} s (wrong sign)"}[self.decision]  # fmt: skip
+        return (f"robot {self.robot.word}, shown {self.shown.word}; heard {self.heard.word}, "
+                f"{verdict} (rules: {self.right.word}); {what}")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -69,14 +104,15 @@ class SimulatedTutor:
         #   next showing (hand, then the empty scene after it), made while the robot counts
         self.presses: list[Press] = []
         self.judged = True
-        self.log: list[dict] = []
+        self.log: list[Judgement] = []
 
-    def hear(self, text: str, t: float) -> None:
-        """Something was said on /iSpeak at ``t``."""
+    def hear(self, text: str, t: float) -> Move | Judgement | None:
+        """Something was said on /iSpeak at ``t``.  Returns the move the tutor starts showing (at
+        "go"), or its judgement of an answer, or None."""
         word = text.strip().lower()
         if word in COUNT_WORDS and self._next is None:
             self._next = self._prepare()
-            return
+            return None
         if word == "go":
             self.move, self.hand_frame, self.empty_frame = self._next or self._prepare()
             self._next = None
@@ -84,15 +120,15 @@ class SimulatedTutor:
             self.frames_shown = 0
             self.judged = False
             self.robot_move = None
-            return
+            return self.move
         answer = Outcome.from_sentence(text)
         if answer is not None and not self.judged and self.move is not None and self.robot_move is not None:
             self.judged = True
             right = rules.outcome(self.robot_move, self.move)
             fb = decide_feedback(self.policy, answer == right, t, self.rng)
-            self.log.append({"t": t, "robot": self.robot_move.word, "tutor": self.move.word, "answer": answer.word,
-                             "correct": answer == right, "given": fb.given, "wrong": fb.wrong, "delay": fb.delay,
-                             "reward": fb.reward})  # fmt: skip
+            decision = "forget" if not fb.given else ("err" if fb.wrong else "give")
+            judgement = Judgement(t, self.robot_move, self.move, answer, right, decision, fb.delay, fb.reward)
+            self.log.append(judgement)
             if fb.given and fb.reward != 0.0:
                 strength = abs(fb.reward)
                 start = int(self.rng.integers(0, N_TAXEL_VALUES - PATCH_TAXELS))
@@ -105,6 +141,8 @@ class SimulatedTutor:
                         np.arange(start, start + PATCH_TAXELS),
                     )  # fmt: skip
                 )
+            return judgement
+        return None
 
     def _prepare(self) -> tuple[Move, np.ndarray, np.ndarray]:
         """Pick the next move and render its scene and the empty scene after it (tens of ms: done

@@ -5,7 +5,9 @@ Hears ``/iSpeak``; at "go" shows a random move to the camera (rendered frames on
 empty scene otherwise); sees the robot's move from the hand joints in ``/joint_states``; judges
 the spoken answer by the rules; after the feedback delay presses the left (right answer) or the
 right (wrong answer) forearm (``/icub/skin/*_forearm_comp`` at 50 Hz while touched).  Its
-unreliability is set by parameters; the defaults are the paper's simulation.
+unreliability is set by parameters; the defaults are the paper's simulation.  For evaluation it
+publishes the ground truth the robot never sees: the move it shows, at "go"
+(``/tutor_sim/shown_move``), and each judgement as JSON (``/tutor_sim/judgement``), and logs both.
 """
 
 from __future__ import annotations
@@ -16,14 +18,16 @@ import numpy as np
 from rclpy.node import Node
 from rps_interfaces.images import fill_image
 from rps_interfaces.node_health import InputHealth
+from rps_interfaces.node_log import session_info
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_interfaces.vocabulary import Move
 from rps_motion.choreography import RIGHT_ARM_JOINTS, move_from_hand
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32MultiArray, String
 
 from rps_interfaces import topics
-from rps_tutor_sim.tutor_core import SimulatedTutor, TutorTiming
+from rps_tutor_sim.tutor_core import Judgement, SimulatedTutor, TutorTiming
 from rps_tutor_sim.tutor_policy import TutorPolicy
 
 SKIN_RATE = topics.SKIN_RATE_HZ
@@ -67,6 +71,8 @@ class TutorNode(Node):
                 Float32MultiArray, topics.SKIN_RIGHT_FOREARM, qos(topics.SKIN_RIGHT_FOREARM)
             ),
         }
+        self.pub_shown = self.create_publisher(String, topics.TUTOR_SIM_SHOWN_MOVE, qos(topics.TUTOR_SIM_SHOWN_MOVE))
+        self.pub_judgement = self.create_publisher(String, topics.TUTOR_SIM_JUDGEMENT, qos(topics.TUTOR_SIM_JUDGEMENT))
         self.create_subscription(String, topics.SPEECH, self.on_speech, qos(topics.SPEECH))
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joints, qos(topics.JOINT_STATES))
         self.create_timer(1.0 / self.camera_rate, self.on_camera)
@@ -80,7 +86,13 @@ class TutorNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_speech(self, msg: String) -> None:
-        self.tutor.hear(msg.data, self.now())
+        event = self.tutor.hear(msg.data, self.now())
+        if isinstance(event, Move):
+            self.pub_shown.publish(String(data=event.word))
+            session_info(self, f"shows {event.word}")
+        elif isinstance(event, Judgement):
+            self.pub_judgement.publish(String(data=event.to_json()))
+            session_info(self, event.describe())
         if msg.data.strip().lower() == "go":
             self._after_go = True
         elif self.tutor.judged and self._after_go:

@@ -1,0 +1,86 @@
+"""Touch episodes: the tutor's feedback as a person gives it (evaluation code, not the learner's).
+
+The skin reader turns every pressed 50 Hz skin sample into a signed reward on ``/rps/reward``
+(left forearm > 0, right < 0).  A *touch* is a contiguous run of such samples of one sign,
+that is on one forearm; two runs more than ``TOUCH_GAP_S`` apart are two touches.  A touch
+belongs to the latest answer before its onset: a late touch is still feedback on the trial it
+was meant for, however many seconds after the answer it comes.  The learner never sees any of
+this; it gets each sample's reward as it comes (paper section II.C).
+"""
+
+from __future__ import annotations
+
+import bisect
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from rps_interfaces.topics import SKIN_RATE_HZ
+
+TOUCH_GAP_S = 0.5  # s without a pressed sample that ends a touch.  Chosen: the skin sends a sample
+#   every 0.02 s while touched, but on sim time at 10x a loaded machine stamps them in bursts up
+#   to a few tenths of a second apart; the simulated tutor's touches of successive trials are
+#   seconds apart (trials 6-12 s apart, delays 0-5 s, presses about 1 s)
+SAMPLE_PERIOD_S = 1.0 / SKIN_RATE_HZ  # s of contact one reward sample stands for
+
+
+@dataclass(frozen=True)
+class Touch:
+    """One touch: where, when, how long and how much."""
+
+    side: str  # "left" (reward) or "right" (punishment)
+    onset: float  # s, time of its first sample
+    end: float  # s, time of its last sample plus one sample period
+    total: float  # signed sum of its samples' rewards (what the learner was given in all)
+    samples: int
+
+    @property
+    def length(self) -> float:
+        """s from the onset to the end."""
+        return self.end - self.onset
+
+
+class TouchSegmenter:
+    """Splits a stream of reward samples into touches, one forearm at a time."""
+
+    def __init__(self, gap_s: float = TOUCH_GAP_S, sample_period_s: float = SAMPLE_PERIOD_S) -> None:
+        self.gap_s = float(gap_s)
+        self.sample_period_s = float(sample_period_s)
+        self._open: dict[str, list[float]] = {}  # side -> [onset, last sample t, total, samples]
+
+    def add(self, t: float, reward: float) -> list[Touch]:
+        """Take the sample ``reward`` at ``t``; returns the touches that it shows to be over."""
+        done = self.close(t)
+        if reward == 0.0:
+            return done
+        side = "left" if reward > 0 else "right"
+        run = self._open.get(side)
+        if run is None:
+            self._open[side] = [t, t, reward, 1]
+        else:
+            run[1], run[2], run[3] = max(run[1], t), run[2] + reward, run[3] + 1
+        return done
+
+    def close(self, t: float | None = None) -> list[Touch]:
+        """The touches over by ``t`` (no sample for ``gap_s``), or every open one when ``t`` is None."""
+        done = []
+        for side, (onset, last, total, n) in list(self._open.items()):
+            if t is None or t - last > self.gap_s:
+                done.append(Touch(side, onset, last + self.sample_period_s, total, int(n)))
+                del self._open[side]
+        return sorted(done, key=lambda touch: touch.onset)
+
+
+def touch_episodes(rewards: Iterable[tuple[float, float]], gap_s: float = TOUCH_GAP_S) -> list[Touch]:
+    """Every touch in a session's ``(t, reward)`` samples (in time order), by onset."""
+    seg = TouchSegmenter(gap_s)
+    touches: list[Touch] = []
+    for t, r in rewards:
+        touches += seg.add(float(t), float(r))
+    touches += seg.close()
+    return sorted(touches, key=lambda touch: touch.onset)
+
+
+def latest_before(times: Sequence[float], t: float) -> int | None:
+    """Index of the latest of the sorted ``times`` at or before ``t``; None if there is none."""
+    i = bisect.bisect_right(times, t)
+    return i - 1 if i else None
