@@ -4,7 +4,8 @@
 #   ros2_ws/session.sh [--minutes 20] [--speedup 10] [--seed 0] [--out DIR]
 #                      [--p-missing P] [--p-wrong P] [--delay-max S] [--intensity-spread S]
 #                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
-#                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...]
+#                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...] [--compression zstd|lz4|none]
+#                      [--record-camera all|trials|none]
 #   ros2_ws/session.sh --from-bag BAG [--learner-params FILE.yaml] [--speedup 10] [--seed 0] [--out DIR]
 #   ros2_ws/session.sh --live [--camera SOURCE] [--port 8080] [--minutes 20] [--out DIR]
 #                      [--gesture-model FILE] [--resume DIR] [--mute] [--no-browser]
@@ -15,6 +16,9 @@
 # speed-up; shows live progress; records every contract topic to ros2_ws/bags/<timestamp>/bag;
 # stops every node cleanly; prints the summary, also written to ros2_ws/bags/<timestamp>/summary.json,
 # and draws the paper's figures for the session into ros2_ws/bags/<timestamp>/report/ (rps-report).
+# The bag's MCAP chunks are compressed (--compression, default zstd).  --record-camera keeps every
+# camera frame (all; the default of a simulated session), only those around each trial (trials; the
+# default of a live one) or none; a live session records the camera as JPEG (.../image_raw/compressed).
 # --nodes chooses which nodes to start, so a real robot or camera can replace some of them.
 # --fault puts a lossy link (rps_session fault_relay: drop rate, delay and jitter in s of sim time)
 # between the node that publishes TOPIC and every subscriber, the recorder included.
@@ -36,6 +40,7 @@ float() {  # a number as a ROS double parameter ("10" would be an integer and be
 }
 tutor_args=() faults=() from_bag="" learner_params="" seed_given=""
 live="" camera="" port=8080 gesture_model="" resume="" mute=false open_browser=1
+compression=zstd record_camera=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --minutes) minutes="$2"; shift 2 ;;
@@ -57,10 +62,15 @@ while [ $# -gt 0 ]; do
         --resume) resume="$2"; shift 2 ;;
         --mute) mute=true; shift ;;
         --no-browser) open_browser=""; shift ;;
-        -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
+        --compression) compression="$2"; shift 2 ;;
+        --record-camera) record_camera="$2"; shift 2 ;;
+        -h|--help) sed -n '2,37p' "$0"; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
 done
+case "$compression" in zstd|lz4|none) ;; *) echo "session.sh: --compression $compression: expected zstd, lz4 or none" >&2; exit 2 ;; esac
+[ -n "$record_camera" ] || { if [ -n "$live" ]; then record_camera=trials; else record_camera=all; fi; }
+case "$record_camera" in all|trials|none) ;; *) echo "session.sh: --record-camera $record_camera: expected all, trials or none" >&2; exit 2 ;; esac
 if [ -n "$live" ]; then  # the live options, checked before anything starts
     [ -n "$camera" ] || { if [ -e /dev/video0 ]; then camera=0; else camera=browser; fi; }
     if [[ "$camera" =~ ^[0-9]+$ ]] && [ ! -e "/dev/video$camera" ]; then
@@ -217,7 +227,14 @@ for i in "${!relays[@]}"; do
         -p drop_rate:="$drop" -p delay:="$delay" -p jitter:="$jitter" -p seed:="$((seed + i))"
     wait_for+=("fault_relay_$i")
 done
-start record rps_session record "${sim[@]}" -p output:="$out/bag"
+# the recorder takes one of the camera's two streams: rendered frames raw (lossless, and zstd
+# shrinks them sixfold), a live camera's as JPEG (raw, 30 Hz would be some 8 GB in 20 minutes)
+skip_stream=/icub/cam/left/image_raw/compressed
+[ -n "$live" ] && skip_stream=/icub/cam/left/image_raw
+recorded=$("$root/.venv/bin/python" -c 'import sys; from rps_interfaces.topics import CONTRACT
+print("[" + ",".join(t for t in CONTRACT if t != sys.argv[1]) + "]")' "$skip_stream")
+start record rps_session record "${sim[@]}" -p output:="$out/bag" -p "topics:=$recorded" \
+    -p compression:="$compression" -p record_camera:="$record_camera"
 if [ -n "$live" ]; then
     echo "live session: ${minutes} min, camera ${camera}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
 else
@@ -290,6 +307,6 @@ if [ -n "$interrupted" ]; then  # the session's length is what ran (ROS time: wa
         "$started" "$speedup")
     echo "session.sh: stopped after ${minutes} min" >&2
 fi
-"$root/.venv/bin/rps-session-summary" "$out/bag" --minutes "$minutes" --out "$out/summary.json"
-"$root/.venv/bin/rps-report" "$out/bag" --out "$out/report" --quiet >/dev/null
+"$root/.venv/bin/rps-report" "$out/bag" --out "$out/report" --minutes "$minutes" --quiet >/dev/null
+"$root/.venv/bin/rps-session-summary" "$out/bag" --minutes "$minutes" --out "$out/summary.json" --headline
 echo "bag: $out/bag   summary: $out/summary.json   figures: $out/report/report.html"

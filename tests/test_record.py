@@ -11,11 +11,13 @@ import pytest
 import yaml
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 from rosutil import ros_context, spin_until
 from rps_interfaces.images import fill_image
 from rps_interfaces.ros_params import ParameterValueError
+from rps_session.camera_gate import AFTER_GO_S, BEFORE_GO_S
 from rps_session.record_node import RecordNode
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32, String
@@ -32,10 +34,12 @@ def read_all(bag):
     return out
 
 
-def test_records_contract_topics_readable_by_rosbags_and_mcap(tmp_path):
+@pytest.mark.parametrize("compression", ["zstd", "lz4", "none"])
+def test_records_contract_topics_readable_by_rosbags_and_mcap(tmp_path, compression):
     bag = tmp_path / "bag"
     with ros_context() as (ctx, ex):
-        rec = RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(bag))])
+        rec = RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(bag)),
+                                                           Parameter("compression", value=compression)])  # fmt: skip
         helper = Node("helper", context=ctx)
         pubs = {
             t: helper.create_publisher(cls, t, topics.qos_profile(t))
@@ -55,6 +59,8 @@ def test_records_contract_topics_readable_by_rosbags_and_mcap(tmp_path):
         helper.destroy_node()
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["version"] == 9 and meta["storage_identifier"] == "mcap" and meta["message_count"] == 9
+    assert meta["ros_distro"] == "jazzy" and meta["compression_mode"] == "" and meta["compression_format"] == ""
+    assert (meta["custom_data"] or {}).get("mcap_chunk_compression") == (None if compression == "none" else compression)
     msgs = read_all(bag)
     assert [m.data for m in msgs[topics.ANSWER]] == ["i_win0", "i_win1", "i_win2"]
     assert [m.data for m in msgs[topics.REWARD]] == [0.0, 0.5, 1.0]
@@ -70,6 +76,44 @@ def test_records_contract_topics_readable_by_rosbags_and_mcap(tmp_path):
             for _, ch, _, m in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages()
         ]
     assert len(decoded) == 9 and {t for t, _ in decoded} == {topics.ANSWER, topics.REWARD, topics.CAMERA_LEFT}
+    with open(mcap_file, "rb") as fh:
+        chunks = {c.compression for c in make_reader(fh).get_summary().chunk_indexes}
+    assert chunks == {"" if compression == "none" else compression}
+
+
+def test_a_compressed_bag_of_camera_frames_is_a_fraction_of_the_raw_one(tmp_path):
+    from rps_session.bag_writer import BagRecorder
+    from rps_tutor_sim.hand_renderer import render_scene
+
+    rng = np.random.default_rng(0)
+    frames = [bytes(serialize_message(fill_image(Image(), render_scene(None, rng).image))) for _ in range(3)]
+    sizes = {}
+    for compression in ("zstd", "none"):
+        with BagRecorder(tmp_path / compression, compression=compression) as bag:
+            for i in range(30):
+                bag.write(topics.CAMERA_LEFT, "sensor_msgs/msg/Image", i * 10**8, frames[i % 3])
+        sizes[compression] = sum(f.stat().st_size for f in (tmp_path / compression).glob("*.mcap"))
+    assert sizes["zstd"] < 0.5 * sizes["none"], sizes
+
+
+def test_camera_frames_are_kept_only_around_trials_when_asked(tmp_path):
+    bag = tmp_path / "bag"
+    frame = bytes(serialize_message(fill_image(Image(), np.zeros((240, 320, 3), np.uint8))))
+    go = bytes(serialize_message(String(data="rock")))
+    camera, robot = topics.CONTRACT[topics.CAMERA_LEFT], topics.CONTRACT[topics.ROBOT_MOVE]
+    with ros_context() as (ctx, _):
+        rec = RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(bag)),
+                                                           Parameter("record_camera", value="trials")])  # fmt: skip
+        for k in range(80):  # a frame every 0.25 s; "go" at 5.1 s and at 12.6 s
+            rec.record(topics.CAMERA_LEFT, camera[0], camera[1], frame, k * 250_000_000)
+            if k in (20, 50):
+                rec.record(topics.ROBOT_MOVE, robot[0], robot[1], go, k * 250_000_000 + 100_000_000)
+        rec.destroy_node()
+    with Reader(bag) as reader:
+        stamps = [t * 1e-9 for c, t, _ in reader.messages() if c.topic == topics.CAMERA_LEFT]
+    expected = [k * 0.25 for k in range(80) if any(go - BEFORE_GO_S <= k * 0.25 <= go + AFTER_GO_S
+                                                   for go in (5.1, 12.6))]  # fmt: skip
+    assert stamps == pytest.approx(expected) and len(stamps) < 40
 
 
 def test_existing_output_is_refused(tmp_path):

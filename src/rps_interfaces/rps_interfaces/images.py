@@ -102,3 +102,39 @@ def fill_image(msg: Any, rgb: np.ndarray, encoding: str = CAMERA_ENCODING) -> An
     msg.step = int(rgb.shape[1] * 3)
     msg.data = np.ascontiguousarray(rgb).tobytes()
     return msg
+
+
+JPEG_QUALITY = 90  # of recorded camera frames: a 320x240 hand frame is about 15 KB, and the
+#   landmark front end reads a quality-90 frame as it reads the raw one
+COMPRESSED_FORMAT = "rgb8; jpeg compressed bgr8"  # what image_transport's compressed plugin writes
+
+
+def fill_compressed(msg: Any, rgb: np.ndarray, quality: int = JPEG_QUALITY) -> Any:
+    """Fill a CompressedImage message with the JPEG of an (H, W, 3) uint8 rgb array; returns ``msg``."""
+    import cv2
+
+    rgb = np.asarray(rgb)
+    if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise ImageFormatError(f"expected an (H, W, 3) uint8 array, got {rgb.shape} {rgb.dtype}")
+    ok, jpeg = cv2.imencode(".jpg", np.ascontiguousarray(rgb[:, :, ::-1]), [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
+    if not ok:
+        raise ImageFormatError("OpenCV could not encode the frame as JPEG")
+    msg.format = COMPRESSED_FORMAT
+    msg.data = jpeg.tobytes()
+    return msg
+
+
+def compressed_to_rgb(msg: Any) -> np.ndarray:
+    """A CompressedImage (JPEG or PNG) as an (H, W, 3) rgb8 array; :class:`ImageFormatError` naming
+    the problem for data that is not an image."""
+    import cv2
+
+    fmt = str(getattr(msg, "format", ""))
+    data = msg.data
+    buf = np.frombuffer(data if isinstance(data, (bytes, bytearray, memoryview)) else bytes(data), np.uint8)
+    if buf.size == 0:
+        raise ImageFormatError(f"compressed frame ({fmt!r}) has no data")
+    bgr = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+    if bgr is None:
+        raise ImageFormatError(f"compressed frame ({fmt!r}, {buf.size} bytes) is not a JPEG or PNG image")
+    return np.ascontiguousarray(bgr[:, :, ::-1])

@@ -1,12 +1,13 @@
 """``ros2 run rps_perception camera``: a real camera (or a video, or a folder of photos) as the
 iCub's left eye.
 
-Publishes ``/icub/cam/left/image_raw`` (sensor_msgs/Image, 320x240 rgb8, sensor-data QoS) at
-``rate_hz`` from ``source``: a webcam (``0``, ``/dev/video0``) for a person playing in the
-simulated tutor's place, a video file, or a folder of photos, each held for ``hold_s`` with a
-blank ``gap_s`` between them (:mod:`rps_perception.camera_source`).  A camera that stops giving
-frames is warned about (rate-limited) and opened again; a video or folder that is not looped
-ends the node when it has been shown.
+Publishes ``/icub/cam/left/image_raw`` (sensor_msgs/Image, 320x240 rgb8, sensor-data QoS), and
+its JPEG on ``.../image_raw/compressed`` while that has subscribers, at ``rate_hz`` from
+``source``: a webcam (``0``, ``/dev/video0``) for a person playing in the simulated tutor's
+place, a video file, or a folder of photos, each held for ``hold_s`` with a blank ``gap_s``
+between them (:mod:`rps_perception.camera_source`).  A camera that stops giving frames is
+warned about (rate-limited) and opened again; a video or folder that is not looped ends the
+node when it has been shown.
 """
 
 from __future__ import annotations
@@ -15,11 +16,10 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rps_interfaces.images import fill_image
+from rps_interfaces.eye_publisher import EyePublisher
 from rps_interfaces.node_health import InputHealth
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
-from sensor_msgs.msg import Image
 
 from rps_interfaces import topics
 from rps_perception.camera_source import ImageFolderSource, SourceError, open_source
@@ -46,7 +46,7 @@ class CameraNode(Node):
         self.counts = self.health.counts
         for why in getattr(self.source, "skipped", []):
             self.health.reject("unreadable_photo", f"left out {why}")
-        self.pub = self.create_publisher(Image, topics.CAMERA_LEFT, topics.qos_profile(topics.CAMERA_LEFT))
+        self.eye = EyePublisher(self, self.frame_id)
         self.diag_pub = self.create_publisher(
             DiagnosticArray, topics.DIAGNOSTICS, topics.qos_profile(topics.DIAGNOSTICS)
         )
@@ -82,10 +82,7 @@ class CameraNode(Node):
                 self._reopened = reopened
                 self.get_logger().warning(f"{self.source.description} opened again after it gave no frames")
             return
-        msg = fill_image(Image(), rgb)
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = self.frame_id
-        self.pub.publish(msg)
+        self.eye.publish(rgb)
         self.counts["published"] += 1
 
     def publish_diagnostics(self) -> None:

@@ -23,13 +23,14 @@ from rps_interfaces.images import (
     CAMERA_WIDTH,
     ImageFormatError,
     colour_frame,
+    compressed_to_rgb,
     fill_image,
 )  # fmt: skip
 from rps_interfaces.node_health import InputHealth
 from rps_interfaces.node_log import session_info
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
 from rps_interfaces import topics
@@ -115,6 +116,10 @@ class GestureNode(Node):
         self.fit_other_sizes = declare(
             self, "fit_other_sizes", False, "fit frames of other sizes to 320x240 instead of dropping them"
         )
+        self.image_transport = declare(
+            self, "image_transport", "raw", "the camera stream read: raw (image_raw) or compressed (its JPEG)",
+            choices=("raw", "compressed"),
+        )  # fmt: skip
         if front_end == "landmarks":  # frames of a camera come in order: follow the hand
             self._make = lambda path: LandmarkClassifier(path or None, min_margin=landmark_margin, track=True)
         else:
@@ -137,7 +142,11 @@ class GestureNode(Node):
         )
         self.debug_pub = (self.create_publisher(Image, "~/debug_image", topics.qos_profile(topics.SENSOR_DATA))
                           if debug else None)  # fmt: skip
-        self.create_subscription(Image, topics.CAMERA_LEFT, self.on_image, topics.qos_profile(topics.CAMERA_LEFT))
+        if self.image_transport == "compressed":  # a recorded live session's frames (JPEG)
+            self.create_subscription(CompressedImage, topics.CAMERA_LEFT_COMPRESSED, self.on_image,
+                                     topics.qos_profile(topics.CAMERA_LEFT_COMPRESSED))  # fmt: skip
+        else:
+            self.create_subscription(Image, topics.CAMERA_LEFT, self.on_image, topics.qos_profile(topics.CAMERA_LEFT))
         self.create_timer(2.0, self.publish_diagnostics)
         self._last: tuple[np.ndarray, GestureResult] | None = None  # the last frame classified, its answer
 
@@ -187,7 +196,12 @@ class GestureNode(Node):
     def decode(self, msg: Image):
         """rgb array of a frame, or ImageFormatError saying what is wrong with it."""
         size = None if self.fit_other_sizes else (CAMERA_WIDTH, CAMERA_HEIGHT)
-        rgb = colour_frame(msg, expect_size=size)
+        if isinstance(msg, CompressedImage):
+            rgb = compressed_to_rgb(msg)
+            if size is not None and (rgb.shape[1], rgb.shape[0]) != size:
+                raise ImageFormatError(f"size {rgb.shape[1]}x{rgb.shape[0]}, expected {size[0]}x{size[1]}")
+        else:
+            rgb = colour_frame(msg, expect_size=size)
         return fit_to_camera(rgb) if self.fit_other_sizes else rgb
 
     def publish_diagnostics(self) -> None:

@@ -28,7 +28,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rps_interfaces.images import ImageFormatError, colour_frame, fill_image
+from rps_interfaces.eye_publisher import EyePublisher
+from rps_interfaces.images import ImageFormatError, colour_frame
 from rps_interfaces.node_health import InputHealth
 from rps_interfaces.node_main import spin_node
 from rps_interfaces.ros_params import ParameterValueError, declare
@@ -82,8 +83,7 @@ class PlayNode(Node):
         qos = topics.qos_profile
         self.skin_pubs = {arm: self.create_publisher(Float32MultiArray, topic, qos(topic))
                           for arm, topic in ARMS.items()}  # fmt: skip
-        self.camera_pub = (self.create_publisher(Image, topics.CAMERA_LEFT, qos(topics.CAMERA_LEFT))
-                           if self.browser_camera else None)  # fmt: skip
+        self.camera_pub = EyePublisher(self) if self.browser_camera else None
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos(topics.DIAGNOSTICS))
         self.create_subscription(String, topics.SPEECH, lambda m: self._event(self.view.on_speech, m.data),
                                  qos(topics.SPEECH))  # fmt: skip
@@ -249,11 +249,8 @@ class PlayNode(Node):
         if bgr is None:
             self.health.reject("bad_frame", f"dropped a webcam frame from the page: not a JPEG ({len(data)} bytes)")
             return
-        rgb = cv2.resize(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), (320, 240), interpolation=cv2.INTER_AREA)
-        msg = fill_image(Image(), rgb)
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = "icub_left_eye"
-        self.camera_pub.publish(msg)
+        self.camera_pub.publish(cv2.resize(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), (320, 240),
+                                           interpolation=cv2.INTER_AREA))  # fmt: skip
 
     # ------------------------------------------------------------------ teach me your hand
     def on_teach(self, message: dict) -> dict:

@@ -1,9 +1,12 @@
 """``ros2 run rps_session monitor``: live progress of a session, and its end.
 
 Waits until the nodes named in ``wait_for`` are up (then touches ``ready_file``, the session
-script's cue to start the clock), prints one line per trial (moves, answer, feedback, errors so
-far), and exits ``duration`` seconds of ROS time after that (simulated, or wall-clock in a live
-session).
+script's cue to start the clock), prints one line per trial (moves, answer, verdict, errors so
+far: against the move the simulated tutor showed where it says, else the perceived one) and one
+per touch (its total, its length and how long after its answer it came:
+:mod:`rps_session.touches`), and exits ``duration`` seconds of ROS time after that (simulated,
+or wall-clock in a live session).  The bag's trial table (:mod:`rps_session.trial_table`) is
+the reference; these lines are the same rules, live.
 """
 
 from __future__ import annotations
@@ -18,13 +21,17 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rps_interfaces.node_health import InputHealth
 from rps_interfaces.node_main import spin_node
+from rps_interfaces.protocol import PAIR_WINDOW
 from rps_interfaces.ros_params import declare
 from rps_interfaces.vocabulary import Move, Outcome
 from std_msgs.msg import Float32, String
 
 from rps_interfaces import topics
+from rps_session.touches import Touch, TouchSegmenter
+from rps_session.trial_table import MOVE_LEAD_S
 from rps_tutor_sim import rules
 
+CAMERA_STREAMS = (topics.CAMERA_LEFT, topics.CAMERA_LEFT_COMPRESSED)
 READY_SETTLE_S = 1.0  # wall s between seeing every node and subscription and starting the clock
 READY_SUBSCRIPTION = {  # a node's name shows in the graph as soon as it is made, before its set-up
     "gesture": topics.CAMERA_LEFT,  # (the gesture classifier compiles its kernels, 50 s on a cold
@@ -47,9 +54,15 @@ class MonitorNode(Node):
         self.create_subscription(String, topics.TUTOR_MOVE, self.on_tutor, qos(topics.TUTOR_MOVE))
         self.create_subscription(String, topics.ANSWER, self.on_answer, qos(topics.ANSWER))
         self.create_subscription(Float32, topics.REWARD, self.on_reward, qos(topics.REWARD))
+        self.create_subscription(String, topics.TUTOR_SIM_SHOWN_MOVE, self.on_shown, qos(topics.TUTOR_SIM_SHOWN_MOVE))
         self.trial = -1
-        self.robot = self.tutor = self.answer = None
-        self.feedback = 0.0
+        self.robot = self.tutor = self.answer = self.shown = None
+        self.t_go = 0.0
+        self._pending_shown: tuple[float, str] | None = None  # a shown move heard just before its "go"
+        self.last_answer: tuple[int, float] | None = None  # (trial, t) of the latest answer
+        self.segmenter = TouchSegmenter()
+        self.feedback = 0.0  # signed total of every touch so far
+        self.touches = 0
         self.errors = 0
         self.health = InputHealth(self, "rps_session/monitor", "session_monitor")
         self.counts = self.health.counts
@@ -78,8 +91,9 @@ class MonitorNode(Node):
             ):  # fmt: skip
                 missing.append(f"{name}'s subscription to {topic}")
         if "record" in self.wait_for:  # the recorder's subscriptions must be known too, or the
-            # first messages of the session could go out before it listens (volatile QoS)
-            missing += [t for t in topics.CONTRACT if self.count_subscribers(t) == 0]
+            # first messages of the session could go out before it listens (volatile QoS); it
+            # records one of the camera's two streams, and a first frame missed loses nothing
+            missing += [t for t in topics.CONTRACT if t not in CAMERA_STREAMS and self.count_subscribers(t) == 0]
         if missing:
             self._settled_at = None
             return
@@ -98,46 +112,78 @@ class MonitorNode(Node):
         if self.trial < 0:
             return
         verdict = "-"
-        if self.robot and self.tutor and self.answer:
+        against = self.shown or self.tutor
+        if self.robot and against and self.answer:
             try:
-                should = rules.outcome(Move.from_word(self.robot), Move.from_word(self.tutor))
+                should = rules.outcome(Move.from_word(self.robot), Move.from_word(against))
                 right = should == Outcome.from_word(self.answer)
                 verdict = "right" if right else "WRONG"
                 self.errors += 0 if right else 1
             except ValueError:
                 verdict = "?"
-        moves = f"robot {self.robot or '-':8s} tutor {self.tutor or '-':8s} answer {self.answer or '-':11s}"
-        print(f"[t={self.now():7.1f} s] trial {self.trial:3d}: {moves} {verdict:5s} feedback {self.feedback:+.2f} "
-              f"| errors so far {self.errors}", flush=True)  # fmt: skip
+        seen = self.tutor or "-"
+        if self.shown:
+            seen = f"{self.shown}" + ("" if self.tutor == self.shown else f" (read {self.tutor or 'nothing'})")
+        moves = f"robot {self.robot or '-':8s} tutor {seen:24s} answer {self.answer or '-':11s}"
+        print(f"[t={self.now():7.1f} s] trial {self.trial:3d}: {moves} {verdict:5s} | errors so far {self.errors}",
+              flush=True)  # fmt: skip
+
+    def print_touches(self, touches: list[Touch]) -> None:
+        for touch in touches:
+            self.touches += 1
+            self.feedback += touch.total
+            if self.last_answer is not None and self.last_answer[1] <= touch.onset:
+                whose = f"trial {self.last_answer[0]:3d}: touch"
+                after = f", {touch.onset - self.last_answer[1]:.1f} s after the answer"
+            else:
+                whose, after = "touch before any answer:", ""
+            print(f"[t={self.now():7.1f} s] {whose} {touch.total:+.2f} on the {touch.side} forearm "
+                  f"({touch.length:.1f} s{after})", flush=True)  # fmt: skip
 
     def on_robot(self, msg: String) -> None:
         self.flush_trial()
         self.trial += 1
-        self.robot, self.tutor, self.answer, self.feedback = msg.data, None, None, 0.0
+        self.t_go = self.now()
+        self.robot, self.tutor, self.answer = msg.data, None, None
+        pending, self._pending_shown = self._pending_shown, None
+        self.shown = pending[1] if pending and self.t_go - pending[0] <= MOVE_LEAD_S else None
+
+    def on_shown(self, msg: String) -> None:
+        if self.trial >= 0 and self.shown is None and self.now() - self.t_go <= PAIR_WINDOW:
+            self.shown = msg.data
+        else:
+            self._pending_shown = (self.now(), msg.data)
 
     def on_tutor(self, msg: String) -> None:
         self.tutor = self.tutor or msg.data
 
     def on_answer(self, msg: String) -> None:
-        self.answer = self.answer or msg.data
+        if self.answer is None:
+            self.answer = msg.data
+            self.last_answer = (self.trial, self.now())
 
     def on_reward(self, msg: Float32) -> None:
         r = float(msg.data)
         if not math.isfinite(r):
             self.health.reject("bad_reward", f"ignored a reward of {r!r}: not finite")
             return
-        self.feedback += r
+        self.print_touches(self.segmenter.add(self.now(), r))
 
     def check_end(self) -> None:
+        if self.ready:
+            self.print_touches(self.segmenter.close(self.now()))
         if self.ready and not self.done and self.now() >= self.duration:
             self.flush_trial()
+            self.print_touches(self.segmenter.close())
             self.done = True
-            print(f"session over at t = {self.now():.1f} s: {self.trial + 1} trials, {self.errors} errors", flush=True)
+            print(f"session over at t = {self.now():.1f} s: {self.trial + 1} trials, {self.errors} errors, "
+                  f"{self.touches} touches", flush=True)  # fmt: skip
 
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``ros2 run rps_session monitor``: returns when the session is over."""
     return spin_node(MonitorNode, args, "monitor", until=lambda node: node.done)
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -61,8 +61,11 @@ class RecordNode(Node):
         )
 
     def on_message(self, topic: str, msgtype: str, spec: topics.QosSpec, data: bytes) -> None:
-        """Append one serialized message (camera frames as the camera gate says)."""
-        stamp = self.get_clock().now().nanoseconds
+        """Append one serialized message, stamped now."""
+        self.record(topic, msgtype, spec, data, self.get_clock().now().nanoseconds)
+
+    def record(self, topic: str, msgtype: str, spec: topics.QosSpec, data: bytes, stamp: int) -> None:
+        """Append one serialized message stamped ``stamp`` ns (camera frames as the camera gate says)."""
         item = (topic, msgtype, stamp, data, spec.reliable, spec.depth)
         if topic in CAMERA_TOPICS:
             items = self.camera.frame(stamp * 1e-9, item)

@@ -1,4 +1,4 @@
-"""``rps-session-summary BAG [--out summary.json] [--trials trials.csv] [--minutes M]``.
+"""``rps-session-summary BAG [--out summary.json] [--trials trials.csv] [--minutes M] [--headline]``.
 
 The session's summary, from its trial table (:mod:`rps_session.trial_table`, the same that
 ``rps-report`` writes), printed as JSON and written where asked.
@@ -21,6 +21,15 @@ def summarize(bag: str | Path, minutes: float | None = None) -> dict:
     return read_session(bag, minutes).summary
 
 
+def headline(s: dict) -> str:
+    """The summary's main figures in one line."""
+    pa = s["perception_accuracy"]
+    perception = f"{pa:.1%}" if isinstance(pa, float) else pa
+    return (f"{s['trials']} trials, {s['answered']} answered: {s['errors']} errors against the moves shown "
+            f"({s['errors_for_perceived']} against the moves perceived), perception accuracy {perception}; "
+            f"{s['touches']} touches; bag {s['bag_bytes'] / 1e6:.0f} MB")  # fmt: skip
+
+
 def positive_minutes(text: str) -> float:
     """argparse type of ``--minutes``: a number > 0."""
     try:
@@ -39,6 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trials", type=Path, default=None, help="write the trial table here (CSV)")
     ap.add_argument("--minutes", type=positive_minutes, default=None,
                     help="session length: later trials are left out; the last 5 minutes end here")  # fmt: skip
+    ap.add_argument("--headline", action="store_true", help="end with the main figures in one line")
     args = ap.parse_args(argv)
     try:
         table = read_session(args.bag, args.minutes)
@@ -51,6 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.trials:
         write_trials_csv(args.trials, table.rows)
     print(text)
+    if args.headline:
+        print(headline(table.summary))
     return 0
 
 

@@ -16,10 +16,11 @@ from dataclasses import dataclass
 
 from rps_interfaces.topics import SKIN_RATE_HZ
 
-TOUCH_GAP_S = 0.5  # s without a pressed sample that ends a touch.  Chosen: the skin sends a sample
-#   every 0.02 s while touched, but on sim time at 10x a loaded machine stamps them in bursts up
-#   to a few tenths of a second apart; the simulated tutor's touches of successive trials are
-#   seconds apart (trials 6-12 s apart, delays 0-5 s, presses about 1 s)
+TOUCH_GAP_S = 1.5  # s without a pressed sample that ends a touch.  Chosen: the skin sends a sample
+#   every 0.02 s while touched, and its messages carry no stamp, so they are timed on arrival; on
+#   sim time at 10x the simulated tutor publishes them in bursts, and a press of 1 s arrived as
+#   two runs 0.7 s apart, and its end was stamped after the next answer (so an answer does not end a
+#   touch).  Two touches of one forearm less than this apart are taken as one
 SAMPLE_PERIOD_S = 1.0 / SKIN_RATE_HZ  # s of contact one reward sample stands for
 
 
