@@ -244,7 +244,8 @@ def tutor_items() -> st.SearchStrategy[list[tuple[str, Any, bool]]]:
 def monitor_items() -> st.SearchStrategy[list[tuple[str, Any, bool]]]:
     text = st.one_of(st.sampled_from(MOVE_WORDS + ANSWER_WORDS), garbage_text())
     item = st.one_of(
-        st.tuples(st.sampled_from(["robot", "tutor", "answer"]), text.map(lambda w: String(data=w)), st.just(False)),
+        st.tuples(st.sampled_from(["robot", "tutor", "shown", "answer"]), text.map(lambda w: String(data=w)),
+                  st.just(False)),  # fmt: skip
         float32s().map(lambda vb: ("reward", Float32(data=vb[0]), vb[1])),
     )
     return st.lists(item, min_size=1, max_size=40)
@@ -329,7 +330,8 @@ def make_driver(kind: str, ctx) -> tuple[Any, st.SearchStrategy]:
         def monitor_ok(n) -> None:
             assert _finite([n.feedback]), "non-finite feedback sum in the monitor"
 
-        routes = {"robot": node.on_robot, "tutor": node.on_tutor, "answer": node.on_answer, "reward": node.on_reward}
+        routes = {"robot": node.on_robot, "tutor": node.on_tutor, "shown": node.on_shown, "answer": node.on_answer,
+                  "reward": node.on_reward}  # fmt: skip
         return CallbackDriver(node, routes, monitor_ok), monitor_items()
     raise ValueError(f"unknown node type {kind!r}")
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.images import image_to_array
+from rps_interfaces.images import compressed_to_rgb, image_to_array
 from rps_interfaces.ros_params import ParameterValueError
 from rps_perception.camera_node import CameraNode
 from rps_perception.camera_source import (
@@ -20,7 +20,7 @@ from rps_perception.camera_source import (
     open_source,
 )
 from rps_perception.gesture_node import GestureNode
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
 from rps_interfaces import topics
@@ -190,6 +190,33 @@ def test_the_camera_node_shows_real_photos_and_the_gesture_node_reads_them(front
         first = frames[0]
         assert (first.width, first.height, first.encoding, first.header.frame_id) == (320, 240, "rgb8", "icub_left_eye")
         assert image_to_array(first).shape == (240, 320, 3)
+        camera.destroy_node()
+        gesture.destroy_node()
+
+
+def test_the_gesture_node_reads_the_cameras_jpeg_stream_as_it_reads_the_raw_one():
+    """image_transport:=compressed: the same photos, as the JPEG a live session records, give the
+    same moves; the camera encodes them only while the compressed stream has a subscriber."""
+    with ros_context() as (ctx, ex):
+        camera = CameraNode(context=ctx, parameter_overrides=[
+            Parameter("source", value=str(PHOTOS)), Parameter("rate_hz", value=60.0),
+            Parameter("hold_s", value=0.2), Parameter("gap_s", value=0.1), Parameter("loop", value=False)])  # fmt: skip
+        assert camera.eye.compressed.get_subscription_count() == 0
+        gesture = GestureNode(context=ctx, parameter_overrides=[Parameter("stable_frames", value=4),
+                                                                Parameter("image_transport", value="compressed")])
+        got, jpegs = [], []
+        gesture.create_subscription(String, topics.TUTOR_MOVE, lambda m: got.append(m.data),
+                                    topics.qos_profile(topics.TUTOR_MOVE))  # fmt: skip
+        gesture.create_subscription(CompressedImage, topics.CAMERA_LEFT_COMPRESSED, jpegs.append,
+                                    topics.qos_profile(topics.CAMERA_LEFT_COMPRESSED))  # fmt: skip
+        ex.add_node(camera)
+        ex.add_node(gesture)
+        assert spin_until(ex, lambda: camera.finished, timeout=60)
+        spin_until(ex, lambda: False, timeout=0.5)
+        assert got == READ_IN_REAL_PHOTOS["landmarks"]
+        assert gesture.counts["rejected"] == 0 and gesture.counts["frames"] > 0
+        assert jpegs and jpegs[0].format == "rgb8; jpeg compressed bgr8" and bytes(jpegs[0].data[:2]) == b"\xff\xd8"
+        assert compressed_to_rgb(jpegs[0]).shape == (240, 320, 3)
         camera.destroy_node()
         gesture.destroy_node()
 

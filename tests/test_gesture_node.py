@@ -5,12 +5,12 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.images import fill_image
+from rps_interfaces.images import fill_compressed, fill_image
 from rps_interfaces.ros_params import ParameterValueError
 from rps_perception.classifier import GestureClassifier
 from rps_perception.gesture_node import GestureNode
 from rps_tutor_sim.hand_renderer import render_scene, scene_rng
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
 from rps_interfaces import topics
@@ -158,6 +158,28 @@ def test_bad_frames_are_dropped_counted_and_the_node_lives(front_end):
         rock = frames_classified_as("rock", classifier=node.classifier)[0]
         node.counts.clear()
         publish_frames(ex, pub, [rock], 6)
+        assert spin_until(ex, lambda: node.counts["published"] == 1, timeout=5)
+        node.destroy_node()
+        helper.destroy_node()
+
+
+def test_bad_jpeg_frames_are_dropped_counted_and_good_ones_read():
+    rock = frames_classified_as("rock", classifier=GestureClassifier())[0]
+    with ros_context() as (ctx, ex):
+        node = GestureNode(context=ctx, parameter_overrides=[SKIN, Parameter("image_transport", value="compressed")])
+        helper = Node("helper", context=ctx)
+        pub = helper.create_publisher(CompressedImage, topics.CAMERA_LEFT_COMPRESSED,
+                                      topics.qos_profile(topics.CAMERA_LEFT_COMPRESSED))  # fmt: skip
+        ex.add_node(node)
+        ex.add_node(helper)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        small = fill_compressed(CompressedImage(), rock[::2, ::2].copy())  # 160x120: not the camera's size
+        for msg in (CompressedImage(format="jpeg", data=b"not a jpeg"), CompressedImage(format="jpeg"), small):
+            pub.publish(msg)
+        assert spin_until(ex, lambda: node.counts["rejected"] >= 3, timeout=5)
+        for _ in range(8):
+            pub.publish(fill_compressed(CompressedImage(), rock))
+            ex.spin_once(timeout_sec=0.05)
         assert spin_until(ex, lambda: node.counts["published"] == 1, timeout=5)
         node.destroy_node()
         helper.destroy_node()

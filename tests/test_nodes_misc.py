@@ -1,6 +1,7 @@
 """The remaining nodes in-process: parameters refused by name, the clock, the driver and the tutor;
 and node_main's shutdown watchdog (in a subprocess)."""
 
+import json
 import os
 import subprocess
 import sys
@@ -56,7 +57,9 @@ def test_driver_counts_raises_and_plays_and_the_tutor_shows_and_presses():
         game = GameDriverNode(context=ctx, parameter_overrides=[*sim, Parameter("seed", value=3)])
         tutor = TutorNode(context=ctx, parameter_overrides=[*sim, Parameter("delay_max", value=0.5)])
         probe = Node("probe", context=ctx)
-        got = {"speech": [], "move": [], "joints": [], "frames": [], "skin": []}
+        got = {"speech": [], "move": [], "joints": [], "frames": [], "skin": [], "shown": [], "judgement": []}
+        for key, topic in (("shown", topics.TUTOR_SIM_SHOWN_MOVE), ("judgement", topics.TUTOR_SIM_JUDGEMENT)):
+            probe.create_subscription(String, topic, lambda m, k=key: got[k].append(m.data), topics.qos_profile(topic))
         probe.create_subscription(
             String, topics.SPEECH, lambda m: got["speech"].append(m.data), topics.qos_profile(topics.SPEECH)
         )
@@ -86,6 +89,13 @@ def test_driver_counts_raises_and_plays_and_the_tutor_shows_and_presses():
         clock.advance(3.0)
         assert "I win" in got["speech"]
         assert len(tutor.tutor.log) == 1 and got["skin"], tutor.tutor.log
+        # the ground truth, for evaluation: the move shown at "go", and the judgement of the answer
+        (judged,) = tutor.tutor.log
+        assert got["shown"] == [judged.shown.word] and len(got["judgement"]) == 1
+        verdict = json.loads(got["judgement"][0])
+        assert verdict["robot"] == got["move"][0] and verdict["shown"] == judged.shown.word
+        assert verdict["heard"] == "i_win" and verdict["decision"] == "give" and 0 <= verdict["delay_s"] <= 0.5
+        assert verdict["correct"] == (verdict["right"] == "i_win") and (verdict["reward"] > 0) == verdict["correct"]
         for n in (game, tutor, probe, clock.node):
             n.destroy_node()
 

@@ -15,3 +15,4 @@ gesture:
     part_relook_margin: 1.0 # look again at a hand that is a colour part of a region, found by a margin under this (0..5; 0: never)
     debug_image: false      # true: also publish each frame with the read class and the hand's box on /gesture/debug_image
     fit_other_sizes: false  # true: fit frames of other sizes (a webcam) to 320x240 instead of dropping them
+    image_transport: raw    # raw: /icub/cam/left/image_raw; compressed: its JPEG stream (a replayed live bag)
