@@ -19,6 +19,7 @@ ROSDEP_KEY = {  # Python module -> the rosdep key that installs it
     "matplotlib": "python3-matplotlib",
     "tqdm": "python3-tqdm",
     "yaml": "python3-yaml",
+    "lz4": "python3-lz4",
     "threadpoolctl": "python3-threadpoolctl",
     "rosbags": "python3-rosbags-pip",
     "ai_edge_litert": "python3-ai-edge-litert-pip",

@@ -1,10 +1,12 @@
 """ros2_ws/session.sh for one simulated minute: nodes up, loop running, bag and summary written."""
 
+import csv
 import json
 import os
 import subprocess
 from pathlib import Path
 
+import pytest
 import yaml
 
 from rps_interfaces import topics
@@ -40,6 +42,24 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     # 2 simulated minutes hold 8-12 trials; on a loaded 2-core machine at 10x the game driver has
     # started its first one up to 40 s late (a CI run of 1 minute once had 3 trials)
     assert summary["trials"] >= 4 and summary["answered"] >= 1, (summary, _log_tails(out))
+    # the simulated tutor's ground truth is recorded and the answers are judged against it; the
+    # bag's chunks are zstd and its camera is the raw stream only
+    assert recorded.get(topics.TUTOR_SIM_SHOWN_MOVE, 0) >= summary["answered"]
+    assert recorded.get(topics.TUTOR_SIM_JUDGEMENT, 0) >= 1
+    assert topics.CAMERA_LEFT_COMPRESSED not in recorded
+    assert meta["ros_distro"] == "jazzy" and meta["custom_data"]["mcap_chunk_compression"] == "zstd"
+    assert summary["ground_truth"] == "simulated tutor" and isinstance(summary["perception_accuracy"], float)
+    changed = summary["verdict_changed_by_perception"]
+    assert abs(summary["errors"] - summary["errors_for_perceived"]) <= len(changed)
+    assert f"{summary['errors']} errors against the moves shown" in proc.stdout
+    # p_missing = p_wrong = 0: a touch on every answer but the last ones (their touch can come
+    # after the end), of the sign of its verdict
+    rows = list(csv.DictReader(open(out / "report" / "trials.csv")))
+    answered = [r for r in rows if r["correct"]]
+    assert summary["answered_with_touch"] >= len(answered) - 2, (summary, rows)
+    for r in answered:
+        if r["touches"] == "1":
+            assert (float(r["feedback"]) > 0) == (r["correct"] == "True"), r
     # no node is left behind
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
     assert left.stdout.strip() == ""
@@ -107,6 +127,13 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
             assert "drop_rate': 0.1" in (out / "logs" / "fault_relay_1.log").read_text()
         for log in (out / "logs").glob("*.log"):  # every node stopped cleanly on SIGTERM
             assert "Traceback" not in log.read_text(), f"{log.name}:\n{log.read_text()[-1500:]}"
+
+
+@pytest.mark.parametrize("option,value", [("--compression", "gzip"), ("--record-camera", "some")])
+def test_a_bad_recording_option_is_refused_before_anything_starts(tmp_path, option, value):
+    proc = subprocess.run(["bash", str(ROOT / "ros2_ws" / "session.sh"), option, value, "--out", str(tmp_path / "s")],
+                          capture_output=True, text=True, timeout=30)  # fmt: skip
+    assert proc.returncode == 2 and f"{option} {value}: expected" in proc.stderr and not (tmp_path / "s").exists()
 
 
 def test_a_bad_parameter_value_stops_the_session_at_once_naming_it(tmp_path):
