@@ -30,7 +30,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rps_interfaces.images import fill_image
+from rps_common.images import fill_image
 from rps_perception.dataset import fit_to_camera, read_rgb
 from rps_perception.gesture_node import GestureNode
 from rps_perception.skin_reader_node import SkinReaderNode
@@ -38,7 +38,7 @@ from rps_play.play_node import PlayNode
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
 
-from rps_interfaces import topics
+from rps_common import topics
 
 ROOT = Path(__file__).resolve().parents[1]
 PHOTO = ROOT / "tests" / "data" / "real_photos" / "paper" / "handSrc.jpg"

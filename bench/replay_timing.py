@@ -29,7 +29,7 @@ from rps_session.bag_reader import read_raw  # noqa: E402
 from rps_session.record_node import RecordNode  # noqa: E402
 from rps_session.replay import plan, play  # noqa: E402
 
-from rps_interfaces import topics  # noqa: E402
+from rps_common import topics  # noqa: E402
 
 
 def main() -> int:

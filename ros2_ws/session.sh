@@ -156,7 +156,7 @@ relays=()
 for f in "${faults[@]}"; do
     topic="${f%%=*}"; IFS=, read -r drop delay jitter <<<"${f#*=}"
     [ "$topic" != "$f" ] && [ -n "$drop" ] || { echo "session.sh: --fault $f: expected TOPIC=DROP[,DELAY[,JITTER]]" >&2; exit 2; }
-    pub=$("$root/.venv/bin/python" -c 'import sys; from rps_interfaces.topics import PUBLISHER; print(PUBLISHER.get(sys.argv[1], ""))' "$topic")
+    pub=$("$root/.venv/bin/python" -c 'import sys; from rps_common.topics import PUBLISHER; print(PUBLISHER.get(sys.argv[1], ""))' "$topic")
     [ -n "$pub" ] || { echo "session.sh: --fault $f: $topic is no topic a node of the graph publishes" >&2; exit 2; }
     remaps[$pub]="${remaps[$pub]:-} -r $topic:=/faults$topic"
     relays+=("$topic $(float "$drop") $(float "${delay:-0}") $(float "${jitter:-0}")")
@@ -231,7 +231,7 @@ done
 # shrinks them sixfold), a live camera's as JPEG (raw, 30 Hz would be some 8 GB in 20 minutes)
 skip_stream=/icub/cam/left/image_raw/compressed
 [ -n "$live" ] && skip_stream=/icub/cam/left/image_raw
-recorded=$("$root/.venv/bin/python" -c 'import sys; from rps_interfaces.topics import CONTRACT
+recorded=$("$root/.venv/bin/python" -c 'import sys; from rps_common.topics import CONTRACT
 print("[" + ",".join(t for t in CONTRACT if t != sys.argv[1]) + "]")' "$skip_stream")
 start record rps_session record "${sim[@]}" -p output:="$out/bag" -p "topics:=$recorded" \
     -p compression:="$compression" -p record_camera:="$record_camera"

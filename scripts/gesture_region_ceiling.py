@@ -22,7 +22,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from rps_interfaces.gesture_data import mask_path
+from rps_common.gesture_data import mask_path
 from rps_perception.classifier import (
     NONE,
     FrameRegions,

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from hypothesis import strategies as st
 from rclpy.time import Time
-from rps_interfaces.topics import SKIN_TAXEL_VALUES
+from rps_common.topics import SKIN_TAXEL_VALUES
 from rps_motion.choreography import RIGHT_ARM_JOINTS
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32, Float32MultiArray, String

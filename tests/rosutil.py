@@ -42,7 +42,7 @@ class LockStepClock:
         from rclpy.node import Node
         from rosgraph_msgs.msg import Clock
 
-        from rps_interfaces import topics
+        from rps_common import topics
 
         self._Clock = Clock
         self._stamp = topics.seconds_to_stamp

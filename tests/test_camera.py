@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.images import compressed_to_rgb, image_to_array
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.images import compressed_to_rgb, image_to_array
+from rps_common.ros_params import ParameterValueError
 from rps_perception.camera_node import CameraNode
 from rps_perception.camera_source import (
     BLANK_GREY,
@@ -23,7 +23,7 @@ from rps_perception.gesture_node import GestureNode
 from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_perception import camera_source
 
 PHOTOS = Path(__file__).parent / "data" / "real_photos"

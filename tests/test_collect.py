@@ -186,11 +186,11 @@ def test_the_command_line_takes_a_live_camera_and_refuses_what_it_cannot_label(t
 def test_frames_of_the_eye_cameras_topic_are_collected_and_bad_ones_dropped(tmp_path):
     import rclpy
     from rosutil import ros_context
-    from rps_interfaces.images import fill_image
+    from rps_common.images import fill_image
     from rps_perception.topic_source import TopicSource
     from sensor_msgs.msg import Image
 
-    from rps_interfaces import topics
+    from rps_common import topics
 
     assert collect_gestures.topic_of("topic") == topics.CAMERA_LEFT == collect_gestures.topic_of("topic: ")
     assert collect_gestures.topic_of("topic:/cam/x") == "/cam/x" and collect_gestures.topic_of("0") is None
@@ -224,12 +224,12 @@ def test_frames_of_the_eye_cameras_topic_are_collected_and_bad_ones_dropped(tmp_
 def _bag(path: Path, levels: list[int | None], dt: float = 0.1) -> Path:
     """A closed session bag with one camera frame every ``dt`` s (grey ``level``; None: truncated)."""
     from rclpy.serialization import serialize_message
-    from rps_interfaces.images import fill_image
+    from rps_common.images import fill_image
     from rps_session.bag_writer import BagRecorder
     from sensor_msgs.msg import Image
     from std_msgs.msg import String
 
-    from rps_interfaces import topics
+    from rps_common import topics
 
     with BagRecorder(path) as bag:
         for i, level in enumerate(levels):

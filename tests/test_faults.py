@@ -5,12 +5,12 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.ros_params import ParameterValueError
 from rps_session.fault_relay_node import FaultRelayNode
 from rps_session.faults import FaultPolicy, LossyLink
 from std_msgs.msg import Float32
 
-from rps_interfaces import topics
+from rps_common import topics
 
 
 def test_drop_rate_is_kept_and_the_link_is_seeded():

@@ -5,15 +5,15 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.images import fill_compressed, fill_image
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.images import fill_compressed, fill_image
+from rps_common.ros_params import ParameterValueError
 from rps_perception.classifier import GestureClassifier
 from rps_perception.gesture_node import GestureNode
 from rps_tutor_sim.hand_renderer import render_scene, scene_rng
 from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
-from rps_interfaces import topics
+from rps_common import topics
 
 SKIN = Parameter("front_end", value="skin")
 
@@ -70,7 +70,7 @@ def test_frames_in_one_move_out_per_showing():
 
 
 def test_the_debug_image_shows_each_frame_with_what_was_read():
-    from rps_interfaces.images import image_to_array
+    from rps_common.images import image_to_array
     from rps_perception.overlay import annotated
 
     rock = frames_classified_as("rock")[0]

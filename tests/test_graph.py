@@ -12,7 +12,7 @@ from rps_session.fault_relay_node import FaultRelayNode
 from rps_tutor_sim.tutor_node import TutorNode
 from std_msgs.msg import Float32, String
 
-from rps_interfaces import topics
+from rps_common import topics
 
 SIM = [Parameter("use_sim_time", value=True)]
 

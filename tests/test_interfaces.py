@@ -1,13 +1,13 @@
-"""Topic contract and Image <-> numpy conversion (rps_interfaces)."""
+"""Topic contract and Image <-> numpy conversion (rps_common)."""
 
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from rps_interfaces.files import atomic_write_bytes
-from rps_interfaces.images import ImageFormatError, array_to_rgb, fill_image, image_to_array
+from rps_common.files import atomic_write_bytes
+from rps_common.images import ImageFormatError, array_to_rgb, fill_image, image_to_array
 
-from rps_interfaces import topics
+from rps_common import topics
 
 
 def test_image_round_trip_and_padded_rows():
@@ -61,7 +61,7 @@ def test_atomic_write_replaces_whole_file(tmp_path):
 
 
 def test_seconds_to_stamp_rounds_to_the_nanosecond_and_carries_into_seconds():
-    from rps_interfaces.topics import seconds_to_stamp
+    from rps_common.topics import seconds_to_stamp
 
     assert seconds_to_stamp(0.05) == (0, 50_000_000)
     assert seconds_to_stamp(3 * 0.1) == (0, 300_000_000)  # 0.30000000000000004

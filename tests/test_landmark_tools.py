@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from rosutil import ros_context
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.ros_params import ParameterValueError
 from rps_perception.classifier import default_model_path
 from rps_perception.gesture_node import GestureNode
 from rps_perception.hand_landmarker import HandLandmarker

@@ -18,7 +18,7 @@ from rosutil import ros_context
 from rps_learner.network import RCHPNetwork
 from rps_learner.params import LearnerParams
 
-from rps_interfaces import topics
+from rps_common import topics
 
 ACK = re.compile(r"checkpoint after (\d+) feedback episodes: step (\d+), state ([0-9a-f]{16})")
 RESUMED = re.compile(r"resumed from .* step (\d+), state ([0-9a-f]{16})")

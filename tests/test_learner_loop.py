@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from rps_interfaces.protocol import TrialProtocol
+from rps_common.protocol import TrialProtocol
 from rps_learner.learner_loop import PAIR_WINDOW, LearnerLoop
 from rps_learner.network import RCHPNetwork
 from rps_learner.params import LearnerParams

@@ -8,11 +8,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.ros_params import ParameterValueError
 from rps_learner.learner_node import LearnerNode
 from std_msgs.msg import Float32, Float32MultiArray, String
 
-from rps_interfaces import topics
+from rps_common import topics
 
 
 def make(ctx, **overrides):

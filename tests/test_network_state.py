@@ -1,5 +1,6 @@
 """Threshold adaptation, determinism, save/resume, refusal of bad state files, pathways."""
 
+import ast
 import subprocess
 import sys
 from dataclasses import replace
@@ -168,11 +169,18 @@ def test_parameter_out_of_range_is_named():
 
 
 def test_learner_never_imports_the_rules():
+    """Table I lives in rps_common.rules, beside the vocabulary the learner does use: the learner's
+    source never imports it, and importing the learner does not load it, nor the simulator."""
     imports = imported_modules(ROOT / "src" / "rps_learner" / "rps_learner")
-    assert not [name for name in imports if name.startswith("rps_tutor_sim")], sorted(imports)
+    banned = ("rps_common.rules", "rps_tutor_sim", "rps_experiments", "rps_session")
+    assert not [name for name in imports if name.startswith(banned)], sorted(imports)
+    from_common = [a.name for path in (ROOT / "src" / "rps_learner").rglob("*.py")
+                   for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, ast.ImportFrom)
+                   and node.module == "rps_common" for a in node.names]  # fmt: skip
+    assert "rules" not in from_common, from_common
     code = (
-        "import sys, rps_learner.network, rps_learner.params; "
-        "print(any(m.startswith('rps_tutor_sim') for m in sys.modules))"
+        "import sys, rps_learner.network, rps_learner.params, rps_learner.learner_loop; "
+        f"print(any(m.startswith({banned!r}) for m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -12,7 +12,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from rosutil import LockStepClock, ros_context, spin_until
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.ros_params import ParameterValueError
 from rps_motion.game_driver_node import GameDriverNode
 from rps_session.monitor_node import MonitorNode
 from rps_session.record_node import RecordNode
@@ -21,7 +21,7 @@ from rps_tutor_sim.tutor_node import TutorNode
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32MultiArray, String
 
-from rps_interfaces import node_main, topics
+from rps_common import node_main, topics
 
 
 @pytest.mark.parametrize(
@@ -103,7 +103,7 @@ def test_driver_counts_raises_and_plays_and_the_tutor_shows_and_presses():
 _HUNG_TEARDOWN = """
 import time, rclpy
 from rclpy.node import Node
-from rps_interfaces import node_main
+from rps_common import node_main
 rclpy.try_shutdown = lambda *a, **k: time.sleep(60)  # the middleware's teardown hangs
 code = node_main.spin_node(lambda: Node("hung_teardown"), name="hung", until=lambda node: True)
 print("returned", code)

@@ -66,4 +66,4 @@ def test_every_module_the_code_imports_is_a_declared_dependency(pkg):
 
 def test_the_check_sees_imports_inside_functions_too():
     # rps_session's bag reader imports mcap only in its fallback; the walk must find it there
-    assert "mcap" in imported("rps_session") and "rclpy" in imported("rps_interfaces")
+    assert "mcap" in imported("rps_session") and "rclpy" in imported("rps_common")

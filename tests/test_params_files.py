@@ -76,7 +76,7 @@ def test_every_declared_parameter_has_a_range_or_allowed_values(name, tmp_path):
 
 def test_the_learner_params_file_holds_the_calibrated_defaults():
     """The ROS graph runs the same model as the offline experiment unless a user says otherwise."""
-    from rps_interfaces.protocol import TrialProtocol
+    from rps_common.protocol import TrialProtocol
     from rps_learner.params import LearnerParams
 
     values = yaml.safe_load((PARAMS / "learner.yaml").read_text())["learner"]["ros__parameters"]

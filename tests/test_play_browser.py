@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from rps_session.bag_reader import read_bag
 
-from rps_interfaces import topics
+from rps_common import topics
 
 ROOT = Path(__file__).resolve().parents[1]
 PHOTOS = ROOT / "tests" / "data" / "real_photos"

@@ -15,8 +15,8 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.images import image_to_array
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.images import image_to_array
+from rps_common.ros_params import ParameterValueError
 from rps_perception.dataset import fit_to_camera, read_rgb
 from rps_perception.gesture_node import GestureNode
 from rps_perception.skin_reader_node import SkinReaderNode
@@ -26,7 +26,7 @@ from rps_play.touch import PATCH, TouchPad, skin_values
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32, Float32MultiArray, String
 
-from rps_interfaces import topics
+from rps_common import topics
 
 PHOTOS = Path(__file__).parent / "data" / "real_photos"
 
@@ -232,7 +232,7 @@ def test_the_page_s_webcam_frames_become_the_eye_camera_and_the_view_comes_back(
 def test_teach_me_your_hand_trains_a_model_and_the_gesture_node_takes_it(tmp_path):
     photo = fit_to_camera(read_rgb(PHOTOS / "paper" / "handSrc.jpg"))
     blank = fit_to_camera(read_rgb(PHOTOS / "none" / "230501201_1.jpg"))
-    from rps_interfaces.images import fill_image
+    from rps_common.images import fill_image
 
     with ros_context() as (ctx, ex):
         play = make_play(ctx, session_dir=str(tmp_path))

@@ -15,14 +15,14 @@ from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 from rosutil import ros_context, spin_until
-from rps_interfaces.images import fill_image
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.images import fill_image
+from rps_common.ros_params import ParameterValueError
 from rps_session.camera_gate import AFTER_GO_S, BEFORE_GO_S
 from rps_session.record_node import RecordNode
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32, String
 
-from rps_interfaces import topics
+from rps_common import topics
 
 
 def read_all(bag):

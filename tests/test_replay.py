@@ -14,7 +14,7 @@ from rps_session.bag_writer import BagRecorder
 from rps_session.record_node import RecordNode
 from rps_session.replay import parse_remap, plan, play
 
-from rps_interfaces import topics
+from rps_common import topics
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 

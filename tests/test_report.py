@@ -13,7 +13,7 @@ from rps_session.bag_writer import BagRecorder
 from rps_session.report import make_report
 from rps_session.trial_table import TRIAL_COLUMNS
 
-from rps_interfaces import topics
+from rps_common import topics
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 String = STORE.types["std_msgs/msg/String"]

@@ -19,7 +19,7 @@ from rps_session.bag_reader import read_raw
 from rps_session.replay import plan, play
 from std_msgs.msg import Float32, String
 
-from rps_interfaces import topics
+from rps_common import topics
 
 ROOT = Path(__file__).resolve().parents[1]
 STORE = get_typestore(Stores.ROS2_JAZZY)

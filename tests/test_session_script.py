@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from rps_interfaces import topics
+from rps_common import topics
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -87,7 +87,7 @@ def test_colcon_workspace_puts_every_executable_where_ros2_run_finds_it():
     install = ROOT / "ros2_ws" / "install"
     for pkg, exe in [("rps_learner", "learner"), ("rps_perception", "gesture"), ("rps_perception", "skin_reader"),
                      ("rps_motion", "game_driver"), ("rps_tutor_sim", "tutor"), ("rps_tutor_sim", "sim_clock"),
-                     ("rps_session", "record"), ("rps_tutor_sim", "experiment")]:  # fmt: skip
+                     ("rps_session", "record"), ("rps_experiments", "experiment")]:  # fmt: skip
         path = install / pkg / "lib" / pkg / exe
         assert path.is_file() and os.access(path, os.X_OK), f"{path} missing (colcon build in ros2_ws)"
         assert (install / pkg / "share" / pkg / "package.xml").is_file()

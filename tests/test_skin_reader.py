@@ -8,7 +8,7 @@ from rps_perception.skin_reader import N_TAXEL_VALUES, SkinArrayError, SkinReade
 from rps_perception.skin_reader_node import SkinReaderNode
 from std_msgs.msg import Float32, Float32MultiArray
 
-from rps_interfaces import topics
+from rps_common import topics
 
 
 def press(value: float, n: int = 20) -> np.ndarray:

@@ -9,13 +9,13 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosutil import ros_context, spin_until
-from rps_interfaces.vocabulary import Outcome
+from rps_common.vocabulary import Outcome
 from rps_motion.choreography import COUNT_WORDS
 from rps_motion.speech import MAX_TEXT, Speaker, clean, espeak_argv
 from rps_motion.speech_node import SpeechNode
 from std_msgs.msg import String
 
-from rps_interfaces import topics
+from rps_common import topics
 
 needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng not installed")
 

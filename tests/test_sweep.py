@@ -4,11 +4,11 @@ import json
 
 import numpy as np
 import pytest
-from rps_interfaces.protocol import TrialProtocol
+from rps_common.protocol import TrialProtocol
 from rps_learner.params import LearnerParams
 from rps_tutor_sim.tutor_policy import TutorPolicy
 
-from rps_tutor_sim import sweep
+from rps_experiments import sweep
 
 
 def test_sweep_writes_points_on_the_same_seeds(tmp_path):
@@ -55,9 +55,9 @@ def test_with_values_keeps_types_and_leaves_the_input_alone():
 def test_calibrate_ranks_the_defaults_and_random_configs_and_writes_a_usable_params_file(tmp_path):
     import csv
 
-    from rps_tutor_sim.experiment import load_config
+    from rps_experiments.experiment import load_config
 
-    from rps_tutor_sim import calibrate
+    from rps_experiments import calibrate
 
     space = tmp_path / "space.yaml"
     space.write_text("learner.w_inh: [log, 0.05, 0.5]\nprotocol.input_duration: {choices: [1.0, 2.0]}\n")
@@ -78,7 +78,7 @@ def test_calibrate_ranks_the_defaults_and_random_configs_and_writes_a_usable_par
 
 
 def test_calibrate_refuses_a_space_that_touches_unknown_values(tmp_path):
-    from rps_tutor_sim import calibrate
+    from rps_experiments import calibrate
 
     space = tmp_path / "space.yaml"
     space.write_text("learner.colour: [0, 1]\n")

@@ -6,11 +6,12 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from rps_interfaces.protocol import TrialProtocol
-from rps_tutor_sim.offline_session import TRIAL_COLUMNS, run_session
+from rps_common.protocol import TrialProtocol
+from rps_experiments.offline_session import TRIAL_COLUMNS, run_session
 from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
 
-from rps_tutor_sim import experiment, rules
+from rps_common import rules
+from rps_experiments import experiment
 
 
 def test_feedback_sign_delay_missing_and_wrong():

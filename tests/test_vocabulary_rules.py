@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from rps_interfaces.vocabulary import Move, Outcome, stimulus_index, stimulus_moves, table_cell
+from rps_common.vocabulary import Move, Outcome, stimulus_index, stimulus_moves, table_cell
 
-from rps_tutor_sim import rules
+from rps_common import rules
 
 
 def test_stimulus_index_follows_table_one_order():

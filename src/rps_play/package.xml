@@ -11,7 +11,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>rps_interfaces</exec_depend>
+  <exec_depend>rps_common</exec_depend>
   <exec_depend>rps_perception</exec_depend>
   <exec_depend>rps_tutor_sim</exec_depend>
   <exec_depend>rps_motion</exec_depend>

@@ -7,8 +7,7 @@
   <maintainer email="rps@example.org">rps team</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>rps_interfaces</exec_depend>
-  <exec_depend>rps_tutor_sim</exec_depend>
+  <exec_depend>rps_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -6,8 +6,7 @@
   <description>Simulated tutor: the rules of the game, the feedback policy, and the offline experiment harness (paper Fig. 6).</description>
   <maintainer email="rps@example.org">rps team</maintainer>
   <license>Apache-2.0</license>
-  <exec_depend>rps_interfaces</exec_depend>
-  <exec_depend>rps_learner</exec_depend>
+  <exec_depend>rps_common</exec_depend>
   <exec_depend>rps_motion</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
@@ -15,10 +14,7 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -14,19 +14,14 @@ setup(
     zip_safe=True,
     maintainer="rps team",
     maintainer_email="rps@example.org",
-    description="Simulated tutor, rules of the game, offline experiment harness.",
+    description="The simulated person at the table: shows moves, judges answers, touches the forearms.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "experiment = rps_tutor_sim.experiment:main",
-            "rps-experiment = rps_tutor_sim.experiment:main",
             "render_hands = rps_tutor_sim.render_hands:main",
             "tutor = rps_tutor_sim.tutor_node:main",
             "sim_clock = rps_tutor_sim.sim_clock_node:main",
             "rps-render-hands = rps_tutor_sim.render_hands:main",
-            "sweep = rps_tutor_sim.sweep:main",
-            "rps-sweep = rps_tutor_sim.sweep:main",
-            "rps-calibrate = rps_tutor_sim.calibrate:main",
         ],
     },
 )

@@ -18,8 +18,8 @@ from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
-from rps_interfaces.protocol import PAIR_WINDOW, TrialProtocol
-from rps_interfaces.vocabulary import N_MOVES, stimulus_index
+from rps_common.protocol import PAIR_WINDOW, TrialProtocol
+from rps_common.vocabulary import N_MOVES, stimulus_index
 
 from rps_learner.network import RCHPNetwork
 

@@ -15,15 +15,15 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_log import session_info
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.protocol import TrialProtocol
-from rps_interfaces.ros_params import ParameterValueError, declare
-from rps_interfaces.vocabulary import Move, Outcome, stimulus_moves, table_cell
+from rps_common.node_health import InputHealth
+from rps_common.node_log import session_info
+from rps_common.node_main import spin_node
+from rps_common.protocol import TrialProtocol
+from rps_common.ros_params import ParameterValueError, declare
+from rps_common.vocabulary import Move, Outcome, stimulus_moves, table_cell
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_learner.learner_loop import LearnerLoop
 from rps_learner.network import RCHPNetwork, StateFileError
 from rps_learner.params import PARAM_RANGES, LearnerParams

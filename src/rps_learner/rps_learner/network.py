@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rps_interfaces.files import atomic_write_bytes
+from rps_common.files import atomic_write_bytes
 
 from rps_learner import rchp
 from rps_learner.params import LearnerParams

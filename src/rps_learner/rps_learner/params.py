@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from rps_interfaces.records import record_from_mapping
+from rps_common.records import record_from_mapping
 
 
 @dataclass(frozen=True)

@@ -16,17 +16,17 @@ import numpy as np
 from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_log import session_info
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.protocol import TrialProtocol
-from rps_interfaces.ros_params import ParameterValueError, declare
-from rps_interfaces.vocabulary import N_MOVES, Move, Outcome
+from rps_common.node_health import InputHealth
+from rps_common.node_log import session_info
+from rps_common.node_main import spin_node
+from rps_common.protocol import TrialProtocol
+from rps_common.ros_params import ParameterValueError, declare
+from rps_common.vocabulary import N_MOVES, Move, Outcome
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_motion.choreography import (
     FACE_HAPPY,
     FACE_NEUTRAL,

@@ -12,12 +12,12 @@ from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import declare
+from rps_common.node_health import InputHealth
+from rps_common.node_main import spin_node
+from rps_common.ros_params import declare
 from std_msgs.msg import String
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_motion.speech import ESPEAK, VOICE, WORDS_PER_MINUTE, Speaker, find_espeak
 
 

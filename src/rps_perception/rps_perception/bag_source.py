@@ -14,9 +14,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from rps_interfaces.images import colour_frame
+from rps_common.images import colour_frame
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_perception.camera_source import SourceError
 from rps_perception.dataset import fit_to_camera
 

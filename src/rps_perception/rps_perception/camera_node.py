@@ -16,12 +16,12 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rps_interfaces.eye_publisher import EyePublisher
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_common.eye_publisher import EyePublisher
+from rps_common.node_health import InputHealth
+from rps_common.node_main import spin_node
+from rps_common.ros_params import ParameterValueError, declare
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_perception.camera_source import ImageFolderSource, SourceError, open_source
 
 

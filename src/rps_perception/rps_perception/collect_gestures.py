@@ -27,7 +27,7 @@ import sys
 import time
 from pathlib import Path
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_perception.bag_source import BagSource, is_bag
 from rps_perception.camera_source import ImageFolderSource, SourceError, open_source
 from rps_perception.classifier import GestureClassifier, limit_blas_threads

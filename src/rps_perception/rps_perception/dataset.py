@@ -8,8 +8,8 @@ from types import ModuleType
 
 import cv2
 import numpy as np
-from rps_interfaces.gesture_data import CLASSES, mask_path
-from rps_interfaces.images import CAMERA_HEIGHT, CAMERA_WIDTH
+from rps_common.gesture_data import CLASSES, mask_path
+from rps_common.images import CAMERA_HEIGHT, CAMERA_WIDTH
 
 HEIF_SUFFIXES = {".heic", ".heif"}  # what phones (iPhones by default) save photos as: read through
 #   pillow-heif (libheif), which OpenCV cannot do

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy.linalg
-from rps_interfaces.files import atomic_write_bytes
+from rps_common.files import atomic_write_bytes
 
 from rps_perception import hidden_layer
 

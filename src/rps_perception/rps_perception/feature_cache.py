@@ -27,7 +27,7 @@ from pathlib import Path
 import cv2
 import numba
 import numpy as np
-from rps_interfaces.gesture_data import mask_path
+from rps_common.gesture_data import mask_path
 
 from rps_perception import training
 from rps_perception.features import N_FEATURES

@@ -18,7 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rps_interfaces.images import (
+from rps_common.images import (
     CAMERA_HEIGHT,
     CAMERA_WIDTH,
     ImageFormatError,
@@ -26,14 +26,14 @@ from rps_interfaces.images import (
     compressed_to_rgb,
     fill_image,
 )  # fmt: skip
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_log import session_info
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_common.node_health import InputHealth
+from rps_common.node_log import session_info
+from rps_common.node_main import spin_node
+from rps_common.ros_params import ParameterValueError, declare
 from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_perception.classifier import (
     BALANCE_LOOK,
     DARK_LOOK,

@@ -12,9 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from rps_interfaces.topics import SKIN_RATE_HZ, SKIN_TAXEL_VALUES
+from rps_common.topics import SKIN_RATE_HZ, SKIN_TAXEL_VALUES
 
-N_TAXEL_VALUES = SKIN_TAXEL_VALUES  # per forearm port (the contract, rps_interfaces.topics)
+N_TAXEL_VALUES = SKIN_TAXEL_VALUES  # per forearm port (the contract, rps_common.topics)
 TAXEL_MAX = 255.0
 
 

@@ -11,12 +11,12 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_common.node_health import InputHealth
+from rps_common.node_main import spin_node
+from rps_common.ros_params import ParameterValueError, declare
 from std_msgs.msg import Float32, Float32MultiArray
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_perception.skin_reader import SkinArrayError, SkinReader, SkinReaderParams
 
 

@@ -14,10 +14,10 @@ from __future__ import annotations
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
-from rps_interfaces.images import colour_frame
+from rps_common.images import colour_frame
 from sensor_msgs.msg import Image
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_perception.dataset import fit_to_camera
 
 READ_TIMEOUT_S = 0.05  # a read waits this long for a frame (collect.MAX_EMPTY_READS of them,

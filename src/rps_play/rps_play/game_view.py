@@ -2,7 +2,7 @@
 
 The count, the robot's move and sentence, its face, the move the gesture node read, the
 trials so far with their feedback, the errors per minute and the learner's 9 x 3 pathways.  The
-page is evaluation code and may know the rules (Table I, ``rps_tutor_sim.rules``): it marks the
+page is evaluation code and may know the rules (Table I, ``rps_common.rules``): it marks the
 correct cells and judges each trial; the learner never sees any of it.
 """
 
@@ -12,11 +12,11 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from rps_interfaces.protocol import PAIR_WINDOW
-from rps_interfaces.vocabulary import N_ACTIONS, N_STIMULI, Move, Outcome, stimulus_moves
+from rps_common.protocol import PAIR_WINDOW
+from rps_common.vocabulary import N_ACTIONS, N_STIMULI, Move, Outcome, stimulus_moves
 from rps_motion.choreography import COUNT_WORDS, FACE_HAPPY, FACE_SAD
 
-from rps_tutor_sim import rules
+from rps_common import rules
 
 ANSWER_WINDOW = 2 * PAIR_WINDOW  # s after "go" an answer still belongs to the trial (as rps_session.summary)
 TRIALS_SHOWN = 30  # rows of the trial table sent to the page (the newest)

@@ -28,16 +28,16 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rps_interfaces.eye_publisher import EyePublisher
-from rps_interfaces.images import ImageFormatError, colour_frame
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import ParameterValueError, declare
-from rps_interfaces.vocabulary import Move, Outcome
+from rps_common.eye_publisher import EyePublisher
+from rps_common.images import ImageFormatError, colour_frame
+from rps_common.node_health import InputHealth
+from rps_common.node_main import spin_node
+from rps_common.ros_params import ParameterValueError, declare
+from rps_common.vocabulary import Move, Outcome
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32, Float32MultiArray, String
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_play.game_view import GameView, rules_view
 from rps_play.play_server import PlayHandlers, PlayServer, PortInUseError
 from rps_play.touch import ARMS, TouchPad, skin_values

@@ -11,7 +11,7 @@ import threading
 from dataclasses import dataclass
 
 import numpy as np
-from rps_interfaces.topics import SKIN_LEFT_FOREARM, SKIN_RIGHT_FOREARM, SKIN_TAXEL_VALUES
+from rps_common.topics import SKIN_LEFT_FOREARM, SKIN_RIGHT_FOREARM, SKIN_TAXEL_VALUES
 
 ARMS = {"left": SKIN_LEFT_FOREARM, "right": SKIN_RIGHT_FOREARM}
 PATCH = np.arange(24)  # taxels under a fingertip (two triangles of 12), as the simulated tutor presses

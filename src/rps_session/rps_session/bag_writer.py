@@ -21,7 +21,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import Stores, get_typestore
-from rps_interfaces.files import atomic_write_bytes
+from rps_common.files import atomic_write_bytes
 
 BAG_VERSION = 9  # the rosbag2 metadata version of ROS 2 Jazzy
 ROS_DISTRO = "jazzy"  # metadata.yaml's ros_distro, as rosbag2 writes it (rosbags writes "rosbags")

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Generic, TypeVar
 
-from rps_interfaces.protocol import PAIR_WINDOW
+from rps_common.protocol import PAIR_WINDOW
 
 MODES = ("all", "trials", "none")
 BEFORE_GO_S = 0.5  # s of frames kept before "go": a person's hand comes up with the count's last word

@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from rps_interfaces.records import record_from_mapping
+from rps_common.records import record_from_mapping
 
 
 @dataclass(frozen=True)

@@ -19,17 +19,16 @@ from pathlib import Path
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.protocol import PAIR_WINDOW
-from rps_interfaces.ros_params import declare
-from rps_interfaces.vocabulary import Move, Outcome
+from rps_common.node_health import InputHealth
+from rps_common.node_main import spin_node
+from rps_common.protocol import PAIR_WINDOW
+from rps_common.ros_params import declare
+from rps_common.vocabulary import Move, Outcome
 from std_msgs.msg import Float32, String
 
-from rps_interfaces import topics
+from rps_common import rules, topics
 from rps_session.touches import Touch, TouchSegmenter
 from rps_session.trial_table import MOVE_LEAD_S
-from rps_tutor_sim import rules
 
 CAMERA_STREAMS = (topics.CAMERA_LEFT, topics.CAMERA_LEFT_COMPRESSED)
 READY_SETTLE_S = 1.0  # wall s between seeing every node and subscription and starting the clock

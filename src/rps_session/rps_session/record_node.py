@@ -18,10 +18,10 @@ from pathlib import Path
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_common.node_main import spin_node
+from rps_common.ros_params import ParameterValueError, declare
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_session.bag_writer import COMPRESSIONS, DEFAULT_COMPRESSION, BagRecorder, BagWriteError
 from rps_session.camera_gate import MODES as CAMERA_MODES
 from rps_session.camera_gate import CameraGate

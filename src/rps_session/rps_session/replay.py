@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_session.bag_reader import BagReadError, RawMessage, read_raw
 
 ACK_WAIT_S = 2.0  # s replay waits, after its last message, for every reliable subscriber to have

@@ -26,15 +26,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from rps_interfaces.files import atomic_write_bytes
-from rps_interfaces.vocabulary import Outcome
+from rps_common.files import atomic_write_bytes
+from rps_common.vocabulary import Outcome
 from tqdm import tqdm
 
-from rps_interfaces import topics
+from rps_common import rules, topics
 from rps_session.bag_reader import BagReadError
 from rps_session.summary import positive_minutes
 from rps_session.trial_table import TRIAL_COLUMNS, SessionTable, read_session, write_touches_csv, write_trials_csv
-from rps_tutor_sim import rules
 
 FIGURE_TOPICS = (topics.LEARNER_OUTPUT_ACTIVITY, topics.LEARNER_MODULATION)
 AVERAGE_WINDOW = (-2.0, 8.0)  # s around each answer in fig5_average: the tutor's delays reach 5 s

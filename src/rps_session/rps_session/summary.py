@@ -11,7 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-from rps_interfaces.files import atomic_write_bytes
+from rps_common.files import atomic_write_bytes
 
 from rps_session.trial_table import read_session, write_trials_csv
 

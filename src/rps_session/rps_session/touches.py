@@ -14,7 +14,7 @@ import bisect
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from rps_interfaces.topics import SKIN_RATE_HZ
+from rps_common.topics import SKIN_RATE_HZ
 
 TOUCH_GAP_S = 1.5  # s without a pressed sample that ends a touch.  Chosen: the skin sends a sample
 #   every 0.02 s while touched, and its messages carry no stamp, so they are timed on arrival; on

@@ -20,13 +20,12 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rps_interfaces.protocol import PAIR_WINDOW
-from rps_interfaces.vocabulary import Move, Outcome
+from rps_common.protocol import PAIR_WINDOW
+from rps_common.vocabulary import Move, Outcome
 
-from rps_interfaces import topics
+from rps_common import rules, topics
 from rps_session.bag_reader import read_bag
 from rps_session.touches import Touch, latest_before, touch_episodes
-from rps_tutor_sim import rules
 
 TABLE_TOPICS = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.TUTOR_SIM_SHOWN_MOVE,
                 topics.TUTOR_SIM_JUDGEMENT, topics.LEARNER_PATHWAYS)  # fmt: skip

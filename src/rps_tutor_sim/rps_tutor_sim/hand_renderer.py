@@ -23,9 +23,9 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
-from rps_interfaces.gesture_data import CLASSES  # noqa: F401  (re-exported: a scene's possible labels)
-from rps_interfaces.images import CAMERA_HEIGHT, CAMERA_WIDTH
-from rps_interfaces.vocabulary import Move
+from rps_common.gesture_data import CLASSES  # noqa: F401  (re-exported: a scene's possible labels)
+from rps_common.images import CAMERA_HEIGHT, CAMERA_WIDTH
+from rps_common.vocabulary import Move
 
 PALM_PX = (24.0, 62.0)  # palm width in a 320x240 frame: a hand shown at arm's length to 1 m
 CLOSE_UP_SHARE = 0.15  # share of hands held close, as in a photograph of one's own hand

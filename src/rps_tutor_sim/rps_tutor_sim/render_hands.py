@@ -17,7 +17,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from rps_interfaces.gesture_data import MASKS_DIR, mask_path
+from rps_common.gesture_data import MASKS_DIR, mask_path
 from tqdm import tqdm
 
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng

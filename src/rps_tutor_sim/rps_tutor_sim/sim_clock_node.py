@@ -12,10 +12,10 @@ import time
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import ParameterValueError, declare
+from rps_common.node_main import spin_node
+from rps_common.ros_params import ParameterValueError, declare
 
-from rps_interfaces import topics
+from rps_common import topics
 
 
 class SimClockNode(Node):

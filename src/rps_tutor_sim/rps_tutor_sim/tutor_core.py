@@ -17,11 +17,11 @@ import json
 from dataclasses import dataclass
 
 import numpy as np
-from rps_interfaces.topics import SKIN_TAXEL_VALUES as N_TAXEL_VALUES
-from rps_interfaces.vocabulary import N_MOVES, Move, Outcome
+from rps_common.topics import SKIN_TAXEL_VALUES as N_TAXEL_VALUES
+from rps_common.vocabulary import N_MOVES, Move, Outcome
 from rps_motion.choreography import COUNT_WORDS as ROBOT_WORDS
 
-from rps_tutor_sim import rules
+from rps_common import rules
 from rps_tutor_sim.hand_renderer import render_scene
 from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
 

@@ -16,17 +16,17 @@ import sys
 
 import numpy as np
 from rclpy.node import Node
-from rps_interfaces.images import fill_image
-from rps_interfaces.node_health import InputHealth
-from rps_interfaces.node_log import session_info
-from rps_interfaces.node_main import spin_node
-from rps_interfaces.ros_params import ParameterValueError, declare
-from rps_interfaces.vocabulary import Move
+from rps_common.images import fill_image
+from rps_common.node_health import InputHealth
+from rps_common.node_log import session_info
+from rps_common.node_main import spin_node
+from rps_common.ros_params import ParameterValueError, declare
+from rps_common.vocabulary import Move
 from rps_motion.choreography import RIGHT_ARM_JOINTS, move_from_hand
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32MultiArray, String
 
-from rps_interfaces import topics
+from rps_common import topics
 from rps_tutor_sim.tutor_core import Judgement, SimulatedTutor, TutorTiming
 from rps_tutor_sim.tutor_policy import TutorPolicy
 

@@ -27,9 +27,9 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from rps_tutor_sim.experiment import _warm_up, load_config
-from rps_tutor_sim.offline_session import run_session
-from rps_tutor_sim.sweep import SECTIONS, check_name, parse_factor, with_values
+from rps_experiments.experiment import _warm_up, load_config
+from rps_experiments.offline_session import run_session
+from rps_experiments.sweep import SECTIONS, check_name, parse_factor, with_values
 
 # the open values and where they were worth looking (wider than the sweeps of docs/calibration.md)
 DEFAULT_SPACE: dict[str, Any] = {

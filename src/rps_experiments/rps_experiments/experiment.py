@@ -19,13 +19,13 @@ from typing import Any
 
 import numpy as np
 import yaml
-from rps_interfaces.protocol import TrialProtocol
+from rps_common.protocol import TrialProtocol
 from rps_learner.params import LearnerParams
+from rps_tutor_sim.tutor_policy import TutorPolicy
 from tqdm import tqdm
 
-from rps_tutor_sim import rules
-from rps_tutor_sim.offline_session import TRIAL_COLUMNS, SessionResult, run_session
-from rps_tutor_sim.tutor_policy import TutorPolicy
+from rps_common import rules
+from rps_experiments.offline_session import TRIAL_COLUMNS, SessionResult, run_session
 
 _progress_queue: Any = None
 
@@ -231,7 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``rps-experiment`` / ``ros2 run rps_tutor_sim experiment``."""
+    """Entry point of ``rps-experiment`` / ``ros2 run rps_experiments experiment``."""
     args = build_parser().parse_args(argv)
     if args.runs < 1:
         raise SystemExit("rps-experiment: --runs must be >= 1")
@@ -257,7 +257,7 @@ def main(argv: list[str] | None = None) -> int:
     summary = summarize(results, args.minutes, wall, params)
     write_outputs(out, results, summary)
     if not args.no_plots:
-        from rps_tutor_sim import figures
+        from rps_experiments import figures
 
         figures.write_all(out, results, args.minutes)
     sep = summary["separation"]

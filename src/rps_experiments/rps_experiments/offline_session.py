@@ -8,13 +8,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from rps_interfaces.protocol import TrialProtocol
-from rps_interfaces.vocabulary import N_MOVES, Move, Outcome, stimulus_index
+from rps_common.protocol import TrialProtocol
+from rps_common.vocabulary import N_MOVES, Move, Outcome, stimulus_index
 from rps_learner.network import RCHPNetwork
 from rps_learner.params import LearnerParams
-
-from rps_tutor_sim import rules
 from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
+
+from rps_common import rules
 
 # event kinds, in the order they are handled when they fall on the same step
 _REWARD, _INPUT_OFF, _FEEDBACK_OFF, _GO, _INPUT_ON, _DECIDE = range(6)

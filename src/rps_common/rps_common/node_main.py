@@ -17,7 +17,7 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from rps_interfaces.ros_params import ParameterValueError
+from rps_common.ros_params import ParameterValueError
 
 CLEANUP_GRACE_S = 20.0  # s the node's own cleanup (bag closed, checkpoint written) may take; then
 #   exit anyway, with code 1

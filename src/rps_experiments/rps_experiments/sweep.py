@@ -23,10 +23,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rps_interfaces.records import typed_values
+from rps_common.records import typed_values
 
-from rps_tutor_sim.experiment import load_config, run_experiment, summarize
-from rps_tutor_sim.offline_session import SessionResult
+from rps_experiments.experiment import load_config, run_experiment, summarize
+from rps_experiments.offline_session import SessionResult
 
 SECTIONS = ("learner", "protocol", "tutor")
 CURVE_BIN_S = 60.0  # s, resolution of the cumulative-error curves in sweep.json

@@ -6,7 +6,8 @@ Only the tutor and evaluation code import this module; the learner never does.
 from __future__ import annotations
 
 import numpy as np
-from rps_interfaces.vocabulary import N_ACTIONS, N_STIMULI, Move, Outcome, stimulus_moves
+
+from rps_common.vocabulary import N_ACTIONS, N_STIMULI, Move, Outcome, stimulus_moves
 
 _BEATS = {Move.ROCK: Move.SCISSORS, Move.PAPER: Move.ROCK, Move.SCISSORS: Move.PAPER}
 

@@ -11,8 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rps_tutor_sim import rules  # noqa: E402
-from rps_tutor_sim.offline_session import SessionResult  # noqa: E402
+from rps_common import rules  # noqa: E402
+from rps_experiments.offline_session import SessionResult  # noqa: E402
 
 BLUE, GREEN = "#1f4fd1", "#2ca02c"
 

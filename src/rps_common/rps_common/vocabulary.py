@@ -2,7 +2,7 @@
 
 The learner only ever sees a stimulus index 0..8 and answers an action index 0..2; this module
 says what those numbers are called.  Which outcome is *right* for a stimulus is the tutor's
-business (``rps_tutor_sim.rules``) and is deliberately not here.
+business (``rps_common.rules``, beside this module, which the learner never imports).
 """
 
 from __future__ import annotations

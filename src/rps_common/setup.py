@@ -1,6 +1,6 @@
 from setuptools import find_packages, setup
 
-package_name = "rps_interfaces"
+package_name = "rps_common"
 
 setup(
     name=package_name,
@@ -14,7 +14,7 @@ setup(
     zip_safe=True,
     maintainer="rps team",
     maintainer_email="rps@example.org",
-    description="Shared vocabulary of the rps robot loop.",
+    description="What every rps package shares: the topic contract, vocabulary, rules (Table I), node plumbing.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [],

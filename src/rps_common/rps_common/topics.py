@@ -109,7 +109,7 @@ def message_type(topic: str) -> str:
     try:
         return CONTRACT[topic][0]
     except KeyError:
-        raise KeyError(f"{topic!r} is not a contract topic (see rps_interfaces.topics.CONTRACT)") from None
+        raise KeyError(f"{topic!r} is not a contract topic (see rps_common.topics.CONTRACT)") from None
 
 
 def message_class(topic_or_type: str) -> Any:

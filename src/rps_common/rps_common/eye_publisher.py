@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from rps_interfaces import topics
-from rps_interfaces.images import fill_compressed, fill_image
+from rps_common import topics
+from rps_common.images import fill_compressed, fill_image
 
 
 class EyePublisher:

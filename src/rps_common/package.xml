@@ -1,9 +1,9 @@
 <?xml version="1.0"?>
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
-  <name>rps_interfaces</name>
+  <name>rps_common</name>
   <version>0.1.0</version>
-  <description>Shared vocabulary of the rps robot loop: moves, outcomes, the stimulus index (Table I order).</description>
+  <description>What every rps package shares: the topic contract, moves and outcomes, the rules of the game (Table I), node plumbing.</description>
   <maintainer email="rps@example.org">rps team</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>

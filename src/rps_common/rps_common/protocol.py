@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from rps_interfaces.records import record_from_mapping
+from rps_common.records import record_from_mapping
 
 PAIR_WINDOW = 3.0  # s: a tutor move belongs to the trial of a robot move at most this far away
 #   (the gesture node answers about 0.4 s after "go"); the learner pairs moves with it, and
