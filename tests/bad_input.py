@@ -1,7 +1,7 @@
 """Bad input for every subscription of every node: hypothesis strategies, and one driver per
 node type that hands the messages to the node's callbacks and checks it is still sound.
 
-Shared by ``tests/test_bad_input.py`` (a few hundred examples per node in CI) and
+Shared by ``tests/graph/test_bad_input.py`` (a few hundred examples per node in CI) and
 ``bench/fuzz_nodes.py`` (at least 100 000 messages per node type).  A driver returns how many
 messages it delivered and how many of them were certainly bad (each must be counted as rejected).
 Executors deliver messages by calling these same callbacks, so an exception here is exactly what

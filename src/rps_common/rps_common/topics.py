@@ -58,7 +58,7 @@ SKIN = QosSpec(reliable=True, depth=1000)  # a touch is the reward: none of its 
 #   1000 deep (20 s of samples): with 50, a recorder busy writing camera frames lost ~6 % in bursts
 REWARD_QOS = SKIN  # rewards come one per touched skin sample, at the same 50 Hz: with depth 20 a
 #   recorder (or learner) busy for 0.4 s lost some under load, and the bag then held fewer
-#   rewards than the learner was given (tests/test_rerun_on_bag.py, 2 of 3 runs beside a CPU hog)
+#   rewards than the learner was given (tests/session/test_rerun_on_bag.py, 2 of 3 runs beside a CPU hog)
 EVENTS = QosSpec(reliable=True, depth=20)  # game events: none may be lost
 STATE = QosSpec(reliable=True, depth=10)
 CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock

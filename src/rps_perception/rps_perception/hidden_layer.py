@@ -28,7 +28,7 @@ from numba import njit
 # in u = x / 9, with Lawson's reweighting toward the minimax, on 60000 points of (0, 9],
 # converted back to powers of x.  In float64 the fit is within 6.7e-9 of tanh (relative); in
 # float32 (the Horner sums below) within 3.2e-7 (absolute) on [-10, 10], against 6e-8 for
-# numpy's own float32 tanh (tests/test_hidden_layer.py holds ours to 3.5e-7).
+# numpy's own float32 tanh (tests/perception/test_hidden_layer.py holds ours to 3.5e-7).
 TANH_P = (9.9999999339630941e-01, 1.3084048080373362e-01, 3.1039986567104596e-03, 1.1154753000571510e-05,
           -2.0227036240645142e-08, 5.2788240561280902e-11, -8.4909694546165935e-14)  # fmt: skip
 TANH_Q = (1.0, 4.6417375189844096e-01, 2.4495347358736097e-02, 2.5462070679755202e-04)

@@ -2,7 +2,7 @@
 
 On a 160 x 120 frame and crops of a few thousand pixels, an OpenCV call costs more in dispatch,
 set-up and cold caches than in work.  These give OpenCV's results (to the bit, but for
-``chamfer_distance``: tested against OpenCV in tests/test_perception_core.py) in one compiled
+``chamfer_distance``: tested against OpenCV in tests/perception/test_image_kernels.py) in one compiled
 pass each, and are called from other compiled kernels without a Python round trip:
 
 - ``joined_runs`` / ``part_boxes`` / ``paint_parts`` / ``largest_components``: 8-connected parts

@@ -14,7 +14,7 @@ from rps_tutor_sim.render_hands import render_dataset
 
 from rps_perception import eval_gestures, train_elm
 
-PHOTOS = Path(__file__).parent / "data" / "real_photos"
+PHOTOS = Path(__file__).parents[1] / "data" / "real_photos"
 
 
 def eval_skin(argv: list[str]) -> int:

@@ -11,7 +11,7 @@ import yaml
 
 from rps_common import topics
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _log_tails(out: Path, lines: int = 8) -> dict[str, str]:

@@ -1,7 +1,7 @@
 """How far better hand regions could take the gesture classifier: each hand frame of a masked
 folder read from its true hand region alone.
 
-    .venv/bin/python scripts/gesture_region_ceiling.py --data DIR [--every K]
+    .venv/bin/python bench/gesture_region_ceiling.py --data DIR [--every K]
 
 DIR needs hand masks (``rps-render-hands --masks``).  For every hand frame (every K-th) it prints
 how often the shipped classifier reads the move right:

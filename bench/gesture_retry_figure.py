@@ -1,7 +1,7 @@
 """Draw docs/figures/gesture_retries.png: rendered frames in which the skin filter's box finds no
 hand and a retry box does (classifier.RETRY_SKIN_FILTERS).
 
-    .venv/bin/python scripts/gesture_retry_figure.py [--seed 2] [--n 6] [--out PNG]
+    .venv/bin/python bench/gesture_retry_figure.py [--seed 2] [--n 6] [--out PNG]
 
 Each row: the frame with the hand found and its class; the default box's skin mask; the mask
 of the retry box that found the hand. Frames are rendered afresh (seeded), nothing is read.

@@ -3,7 +3,7 @@
 #   1. the random search over the open values (tuning seeds 1000, 1001; 30-min runs);
 #   2. one-at-a-time sensitivity around the chosen defaults (10 x 1 h, seeds 1000-1009);
 #   3. the reported results and the two controls of the principle (10 x 1 h, unseen seeds 100-109).
-# Usage: bash scripts/calibration.sh [OUT_DIR]   (default runs/calibration)
+# Usage: bash bench/calibration.sh [OUT_DIR]   (default runs/calibration)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

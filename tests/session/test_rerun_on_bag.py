@@ -21,7 +21,7 @@ from std_msgs.msg import Float32, String
 
 from rps_common import topics
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 STORE = get_typestore(Stores.ROS2_JAZZY)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from source_imports import imported_modules
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 PACKAGES = sorted(p.parent.name for p in SRC.glob("*/package.xml"))
 
 ROSDEP_KEY = {  # Python module -> the rosdep key that installs it

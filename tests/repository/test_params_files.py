@@ -13,12 +13,12 @@ from rps_perception.gesture_node import GestureNode
 from rps_perception.skin_reader_node import SkinReaderNode
 from rps_tutor_sim.tutor_node import TutorNode
 
-PARAMS = Path(__file__).resolve().parents[1] / "ros2_ws" / "params"
+PARAMS = Path(__file__).resolve().parents[2] / "ros2_ws" / "params"
 NODES = {"learner": LearnerNode, "gesture": GestureNode, "skin_reader": SkinReaderNode,
          "game_driver": GameDriverNode, "tutor": TutorNode, "camera": CameraNode}  # fmt: skip
 IMPLICIT = {"use_sim_time", "start_type_description_service"}
 # values the tests need in place of a file's: this machine has no webcam ("0" cannot be opened)
-PHOTOS = str(Path(__file__).resolve().parent / "data" / "real_photos")
+PHOTOS = str(Path(__file__).resolve().parents[1] / "data" / "real_photos")
 TEST_OVERRIDES = {"camera": {"source": PHOTOS}}
 
 

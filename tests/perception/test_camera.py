@@ -26,7 +26,7 @@ from std_msgs.msg import String
 from rps_common import topics
 from rps_perception import camera_source
 
-PHOTOS = Path(__file__).parent / "data" / "real_photos"
+PHOTOS = Path(__file__).parents[1] / "data" / "real_photos"
 
 
 def _photos(folder: Path, colours: list[tuple[int, int, int]], size=(200, 100)) -> list[Path]:

@@ -23,7 +23,7 @@ from rps_perception.classifier import GestureClassifier
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 from rps_tutor_sim.render_hands import render_dataset
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 # seed-2 frames whose answers the shipped model gets wrong, one for each cause: 0 a rock no look
 # finds, 244 a rock whose candidates all read paper, 264 a rock a segment reads right but the
 # frame is answered none, 215 a frame without a hand read as rock; 4 and 8 are read right

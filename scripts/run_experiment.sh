@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job: the paper's simulated teaching sessions (10 runs x 1 h, Fig. 6), set-up included.
+# The paper's simulation experiment (Fig. 6: 10 runs x 1 h, no middleware), set-up included.
 # Extra arguments go to rps-experiment (see `rps-experiment --help`).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The unreliable-tutor sweeps of docs/robustness.md: 10 runs x 1 h per value, seeds 300-309
-# (never used for tuning).  Usage: bash scripts/robustness_sweeps.sh [OUT_DIR]  (~15 min on 2 cores)
+# (never used for tuning).  Usage: bash bench/robustness_sweeps.sh [OUT_DIR]  (~15 min on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

@@ -34,7 +34,7 @@ from rps_perception.palm_detection import (
     weighted_nms,
 )
 
-PHOTOS = Path(__file__).parent / "data" / "real_photos"
+PHOTOS = Path(__file__).parents[1] / "data" / "real_photos"
 
 
 @pytest.fixture(scope="module")

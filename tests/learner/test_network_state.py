@@ -12,7 +12,7 @@ from rps_learner.network import RCHPNetwork, StateFileError
 from rps_learner.params import LearnerParams
 from source_imports import imported_modules
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def drive(net: RCHPNetwork, steps: int, seed: int = 0) -> None:

@@ -12,7 +12,7 @@ from rps_perception.landmark_classifier import LandmarkClassifier
 
 from rps_perception import eval_gestures
 
-PHOTOS = Path(__file__).parent / "data" / "real_photos"
+PHOTOS = Path(__file__).parents[1] / "data" / "real_photos"
 
 
 def test_rps_eval_gestures_reads_every_real_photo_right_with_the_skin_front_end(capsys):

@@ -20,7 +20,7 @@ from rps_tutor_sim.hand_renderer import render_scene, scene_rng
 
 from rps_perception import eval_gestures, train_elm
 
-PHOTOS = Path(__file__).parent / "data" / "real_photos"
+PHOTOS = Path(__file__).parents[1] / "data" / "real_photos"
 
 
 @pytest.fixture(scope="module")

@@ -28,7 +28,7 @@ from std_msgs.msg import Float32, Float32MultiArray, String
 
 from rps_common import topics
 
-PHOTOS = Path(__file__).parent / "data" / "real_photos"
+PHOTOS = Path(__file__).parents[1] / "data" / "real_photos"
 
 
 def test_a_press_is_a_patch_of_taxels_at_its_strength():

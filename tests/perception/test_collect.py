@@ -22,7 +22,7 @@ from rps_perception.landmark_classifier import LandmarkClassifier
 
 from rps_perception import collect, collect_gestures
 
-PHOTOS = Path(__file__).parent / "data" / "real_photos"
+PHOTOS = Path(__file__).parents[1] / "data" / "real_photos"
 
 
 class Counting:
