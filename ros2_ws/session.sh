@@ -24,7 +24,7 @@
 # between the node that publishes TOPIC and every subscriber, the recorder included.
 # --from-bag re-teaches a recorded session to a fresh learner: the bag's /clock, moves and rewards
 # are replayed (at --speedup) into a new learner (other parameters from --learner-params, a
-# learner params file that wins over ros2_ws/params/learner.yaml), recorded and reported as usual.
+# learner params file that wins over src/rps_learner/config/learner.yaml), recorded and reported as usual.
 # --live: a person is the tutor, on wall-clock time, through the play page at
 # http://127.0.0.1:PORT/ (opened in the default browser unless --no-browser): the camera node
 # (SOURCE: a device index, a video, a folder of photos, or `browser`, the page's own webcam, the
@@ -164,10 +164,19 @@ done
 # --params-file must come before every -p: rcl lets a file given after a -p win over it
 sim_time=true
 [ -n "$live" ] && sim_time=false  # a person plays on the wall clock
+config() {  # the node's parameter file, src/<pkg>/config/<node>.yaml (installed under share/<pkg>/config)
+    local pkg
+    case "$1" in
+        camera|gesture|skin_reader) pkg=rps_perception ;; learner) pkg=rps_learner ;;
+        game_driver|speech) pkg=rps_motion ;; tutor) pkg=rps_tutor_sim ;; play) pkg=rps_play ;; *) pkg="" ;;
+    esac
+    echo "$root/src/$pkg/config/$1.yaml"
+}
 params() {
-    local extra=""
+    local extra="" file
+    file="$(config "$1")"
     [ "$1" = learner ] && [ -n "$learner_params" ] && extra=" --params-file $learner_params"
-    [ -f "$here/params/$1.yaml" ] && extra=" --params-file $here/params/$1.yaml$extra"
+    [ -f "$file" ] && extra=" --params-file $file$extra"
     echo "--ros-args$extra -p use_sim_time:=$sim_time${remaps[$1]:-}"
 }
 if [ -n "$from_bag" ]; then

@@ -1,4 +1,4 @@
-"""Every node's YAML under ros2_ws/params names exactly the parameters the node declares, and loads."""
+"""Every node's YAML under src/<pkg>/config names exactly the parameters the node declares, and loads."""
 
 from pathlib import Path
 
@@ -13,7 +13,7 @@ from rps_perception.gesture_node import GestureNode
 from rps_perception.skin_reader_node import SkinReaderNode
 from rps_tutor_sim.tutor_node import TutorNode
 
-PARAMS = Path(__file__).resolve().parents[2] / "ros2_ws" / "params"
+SRC = Path(__file__).resolve().parents[2] / "src"
 NODES = {"learner": LearnerNode, "gesture": GestureNode, "skin_reader": SkinReaderNode,
          "game_driver": GameDriverNode, "tutor": TutorNode, "camera": CameraNode}  # fmt: skip
 IMPLICIT = {"use_sim_time", "start_type_description_service"}
@@ -22,9 +22,14 @@ PHOTOS = str(Path(__file__).resolve().parents[1] / "data" / "real_photos")
 TEST_OVERRIDES = {"camera": {"source": PHOTOS}}
 
 
+def test_every_params_file_is_a_node_s():
+    assert sorted(p.stem for p in SRC.glob("*/config/*.yaml")) == sorted(NODES)
+
+
 @pytest.mark.parametrize("name", sorted(NODES))
 def test_params_file_matches_the_node(name):
-    values = yaml.safe_load((PARAMS / f"{name}.yaml").read_text())[name]["ros__parameters"]
+    (path,) = SRC.glob(f"*/config/{name}.yaml")
+    values = yaml.safe_load(path.read_text())[name]["ros__parameters"]
     given = {**values, **TEST_OVERRIDES.get(name, {})}
     with ros_context() as (ctx, _):
         node = NODES[name](context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in given.items()])
@@ -79,7 +84,7 @@ def test_the_learner_params_file_holds_the_calibrated_defaults():
     from rps_common.protocol import TrialProtocol
     from rps_learner.params import LearnerParams
 
-    values = yaml.safe_load((PARAMS / "learner.yaml").read_text())["learner"]["ros__parameters"]
+    values = yaml.safe_load((SRC / "rps_learner" / "config" / "learner.yaml").read_text())["learner"]["ros__parameters"]
     defaults = {**LearnerParams().to_dict(), **TrialProtocol().to_dict()}
     differ = {k: (v, defaults[k]) for k, v in values.items() if k in defaults and v != defaults[k]}
     assert not differ, f"learner.yaml differs from the defaults (file, default): {differ}"

@@ -4,7 +4,7 @@ Steps the network every dt = 200 ms of ROS time (sim time under ``use_sim_time``
 stimulus from ``/rps/robot_move`` and ``/rps/tutor_move`` of the current trial, publishes
 ``/rps/answer``, sums ``/rps/reward`` into the modulation, and publishes its state on
 ``/rps/learner/{pathways,output_activity,modulation,thresholds}``.  Every model value is a
-declared parameter with its range (``ros2_ws/params/learner.yaml`` sets them); a bad message is
+declared parameter with its range (``src/rps_learner/config/learner.yaml`` sets them); a bad message is
 dropped with a rate-limited warning and counted on ``/diagnostics``.
 """
 

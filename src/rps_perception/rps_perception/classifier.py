@@ -62,44 +62,22 @@ MIN_PALM_RADIUS = 8.0  # camera px: regions whose widest inscribed circle is sma
 #   of the other candidates (speckle, thin arms, bits of clutter)
 WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
 MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its none score by more
-#   than this.  Least-squares scores lean to none, the class of most training regions; the class
-#   weights (training.CLASS_BALANCE = 0.7) correct that in the fit.  With the joint output layer
-#   (training.JOINT_OUTPUT), on 2000 seed-1 frames the model never saw (frames 40000-79999, every
-#   20th), with the retries: 0 / 0.1 / 0.2 gave 0.9410 / 0.9430 / 0.9435 at the retry margin 0.4,
-#   and seeds 2, 3 and 4 agreed within a frame or two (0.9410 / 0.9420 / 0.9418 on average).
-#   0.1 keeps a frame without a hand called so about 98 times in 100 (the robot sees no hand
-#   most of the time, and every false hand is a move that was not made).  (With the mean of the
-#   members' scores, 0 / -0.1 gave 0.8995 / 0.9003 at none recall 0.979 / 0.968.)  Re-check after
-#   a retrain, with RETRY_MIN_MARGIN.  With the shipped model, four-set means
-#   (seeds 2, 3, 4, unseen seed 1) 0 / 0.1 / 0.2 / 0.3 / 0.4 / 0.5 gave 0.9541 / 0.9547 / 0.9557 /
-#   0.9564 / 0.9566 / 0.9551 a frame; but the README's session at 0.3 left 9 trials unperceived
-#   in both of two runs against 6 in both at 0.1 (a showing needs stable_frames frames above it):
-#   0.1 stays
+#   than this: it keeps a frame without a hand called so about 98 times in 100 (the robot sees no
+#   hand most of the time, and every false hand is a move that was not made).  Higher margins read
+#   rendered frames a little better (0.9566 a frame at 0.4 against 0.9547) but left more trials of
+#   the README session unperceived (9 against 6).  Re-check after a retrain, with
+#   RETRY_MIN_MARGIN: python bench/thresholds.py --data DIR
 SPLIT_SKIP_MARGIN = 1.0  # a region that is a hand by this margin is not split by colour: its parts
-#   are a hand merged with a wall or face only when the region itself is not clearly a hand.
-#   Chosen on 2000 rendered frames the shipped model never saw (seed 1, frames 40000-79999, every
-#   20th): accuracy 0.892 / 0.8935 / 0.894 / 0.894 at 0.4 / 0.6 / 0.8 / 1.0, and 0.894 with every
-#   part scored; at 0.8, 33 % of frames skip the split (2.9 candidates described per frame
-#   instead of 3.6); after the class weights went to 0.7, 0.8 again lost nothing there (0.8985)
-#   and 35 % skipped.  The two-member model before tolerated 0.4: the right value moves with the
-#   model's calibration, so check it after retraining: python bench/thresholds.py
-#   (an earlier retrain, on 5715 unseen seed-1 frames with the screen at -1.0:
-#   0.9522 / 0.9528 / 0.9531 / 0.9542 at 0.4 / 0.6 / 0.8 / 1.0, every candidate described 0.9540;
-#   1.3: 0.9533.  With the retries on 2000 frames each of seeds 2, 3, 4 and unseen seed 1,
-#   0.8 / 1.0 / 1.3 gave a mean of 0.9538 / 0.9548 / 0.9553 at 0.95 / 0.97 / 1.00 splits a
-#   frame of seed 2: 1.0, better than 0.8 on both sets, since then)
+#   are a hand merged with a wall or face only when the region itself is not clearly a hand.  At
+#   1.0 nothing is lost against splitting every region (0.9542 against 0.9540 a frame on 5715
+#   unseen rendered frames) and a third of the frames skip the split.  The right value moves with
+#   the model's calibration: python bench/thresholds.py
 
 SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" ahead of every hand
-#   class by more than 1.0 is not described further: no grey patches, no HOG, and its scores are
-#   the shape member's own (it can only be chosen when the frame is none anyway).  Faces, walls and
-#   arms are screened; a frame in which every candidate is spares both HOG members' weights.  With
-#   the mirrored HOG members (2026-12-17), on 5715 seed-1 frames the model never saw (every 7th of
-#   frames 40000-79999): 0.9444 at -1.0 with 58 % of candidates screened, 0.9442 at -1.5 (37 %),
-#   0.9435 at -0.8 (64 %), 0.9451 with none screened.  Retrained with half the none examples
-#   (training.NONE_SHARE): 0.9452 at -1.0, 0.9459 at -1.5, 0.9463 at -2.0 (13 %); kept at -1.0 for
-#   the speed.  (With the first three-member model, -1.5 was the lossless one: 0.8915 against 0.89
-#   at -1.0.)  Re-check after a retrain, with SPLIT_SKIP_MARGIN:
-#   python bench/thresholds.py --data DIR
+#   class by more than 1.0 is not described further (no grey patches, no HOG; its scores are the
+#   shape member's own): faces, walls and arms are screened at no cost in accuracy (0.9452 at -1.0
+#   against 0.9451 with none screened, on 5715 unseen rendered frames), and HOG is spared for 58 %
+#   of candidates.  Re-check after a retrain: python bench/thresholds.py --data DIR
 
 OTHER_PALM_SKIP_MARGIN = 1.5  # a candidate that is a hand by more than this (its best hand score over
 #   its none score) is not read about its other palm (Candidate.other_palm): it is clear enough

@@ -39,7 +39,7 @@ ROUNDS = 3
 # Trained on 40000 rendered frames (seed 1, masks), frame accuracy on seed 2 (two seeds of the
 # random layers each):
 #   one ELM on all shape and outer HOG features (4000 units, 150 axes)   0.847
-#   shape 3000 / HOG 3000 units, HOG on 100 axes (shipped until 2026-12-16)   0.8685, 0.863
+#   shape 3000 / HOG 3000 units, HOG on 100 axes (SHAPE_HOG, below)       0.8685, 0.863
 #   shape 3000 / HOG 4000, 120 axes                                       0.864, 0.8685
 #   shape / HOG / inner HOG, 2000 units each, HOGs on 100 axes            0.8755, 0.8735
 #   the same, 2500 units each                                             0.8835, 0.882
@@ -73,7 +73,7 @@ COMMITTEE = (
 SHAPE_HOG = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),
     MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=3000, n_components=100),
-)  # the committee shipped until 2026-12-16
+)  # two members, no inner HOG: the smaller committee, for comparison
 SINGLE = (MemberSpec("all", 0, N_FEATURES, n_hidden=4000, n_components=150),)  # one ELM on every feature:
 #   on the shape and outer HOG features, 150 of 391 principal axes kept 93 % of the variance;
 #   100 / 120 / 150 / 200 / all 391 gave 0.841 / 0.836 / 0.847 / 0.848 / 0.846
