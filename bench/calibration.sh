@@ -17,7 +17,7 @@ s --factor learner.plastic_from_inhibitory --values 0 1 --out "$out/sens/plastic
 s --factor learner.w_inh_to_inh --values 0 0.1 0.3 0.6 --out "$out/sens/w_ii"
 s --factor learner.w_inh --values 0.035 0.07 0.14 0.2 --out "$out/sens/w_inh"
 s --factor learner.w_to_inh --values 0.4 0.75 1.5 --out "$out/sens/w_to_inh"
-s --factor learner.lam --values 0.075 0.15 0.3 0.6 --out "$out/sens/lam"
+s --factor learner.lambda_ --values 0.075 0.15 0.3 0.6 --out "$out/sens/lambda_"
 s --factor learner.m_clip --values 0.5 1 2 --out "$out/sens/m_clip"
 s --factor learner.trace_clip --values 0.35 0.7 1.4 --out "$out/sens/trace_clip"
 s --factor protocol.input_duration --values 1.6 2.2 3.0 --out "$out/sens/input"

@@ -16,7 +16,6 @@ Usage: ``.venv/bin/python bench/learner_speed.py [--seconds 600] [--skip-brian2]
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import time
 from pathlib import Path
@@ -26,8 +25,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-from rps_learner.network import RCHPNetwork  # noqa: E402
+from rps_learner.network import RCHPNetwork
 from rps_learner.params import LearnerParams  # noqa: E402
+from rps_learner.reference import DenseReference  # noqa: E402
 
 P = LearnerParams()
 PERIOD, ON = 40, 8  # steps: an input every 8 s, on for 1.6 s
@@ -48,43 +48,19 @@ def bench_ours(steps: int) -> float:
 
 
 def bench_dense(steps: int) -> float:
-    ref = RCHPNetwork(P, seed=0)
-    n = P.n_neurons
-    W = np.zeros((n, n))
-    W[ref.pre, ref.post] = ref.w
-    plastic = np.zeros((n, n), dtype=bool)
-    plastic[ref.pre[ref.plastic], ref.post[ref.plastic]] = True
-    C = np.zeros((n, n))
-    kappa = ref.kappa
-    v = np.zeros(n)
-    v_prev = np.zeros(n)
-    m, th_hi, th_lo = 0.0, P.theta_hi0, P.theta_lo0
-    fifo = np.zeros((int(P.rate_window / P.dt), 2))
-    n_plastic = plastic.sum()
-    high = P.rate_high * P.rate_window * n_plastic / 100
-    low = P.rate_low * P.rate_window * n_plastic / 100
-    c_decay, m_decay = math.exp(-P.dt / P.tau_c), math.exp(-P.dt / P.tau_m)
+    """The dense float64 reference step (rps_learner.reference, whole-matrix numpy, the way a
+    Matlab model runs) on the same protocol."""
+    net = RCHPNetwork(P, seed=0)
+    ref = DenseReference.of(net)
     rng = np.random.default_rng(0)
+    n = P.n_neurons
     S = np.zeros(n)
     t0 = time.perf_counter()
     for t in range(steps):
         S[:] = 0
         if t % PERIOD < ON:
-            S[ref.input_groups[(t // PERIOD) % 9]] = P.input_strength
-        m = min(max(m * m_decay, -P.m_clip), P.m_clip)
-        u = W.T @ (v * kappa) + S  # Eq. 5
-        prod = np.outer(v_prev, v)  # Eq. 1
-        hi = (prod > th_hi) & plastic
-        lo = (prod < th_lo) & plastic
-        C = np.clip(C * c_decay + P.alpha * hi - P.beta * lo, -P.trace_clip, P.trace_clip) * plastic  # Eq. 2
-        W = np.where(plastic, np.clip(W + P.weight_rate * m * C, 0.0, P.w_max), W)  # Eq. 3
-        fifo[t % len(fifo)] = hi.sum(), lo.sum()
-        corr, decorr = fifo.sum(axis=0)
-        eta = P.eta * P.dt
-        th_hi += eta if corr > high else (-eta if corr < low else 0.0)
-        th_lo += -eta if decorr > high else (eta if decorr < low else 0.0)
-        v_prev = v
-        v = np.where(u >= 0, np.tanh(P.gamma * u), 0.0) + rng.uniform(-P.noise, P.noise, n)  # Eq. 6
+            S[net.input_groups[(t // PERIOD) % 9]] = P.input_strength
+        ref.step(S, 0.0, rng.uniform(-P.noise, P.noise, n))
     return steps * P.dt / (time.perf_counter() - t0)
 
 

@@ -38,7 +38,7 @@ def main() -> None:
     G.run_regularly("v_prev = v\nv = int(u >= 0) * tanh(gamma * u) + noise * (2 * rand() - 1)",
                     when="end")
     ns = {"alpha": P["alpha"], "beta": P["beta"], "c_decay": math.exp(-P["dt"] / P["tau_c"]),
-          "cclip": P["trace_clip"], "wr": P["weight_rate"], "wmax": P["w_max"],
+          "cclip": P["trace_clip"], "wr": P["weight_dt"], "wmax": P["w_max"],
           "gamma": P["gamma"], "noise": P["noise"]}  # fmt: skip
     syn = b2.Synapses(G, G, """
         w : 1

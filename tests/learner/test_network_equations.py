@@ -10,7 +10,7 @@ from rps_learner.params import LearnerParams
 
 TINY = replace(
     LearnerParams(), n_neurons=3, n_excitatory=2, p_connect=1.0, group_size=1, n_inputs=1, n_outputs=1,
-    noise=0.0, gamma=0.5, lam=1.0, b=0.0, m_clip=10.0, trace_clip=10.0, rate_window=0.4,
+    noise=0.0, gamma=0.5, lambda_=1.0, b=0.0, m_clip=10.0, trace_clip=10.0, rate_window=0.4,
     plastic_from_inhibitory=False,
 )  # fmt: skip
 
@@ -72,7 +72,7 @@ def test_one_step_by_hand():
     c10 = -0.1 * math.exp(-dt / 4.0) + 0.1
     assert net.c[w01] == pytest.approx(c01, abs=1e-12)
     assert net.c[w10] == pytest.approx(c10, abs=1e-12)
-    # Eq. 3 (Euler, weight_rate = dt): w += dt m c
+    # Eq. 3 (Euler, weight_dt = dt): w += dt m c
     assert net.w[w01] == pytest.approx(0.5 + 0.2 * m * c01, abs=1e-12)
     assert net.w[w10] == pytest.approx(0.2 + 0.2 * m * c10, abs=1e-12)
     # fixed synapses unchanged

@@ -34,7 +34,7 @@ from rps_experiments.sweep import SECTIONS, check_name, parse_factor, with_value
 # the open values and where they were worth looking (wider than the sweeps of docs/calibration.md)
 DEFAULT_SPACE: dict[str, Any] = {
     "learner.gamma": ["log", 0.25, 4.0],
-    "learner.lam": ["log", 0.1, 4.0],
+    "learner.lambda_": ["log", 0.1, 4.0],
     "learner.m_clip": ["log", 0.25, 4.0],
     "learner.b": {"choices": [0.0, 0.0, -0.002, -0.005, 0.002]},
     "learner.w_exc_init": {"choices": [0.0, 0.0, 0.02, 0.05, 0.1, 0.2]},

@@ -34,7 +34,7 @@ learner:
     input_strength: 10.0
     action_feedback: 1.0
     gamma: 0.3
-    lam: 0.15
+    lambda_: 0.15
     b: 0.0
     w_exc_init: 0.0
     w_exc_init_spread: 0.0
@@ -46,6 +46,6 @@ learner:
     groups_disjoint: true
     trace_clip: 0.7
     m_clip: 1.0
-    weight_rate: 0.2
+    weight_dt: 0.2
     theta_lo_max: 0.0
     theta_hi_min: 0.0

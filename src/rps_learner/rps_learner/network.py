@@ -145,9 +145,9 @@ class RCHPNetwork:
         k[rchp.K_BETA] = p.beta
         k[rchp.K_C_DECAY] = math.exp(-p.dt / p.tau_c)
         k[rchp.K_M_DECAY] = math.exp(-p.dt / p.tau_m)
-        k[rchp.K_LAM] = p.lam
+        k[rchp.K_LAM] = p.lambda_
         k[rchp.K_B_DT] = p.b * p.dt
-        k[rchp.K_WRATE] = p.weight_rate
+        k[rchp.K_WRATE] = p.weight_dt
         k[rchp.K_WMAX] = p.w_max
         k[rchp.K_CCLIP] = p.trace_clip
         k[rchp.K_MCLIP] = p.m_clip

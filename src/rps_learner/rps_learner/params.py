@@ -13,6 +13,8 @@ from typing import Any
 
 from rps_common.records import record_from_mapping
 
+RENAMED = {"lam": "lambda_", "weight_rate": "weight_dt"}  # former name -> name
+
 
 @dataclass(frozen=True)
 class LearnerParams:
@@ -52,7 +54,7 @@ class LearnerParams:
     #   pathway of a few rewarded synapses already moves its group's activity, and the readout
     #   sees it; the input group still saturates (tanh 3 = 0.995). 0.2-0.75 all learn (12-15
     #   errors per hour); 0.3 was the search's and is the sensitivity table's best.
-    lam: float = 0.15  # lambda of Eq. 4: a reward r = 1 lifts m by 0.15; with tau_m = 1 s that
+    lambda_: float = 0.15  # lambda of Eq. 4: a reward r = 1 lifts m by 0.15; with tau_m = 1 s that
     #   turns a full trace (0.7) into about 0.15 of weight, so one reward gives a pathway a clear
     #   lead without saturating it, and a wrong (or habituated, lighter) touch costs little.
     b: float = 0.0  # baseline modulation of Eq. 4. Zero: any b > 0 multiplies every trace in
@@ -85,8 +87,8 @@ class LearnerParams:
     #   it is a guard against runaway correlation, as in the Matlab code.
     m_clip: float = 1.0  # |m| <= m_clip. With lambda 0.15 a reward lifts m by 0.15, so the bound acts
     #   only on bursts of touches (0.5-2 give the same offline runs; Matlab bounds m at 0.5).
-    weight_rate: float = 0.2  # s per step in dw = weight_rate * m * c (Euler step of Eq. 3
-    #   with the network step dt = 0.2 s).
+    weight_dt: float = 0.2  # s: the Euler step of Eq. 3, dw = weight_dt * m * c, which is the
+    #   network step dt (a separate value, so that a sweep can scale the learning rate alone)
     theta_lo_max: float = 0.0  # theta_lo never rises above 0 (a "decorrelation" must be a
     #   negative product); theta_hi likewise never falls below theta_hi_min.
     theta_hi_min: float = 0.0
@@ -97,7 +99,9 @@ class LearnerParams:
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> LearnerParams:
-        """Build from a mapping, refusing unknown keys with a message naming them."""
+        """Build from a mapping, refusing unknown keys with a message naming them (the former
+        names of RENAMED are read as their new ones: checkpoints and files written before)."""
+        values = {RENAMED.get(k, k): v for k, v in values.items()}
         return record_from_mapping(cls, values, "learner")
 
     def validate(self) -> None:
@@ -141,9 +145,9 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
     "rate_window": (0.001, 3600.0), "mu": (0.0, 100.0), "rate_high": (0.0, 100.0), "rate_low": (0.0, 100.0),
     "eta": (0.0, 10.0), "tau_c": (0.001, 3600.0), "tau_m": (0.001, 3600.0), "w_max": (0.001, 100.0),
     "group_size": (1, 10_000), "n_inputs": (9, 9), "n_outputs": (3, 3), "input_strength": (0.0, 1000.0),
-    "action_feedback": (0.0, 1000.0), "gamma": (0.001, 100.0), "lam": (0.0, 100.0), "b": (-10.0, 10.0),
+    "action_feedback": (0.0, 1000.0), "gamma": (0.001, 100.0), "lambda_": (0.0, 100.0), "b": (-10.0, 10.0),
     "w_exc_init": (0.0, 100.0), "w_exc_init_spread": (0.0, 100.0), "w_inh": (0.0, 100.0),
     "w_to_inh": (0.0, 100.0), "w_inh_to_inh": (0.0, 100.0), "trace_clip": (0.001, 1000.0),
-    "m_clip": (0.001, 1000.0), "weight_rate": (0.0, 100.0), "theta_lo_max": (-10.0, 10.0),
+    "m_clip": (0.001, 1000.0), "weight_dt": (0.0, 100.0), "theta_lo_max": (-10.0, 10.0),
     "theta_hi_min": (-10.0, 10.0),
 }  # fmt: skip

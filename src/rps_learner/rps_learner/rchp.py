@@ -12,7 +12,7 @@ Order inside step t (state before: v_prev = v(t - dt), v = v(t), weights w(t)):
 2. Eq. 5:  u_i = sum_j w_ji(t) v_j(t) kappa_j + S_i
 3. Eq. 1:  RCHP_ji = +alpha if v_j(t - dt) v_i(t) > theta_hi, -beta if < theta_lo
 4. Eq. 2:  c_ji <- c_ji exp(-dt/tau_c) + RCHP_ji                     (clipped to +-trace_clip)
-5. Eq. 3:  w_ji <- w_ji + weight_rate m c_ji                          (clipped to [0, w_max])
+5. Eq. 3:  w_ji <- w_ji + weight_dt m c_ji                          (clipped to [0, w_max])
 6. thresholds: FIFO of per-step event counts over rate_window; eta dt steps
 7. Eq. 6:  v_i(t + dt) = tanh(gamma u_i) + xi_i if u_i >= 0 else xi_i
 
@@ -68,29 +68,28 @@ def advance(
     """Advance ``n_steps`` steps in place; record output-group means, m, thresholds, counts."""
     n = v.shape[0]
     u = np.empty(n)
-    gamma = k[K_GAMMA]
-    alpha = k[K_ALPHA]
-    beta = k[K_BETA]
-    c_decay = k[K_C_DECAY]
-    wrate = k[K_WRATE]
-    wmax = k[K_WMAX]
-    cclip = k[K_CCLIP]
-    mclip = k[K_MCLIP]
+    # the constants under the paper's names (the array only carries them into the kernel)
+    gamma, alpha, beta = k[K_GAMMA], k[K_ALPHA], k[K_BETA]
+    c_decay, m_decay = k[K_C_DECAY], k[K_M_DECAY]  # exp(-dt / tau_c), exp(-dt / tau_m)
+    lambda_, b_dt, weight_dt = k[K_LAM], k[K_B_DT], k[K_WRATE]
+    w_max, trace_clip, m_clip = k[K_WMAX], k[K_CCLIP], k[K_MCLIP]
+    eta_dt, high_count, low_count = k[K_ETA_DT], k[K_HIGH_COUNT], k[K_LOW_COUNT]
+    theta_lo_max, theta_hi_min, adapt = k[K_THLO_MAX], k[K_THHI_MIN], k[K_ADAPT] > 0.0
     fifo_len = fifo_corr.shape[0]
     vk = np.empty(n)
     n_out = out_groups.shape[0]
     g_size = out_groups.shape[1]
     for t in range(n_steps):
         # Eq. 4: modulation
-        m = fstate[S_M] * k[K_M_DECAY] + k[K_LAM] * reward[t] + k[K_B_DT]
-        if m > mclip:
-            m = mclip
-        elif m < -mclip:
-            m = -mclip
+        m = fstate[S_M] * m_decay + lambda_ * reward[t] + b_dt
+        if m > m_clip:
+            m = m_clip
+        elif m < -m_clip:
+            m = -m_clip
         fstate[S_M] = m
         th_hi = fstate[S_THETA_HI]
         th_lo = fstate[S_THETA_LO]
-        step_w = wrate * m
+        step_w = weight_dt * m
         vp_max = -np.inf
         vp_min = np.inf
         for j in range(n):
@@ -120,17 +119,17 @@ def advance(
                     if prod > th_hi:
                         cq += alpha
                         n_corr += 1
-                        if cq > cclip:
-                            cq = cclip
+                        if cq > trace_clip:
+                            cq = trace_clip
                     elif prod < th_lo:
                         cq -= beta
                         n_decorr += 1
-                        if cq < -cclip:
-                            cq = -cclip
+                        if cq < -trace_clip:
+                            cq = -trace_clip
                 c[q] = cq
                 wq += step_w * cq  # Eq. 3
-                if wq > wmax:
-                    wq = wmax
+                if wq > w_max:
+                    wq = w_max
                 elif wq < 0.0:
                     wq = 0.0
                 w[q] = wq
@@ -146,19 +145,19 @@ def advance(
         istate[I_FIFO_POS] = (pos + 1) % fifo_len
         istate[I_CORR_SUM] = corr_sum
         istate[I_DECORR_SUM] = decorr_sum
-        if k[K_ADAPT] > 0.0:
-            if corr_sum > k[K_HIGH_COUNT]:
-                th_hi += k[K_ETA_DT]
-            elif corr_sum < k[K_LOW_COUNT]:
-                th_hi -= k[K_ETA_DT]
-                if th_hi < k[K_THHI_MIN]:
-                    th_hi = k[K_THHI_MIN]
-            if decorr_sum > k[K_HIGH_COUNT]:
-                th_lo -= k[K_ETA_DT]
-            elif decorr_sum < k[K_LOW_COUNT]:
-                th_lo += k[K_ETA_DT]
-                if th_lo > k[K_THLO_MAX]:
-                    th_lo = k[K_THLO_MAX]
+        if adapt:
+            if corr_sum > high_count:
+                th_hi += eta_dt
+            elif corr_sum < low_count:
+                th_hi -= eta_dt
+                if th_hi < theta_hi_min:
+                    th_hi = theta_hi_min
+            if decorr_sum > high_count:
+                th_lo -= eta_dt
+            elif decorr_sum < low_count:
+                th_lo += eta_dt
+                if th_lo > theta_lo_max:
+                    th_lo = theta_lo_max
             fstate[S_THETA_HI] = th_hi
             fstate[S_THETA_LO] = th_lo
         # Eq. 6: outputs at t + dt
