@@ -9,7 +9,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-CLASSES = ("rock", "paper", "scissors", "none")  # the class folders, in this order
+from rps_common.vocabulary import Move
+
+HAND_CLASSES = tuple(m.word for m in Move)  # a hand showing a move: rock, paper, scissors
+NONE = "none"  # no hand, or a hand that shows no move
+CLASSES = (*HAND_CLASSES, NONE)  # every gesture class, in this order: the class folders, the ELM outputs
 MASKS_DIR = "masks"
 
 

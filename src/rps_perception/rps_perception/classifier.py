@@ -21,6 +21,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 from numba import njit
+from rps_common.gesture_data import HAND_CLASSES, NONE
 from threadpoolctl import threadpool_limits
 
 from rps_perception import features, hand_finder, hidden_layer
@@ -52,8 +53,6 @@ from rps_perception.skin_filter import (
     filtered_mask,
 )
 
-HAND_CLASSES = ("rock", "paper", "scissors")
-NONE = "none"
 DEFAULT_MODEL = "gesture_elm.npz"
 MIN_AREA = 250  # camera px: skin regions smaller than this are specks (the smallest hand the
 #   renderer draws, a 24 px palm, covers about 1400 px)

@@ -29,11 +29,10 @@ from typing import Protocol
 
 import cv2
 import numpy as np
+from rps_common.gesture_data import CLASSES
 
-from rps_perception.classifier import HAND_CLASSES, NONE
 from rps_perception.dataset import read_rgb
 
-CLASSES = (*HAND_CLASSES, NONE)  # the order a live take asks for them in
 FRAMES_PER_CLASS = 40  # kept per class in a live take: 4 classes x 40 is a minute's showing at
 #   one frame in EVERY of 30 Hz, and ``rps-train-elm``'s 20 % held out is then 8 frames a class
 EVERY = 3  # one frame in this many is kept: at 30 Hz, 10 a second, each a little different

@@ -16,9 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from rps_common.gesture_data import HAND_CLASSES, NONE
 
-MOVES = ("rock", "paper", "scissors")
-NONE = "none"
+MOVES = HAND_CLASSES
+
 FINGERS = ("index", "middle", "ring", "pinky")
 
 # Knuckles in the palm plane (x toward the thumb, y toward the fingers): a right hand's
