@@ -311,7 +311,7 @@ def make_driver(kind: str, ctx) -> tuple[Any, st.SearchStrategy]:
         node = GameDriverNode(context=ctx, parameter_overrides=sim_time)
 
         def state_ok(n) -> None:
-            assert _finite([n.reward_sum]), "non-finite reward sum in the game driver"
+            assert _finite([n.schedule.reward_sum]), "non-finite reward sum in the game driver"
 
         routes = {"answer": node.on_answer, "reward": node.on_reward, "tick": lambda _m: node.on_tick()}
         return CallbackDriver(node, routes, state_ok), driver_items()

@@ -1,7 +1,15 @@
 """Touch episodes from the reward stream: runs per forearm, gaps, answers, attribution."""
 
+import numpy as np
 import pytest
-from rps_session.touches import SAMPLE_PERIOD_S, TOUCH_GAP_S, TouchSegmenter, latest_before, touch_episodes
+from rps_session.touches import (
+    SAMPLE_PERIOD_S,
+    TOUCH_GAP_S,
+    TouchSegmenter,
+    latest_before,
+    skin_touches,
+    touch_episodes,
+)
 
 
 def press(t0, seconds, reward, period=SAMPLE_PERIOD_S):
@@ -48,3 +56,30 @@ def test_a_touch_belongs_to_the_latest_answer_before_its_onset():
     assert latest_before(answers, 10.0) == 0
     assert latest_before(answers, 27.0) == 1  # 7 s late, after the next "go": still trial 1's
     assert latest_before(answers, 31.0) == 2
+
+
+def skin_press(t0, seconds, start, value=255.0, period=SAMPLE_PERIOD_S):
+    values = np.zeros(384, np.float32)
+    values[start:start + 24] = value
+    return [(t0 + k * period, values) for k in range(round(seconds / period))]
+
+
+def test_skin_touches_split_presses_on_other_taxels_even_without_a_gap():
+    left = skin_press(1.0, 1.0, 10) + skin_press(2.0, 1.0, 200)  # a new press lands elsewhere
+    rewards = [(t, 0.02) for t, _ in left]
+    first, second = skin_touches({"left": left, "right": []}, rewards)
+    assert (first.onset, second.onset) == pytest.approx((1.0, 2.0))
+    assert first.total == pytest.approx(1.0) and second.total == pytest.approx(1.0) and first.samples == 50
+
+
+def test_skin_touches_keep_a_finger_that_slides_and_pair_each_sample_with_its_reward():
+    left = skin_press(1.0, 0.5, 10) + skin_press(1.5, 0.5, 14)  # 20 of 28 taxels shared
+    right = skin_press(1.2, 0.4, 100)
+    rewards = sorted([(t, 0.02) for t, _ in left] + [(t, -0.01) for t, _ in right])
+    touches = skin_touches({"left": left, "right": right}, rewards)
+    assert [(tc.side, tc.samples) for tc in touches] == [("left", 50), ("right", 20)]
+    assert [tc.total for tc in touches] == pytest.approx([1.0, -0.2])
+
+
+def test_skin_below_the_contact_threshold_is_no_touch():
+    assert skin_touches({"left": skin_press(0.0, 1.0, 10, value=5.0)}, []) == []

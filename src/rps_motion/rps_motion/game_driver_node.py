@@ -1,4 +1,5 @@
-"""``ros2 run rps_motion game_driver``: the robot's side of the game loop.
+"""``ros2 run rps_motion game_driver``: the robot's side of the game loop (a shell around
+:class:`rps_motion.game_schedule.GameSchedule`, which decides).
 
 Every 6-12 s (ROS time): "one, two, three, go" on ``/iSpeak``, the arm raised at "one" and
 lowered at "go" into the hand configuration of a random move (``/icub/right_arm/command``,
@@ -21,23 +22,14 @@ from rps_common.node_log import session_info
 from rps_common.node_main import spin_node
 from rps_common.protocol import TrialProtocol
 from rps_common.ros_params import ParameterValueError, declare
-from rps_common.vocabulary import N_MOVES, Move, Outcome
+from rps_common.vocabulary import Outcome
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from rps_common import topics
-from rps_motion.choreography import (
-    FACE_HAPPY,
-    FACE_NEUTRAL,
-    FACE_SAD,
-    RIGHT_ARM_JOINTS,
-    SimulatedArm,
-    next_interval,
-    trial_cues,
-)  # fmt: skip
-
-FACE_REWARD_THRESHOLD = 0.05  # summed |reward| of a trial at which the touch is taken as given
+from rps_motion.choreography import RIGHT_ARM_JOINTS, SimulatedArm
+from rps_motion.game_schedule import GameSchedule
 
 
 class GameDriverNode(Node):
@@ -54,9 +46,11 @@ class GameDriverNode(Node):
             self, "interval_max", proto.interval_max, "s, longest gap between trials", lo=3.0, hi=600.0
         )
         rate = declare(self, "joint_state_rate", 50.0, "Hz of the simulated /joint_states", lo=1.0, hi=500.0)
-        if self.interval_min > self.interval_max:
-            raise ParameterValueError("parameters 'interval_min'/'interval_max' of node 'game_driver': need min <= max")
-        self.rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x726F626F74])))
+        rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x726F626F74])))
+        try:
+            self.schedule = GameSchedule(rng, self.interval_min, self.interval_max)
+        except ValueError as exc:
+            raise ParameterValueError(f"node 'game_driver': parameters interval_min, interval_max: {exc}") from None
         self.arm = SimulatedArm()
         self.health = InputHealth(self, "rps_motion/game_driver", "icub_right_arm")
         self.counts = self.health.counts
@@ -69,42 +63,29 @@ class GameDriverNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos(topics.DIAGNOSTICS))
         self.create_subscription(String, topics.ANSWER, self.on_answer, qos(topics.ANSWER))
         self.create_subscription(Float32, topics.REWARD, self.on_reward, qos(topics.REWARD))
-        self.trial = -1
-        self.move: Move | None = None
-        self.cues: list = []
-        self.trial_start = None
-        self.next_trial_at = None
-        self.answered = self.face_shown = False
-        self.reward_sum = 0.0
         self.create_timer(1.0 / rate, self.on_tick)
         self.create_timer(2.0, lambda: self.pub_diag.publish(self.health.diagnostics({"trials": self.trial + 1})))
 
     def now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    @property
+    def trial(self) -> int:
+        """The current trial (-1 before the first)."""
+        return self.schedule.trial
+
     def on_tick(self) -> None:
-        """Publish joint states; play due cues; start the next trial when it is time."""
+        """Publish joint states; start the trial that is due and play the cues that are."""
         t = self.now()
-        if self.next_trial_at is None or t < (self.trial_start or 0.0) - 1.0:  # first tick, or time went back
-            self.next_trial_at = t + next_interval(self.rng, self.interval_min, self.interval_max)
-        if t >= self.next_trial_at:
-            self.start_trial(t)
-        while self.cues and t >= self.trial_start + self.cues[0].t:
-            self.play(self.cues.pop(0), t)
+        start, cues = self.schedule.tick(t)
+        if start is not None:
+            self.pub_face.publish(String(data=start.face))
+        for cue in cues:
+            self.play(cue, t)
         pos = self.arm.position_at(t)
         msg = JointState(name=list(RIGHT_ARM_JOINTS), position=pos.tolist(), velocity=self.arm.velocity_at(t).tolist())
         msg.header.stamp = self.get_clock().now().to_msg()
         self.pub_joints.publish(msg)
-
-    def start_trial(self, t: float) -> None:
-        self.trial += 1
-        self.trial_start = t
-        self.next_trial_at = t + next_interval(self.rng, self.interval_min, self.interval_max)
-        self.move = Move(int(self.rng.integers(N_MOVES)))
-        self.cues = trial_cues(self.move)
-        self.answered = self.face_shown = False
-        self.reward_sum = 0.0
-        self.pub_face.publish(String(data=FACE_NEUTRAL))
 
     def play(self, cue, t: float) -> None:
         if cue.word:
@@ -120,8 +101,9 @@ class GameDriverNode(Node):
             traj.header.stamp = self.get_clock().now().to_msg()
             self.pub_arm.publish(traj)
         if cue.show_move:
-            self.pub_move.publish(String(data=self.move.word))
-            session_info(self, f"trial {self.trial}: robot plays {self.move.word}")
+            move = self.schedule.move
+            self.pub_move.publish(String(data=move.word))
+            session_info(self, f"trial {self.trial}: robot plays {move.word}")
 
     def on_answer(self, msg: String) -> None:
         """Say the learner's answer, once per trial."""
@@ -130,11 +112,12 @@ class GameDriverNode(Node):
         except ValueError as exc:
             self.health.reject("bad_answer", f"dropped /rps/answer: {exc}")
             return
-        if self.trial < 0 or self.answered:
-            self.health.reject("unexpected_answer", f"dropped answer {outcome.word!r}: no trial is waiting for one")
+        try:
+            sentence = self.schedule.answer(outcome)
+        except ValueError as exc:
+            self.health.reject("unexpected_answer", str(exc))
             return
-        self.answered = True
-        self.pub_speech.publish(String(data=outcome.sentence))
+        self.pub_speech.publish(String(data=sentence))
 
     def on_reward(self, msg: Float32) -> None:
         """Show a happy or sad face once the tutor's touch of this trial is clear."""
@@ -142,10 +125,9 @@ class GameDriverNode(Node):
         if not np.isfinite(r):
             self.health.reject("bad_reward", f"dropped reward {r!r}: not finite")
             return
-        self.reward_sum += r
-        if not self.face_shown and abs(self.reward_sum) >= FACE_REWARD_THRESHOLD:
-            self.face_shown = True
-            self.pub_face.publish(String(data=FACE_HAPPY if self.reward_sum > 0 else FACE_SAD))
+        face = self.schedule.reward(r)
+        if face is not None:
+            self.pub_face.publish(String(data=face))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,9 +1,11 @@
 """Touch episodes: the tutor's feedback as a person gives it (evaluation code, not the learner's).
 
 The skin reader turns every pressed 50 Hz skin sample into a signed reward on ``/rps/reward``
-(left forearm > 0, right < 0).  A *touch* is a contiguous run of such samples of one sign,
-that is on one forearm; two runs more than ``TOUCH_GAP_S`` apart are two touches.  A touch
-belongs to the latest answer before its onset: a late touch is still feedback on the trial it
+(left forearm > 0, right < 0).  A *touch* is a contiguous run of pressed samples on one forearm:
+two runs more than ``TOUCH_GAP_S`` apart are two touches, and so are two samples that press
+different taxels (:func:`skin_touches`, when the bag has the skin arrays; a finger that moves
+on keeps most of its taxels, a new press lands elsewhere).  A touch belongs to the latest
+answer before its onset: a late touch is still feedback on the trial it
 was meant for, however many seconds after the answer it comes.  The learner never sees any of
 this; it gets each sample's reward as it comes (paper section II.C).
 """
@@ -11,10 +13,12 @@ this; it gets each sample's reward as it comes (paper section II.C).
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 from rps_common.topics import SKIN_RATE_HZ
+from rps_perception.skin_reader import SkinReaderParams
 
 TOUCH_GAP_S = 1.5  # s without a pressed sample that ends a touch.  Chosen: the skin sends a sample
 #   every 0.02 s while touched, and its messages carry no stamp, so they are timed on arrival; on
@@ -22,6 +26,11 @@ TOUCH_GAP_S = 1.5  # s without a pressed sample that ends a touch.  Chosen: the 
 #   two runs 0.7 s apart, and its end was stamped after the next answer (so an answer does not end a
 #   touch).  Two touches of one forearm less than this apart are taken as one
 SAMPLE_PERIOD_S = 1.0 / SKIN_RATE_HZ  # s of contact one reward sample stands for
+MIN_PATCH_OVERLAP = 0.5  # two samples of one forearm whose pressed taxels overlap less than this
+#   (intersection over union) are two touches.  Chosen: consecutive samples of one fingertip share
+#   nearly all their taxels; the simulated tutor presses a random 24-taxel patch each time, and
+#   two patches overlap this much only 5 % of the time.  The split matters on sim time under
+#   load, where a press arrives spread out and can run into the next trial's without a gap
 
 
 @dataclass(frozen=True)
@@ -85,3 +94,34 @@ def latest_before(times: Sequence[float], t: float) -> int | None:
     """Index of the latest of the sorted ``times`` at or before ``t``; None if there is none."""
     i = bisect.bisect_right(times, t)
     return i - 1 if i else None
+
+
+def skin_touches(skin: Mapping[str, Sequence[tuple[float, np.ndarray]]], rewards: Sequence[tuple[float, float]],
+                 gap_s: float = TOUCH_GAP_S, contact_threshold: float | None = None) -> list[Touch]:  # fmt: skip
+    """Every touch in a session's skin arrays (``skin["left"]``, ``skin["right"]``: (t, 384
+    values)), by onset.  A touch's total is the sum of the rewards the skin reader gave for its
+    samples: it gives one per pressed sample, in order, so the k-th pressed sample of a forearm
+    is paired with the k-th reward of that forearm's sign."""
+    threshold = SkinReaderParams().contact_threshold if contact_threshold is None else contact_threshold
+    touches: list[Touch] = []
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        side_rewards = [r for _, r in rewards if r * sign > 0]
+        k = 0
+        run: list | None = None  # [onset, last t, total, samples, pressed taxels]
+        for t, values in skin.get(side, ()):
+            pressed = set(np.flatnonzero(np.asarray(values) > threshold).tolist())
+            if not pressed:
+                continue
+            r = side_rewards[k] if k < len(side_rewards) else 0.0
+            k += 1
+            if run is not None:
+                overlap = len(pressed & run[4]) / len(pressed | run[4])
+                if t - run[1] > gap_s or overlap < MIN_PATCH_OVERLAP:
+                    touches.append(Touch(side, run[0], run[1] + SAMPLE_PERIOD_S, run[2], run[3]))
+                    run = None
+            if run is None:
+                run = [t, t, 0.0, 0, pressed]
+            run[1], run[2], run[3], run[4] = max(run[1], t), run[2] + r, run[3] + 1, pressed
+        if run is not None:
+            touches.append(Touch(side, run[0], run[1] + SAMPLE_PERIOD_S, run[2], run[3]))
+    return sorted(touches, key=lambda touch: touch.onset)

@@ -25,11 +25,14 @@ from rps_common.vocabulary import Move, Outcome
 
 from rps_common import rules, topics
 from rps_session.bag_reader import read_bag
-from rps_session.touches import Touch, latest_before, touch_episodes
+from rps_session.touches import Touch, latest_before, skin_touches, touch_episodes
 
-TABLE_TOPICS = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.TUTOR_SIM_SHOWN_MOVE,
-                topics.TUTOR_SIM_JUDGEMENT, topics.LEARNER_PATHWAYS)  # fmt: skip
 GROUND_TRUTH_TOPICS = (topics.TUTOR_SIM_SHOWN_MOVE, topics.TUTOR_SIM_JUDGEMENT)  # a person's session has none
+TABLE_TOPICS = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.TUTOR_SIM_SHOWN_MOVE,
+                topics.TUTOR_SIM_JUDGEMENT, topics.LEARNER_PATHWAYS, topics.SKIN_LEFT_FOREARM,
+                topics.SKIN_RIGHT_FOREARM)  # fmt: skip
+OPTIONAL_TOPICS = (*GROUND_TRUTH_TOPICS, topics.SKIN_LEFT_FOREARM, topics.SKIN_RIGHT_FOREARM)  # a --from-bag
+#   re-run replays the rewards, not the skin: its touches come from the rewards alone
 TRIAL_COLUMNS = ("trial", "t_go", "robot_move", "shown_move", "perceived_move", "answer", "correct",
                  "correct_for_perceived", "feedback", "feedback_delay_s", "touches")  # fmt: skip
 TOUCH_COLUMNS = ("touch", "trial", "side", "onset_s", "delay_s", "length_s", "total", "samples")
@@ -86,7 +89,11 @@ def build_rows(events: dict[str, list]) -> tuple[list[dict], list[Touch], list[i
             answer_times.append(answer[0])
             answer_trial.append(i)
         rows.append(row)
-    touches = touch_episodes(events[topics.REWARD])
+    skin = {"left": events[topics.SKIN_LEFT_FOREARM], "right": events[topics.SKIN_RIGHT_FOREARM]}
+    if skin["left"] or skin["right"]:
+        touches = skin_touches(skin, events[topics.REWARD])
+    else:
+        touches = touch_episodes(events[topics.REWARD])
     touch_trials: list[int | None] = []
     for touch in touches:
         k = latest_before(answer_times, touch.onset)
@@ -174,7 +181,7 @@ def read_session(bag: str | Path, minutes: float | None = None, extra_topics: It
         pairs = [(tc, k) for tc, k in zip(touches, touch_trials, strict=True) if k is None or k in keep]
         touches, touch_trials = [p[0] for p in pairs], [p[1] for p in pairs]
     judgements = _judgements(events[topics.TUTOR_SIM_JUDGEMENT], problems)
-    missing = [t for t in wanted if not events[t] and t not in GROUND_TRUTH_TOPICS]
+    missing = [t for t in wanted if not events[t] and t not in OPTIONAL_TOPICS]
     problems += [f"no messages on {t}" for t in missing]
     summary = {"bag": str(bag), "bag_bytes": bag_bytes(bag), "minutes": minutes,
                "duration_s": round(max((r["t_go"] for r in rows), default=0.0), 1),
