@@ -41,7 +41,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
     stop = threading.Event()
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in STOP_SIGNALS}
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
+    node = executor = None
     try:
         node = make_node()
         executor = SingleThreadedExecutor()
@@ -65,6 +65,8 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
         watchdog = threading.Thread(target=_watch_shutdown, args=(name, cleaned, done), daemon=True)
         watchdog.start()
         try:
+            if executor is not None:
+                _shut_executor(executor)
             if node is not None:
                 node.destroy_node()
         finally:
@@ -76,6 +78,18 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     return 0
+
+
+def _shut_executor(executor: Any) -> None:
+    """Shut the executor down while its context lives.  Left to the garbage collector after
+    ``rclpy.try_shutdown``, its ``__del__`` destroyed a guard condition whose handle was gone and
+    printed a traceback into the node's log (once in a few hundred stops)."""
+    from rclpy._rclpy_pybind11 import InvalidHandle, RCLError
+
+    try:
+        executor.shutdown(timeout_sec=1.0)
+    except (InvalidHandle, RCLError):  # the context was shut down from elsewhere first
+        pass
 
 
 def _watch_shutdown(name: str, cleaned: threading.Event, done: threading.Event) -> None:

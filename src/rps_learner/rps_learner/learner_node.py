@@ -20,7 +20,7 @@ from rps_common.node_log import session_info
 from rps_common.node_main import spin_node
 from rps_common.protocol import TrialProtocol
 from rps_common.ros_params import ParameterValueError, declare
-from rps_common.vocabulary import Move, Outcome, stimulus_moves, table_cell
+from rps_common.vocabulary import N_ACTIONS, N_STIMULI, Move, Outcome, stimulus_moves, table_cell
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 
 from rps_common import topics
@@ -44,6 +44,10 @@ def matrix_msg(values, rows: int, cols: int, row_label: str, col_label: str) -> 
     return msg
 
 
+GAME_SIZES = {"n_inputs": (N_STIMULI, N_STIMULI), "n_outputs": (N_ACTIONS, N_ACTIONS)}  # the stimulus
+#   index and the answer words fix them for the game; the network itself takes any
+
+
 class LearnerNode(Node):
     """Thin ROS shell around :class:`LearnerLoop`."""
 
@@ -53,7 +57,7 @@ class LearnerNode(Node):
         values = {}
         for field in dataclasses.fields(LearnerParams):
             default = getattr(defaults, field.name)
-            lo, hi = PARAM_RANGES.get(field.name, (None, None))
+            lo, hi = GAME_SIZES.get(field.name) or PARAM_RANGES.get(field.name, (None, None))
             values[field.name] = declare(self, field.name, default, f"learner model value {field.name}", lo=lo, hi=hi)
         try:
             params = LearnerParams.from_mapping(values)

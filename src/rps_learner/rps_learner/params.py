@@ -8,7 +8,7 @@ behind each and how sensitive the result is to it.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from rps_common.records import record_from_mapping
@@ -105,25 +105,22 @@ class LearnerParams:
         return record_from_mapping(cls, values, "learner")
 
     def validate(self) -> None:
-        """Raise ``ValueError`` naming the first parameter out of its range."""
-        checks = [
-            ("n_neurons", self.n_neurons >= 2, ">= 2"),
-            ("n_excitatory", 0 < self.n_excitatory <= self.n_neurons, "in 1..n_neurons"),
-            ("p_connect", 0.0 < self.p_connect <= 1.0, "in (0, 1]"),
-            ("dt", self.dt > 0, "> 0"),
-            ("noise", self.noise >= 0, ">= 0"),
-            ("tau_c", self.tau_c > 0, "> 0"),
-            ("tau_m", self.tau_m > 0, "> 0"),
+        """Raise ``ValueError`` naming the first parameter out of its range: PARAM_RANGES (the
+        ranges the learner node declares too), then the relations between values."""
+        for f in fields(self):
+            if f.name in PARAM_RANGES:
+                lo, hi = PARAM_RANGES[f.name]
+                value = getattr(self, f.name)
+                if not lo <= value <= hi:
+                    raise ValueError(f"learner parameter {f.name}={value!r} must be in [{lo}, {hi}]")
+        relations = [
+            ("n_excitatory", self.n_excitatory <= self.n_neurons, "<= n_neurons"),
+            ("p_connect", self.p_connect > 0.0, "> 0"),
             ("rate_window", self.rate_window >= self.dt, ">= dt"),
-            ("rate_low", 0 <= self.rate_low <= self.rate_high, "in [0, rate_high]"),
-            ("gamma", self.gamma > 0, "> 0"),
-            ("w_max", self.w_max > 0, "> 0"),
-            ("w_exc_init", 0 <= self.w_exc_init <= self.w_max, "in [0, w_max]"),
-            ("trace_clip", self.trace_clip > 0, "> 0"),
-            ("m_clip", self.m_clip > 0, "> 0"),
-            ("group_size", self.group_size >= 1, ">= 1"),
+            ("rate_low", self.rate_low <= self.rate_high, "<= rate_high"),
+            ("w_exc_init", self.w_exc_init <= self.w_max, "<= w_max"),
         ]
-        for name, ok, allowed in checks:
+        for name, ok, allowed in relations:
             if not ok:
                 raise ValueError(f"learner parameter {name}={getattr(self, name)!r} must be {allowed}")
         pool = self.n_excitatory if self.groups_excitatory else self.n_neurons
@@ -135,16 +132,16 @@ class LearnerParams:
             )
 
 
-# Allowed range of every numeric value, inclusive: what the learner node declares its
-# parameters with (a value outside is refused at start-up, naming the parameter and the range).
-# The stimulus index and the answer words fix 9 inputs and 3 outputs.
+# Allowed range of every numeric value, inclusive: the one source of them.  validate() checks
+# them, and the learner node declares its parameters with them (a value outside is refused at
+# start-up, naming the parameter and the range).
 PARAM_RANGES: dict[str, tuple[float, float]] = {
     "n_neurons": (2, 100_000), "n_excitatory": (1, 100_000), "p_connect": (0.0, 1.0),
     "kappa_exc": (0.0, 100.0), "kappa_inh": (-100.0, 0.0), "dt": (0.001, 10.0), "noise": (0.0, 10.0),
     "alpha": (0.0, 10.0), "beta": (0.0, 10.0), "theta_hi0": (-10.0, 10.0), "theta_lo0": (-10.0, 10.0),
     "rate_window": (0.001, 3600.0), "mu": (0.0, 100.0), "rate_high": (0.0, 100.0), "rate_low": (0.0, 100.0),
     "eta": (0.0, 10.0), "tau_c": (0.001, 3600.0), "tau_m": (0.001, 3600.0), "w_max": (0.001, 100.0),
-    "group_size": (1, 10_000), "n_inputs": (9, 9), "n_outputs": (3, 3), "input_strength": (0.0, 1000.0),
+    "group_size": (1, 10_000), "n_inputs": (1, 10_000), "n_outputs": (1, 10_000), "input_strength": (0.0, 1000.0),
     "action_feedback": (0.0, 1000.0), "gamma": (0.001, 100.0), "lambda_": (0.0, 100.0), "b": (-10.0, 10.0),
     "w_exc_init": (0.0, 100.0), "w_exc_init_spread": (0.0, 100.0), "w_inh": (0.0, 100.0),
     "w_to_inh": (0.0, 100.0), "w_inh_to_inh": (0.0, 100.0), "trace_clip": (0.001, 1000.0),
