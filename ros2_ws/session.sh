@@ -38,20 +38,37 @@ minutes=20 speedup=10 seed=0 out="" nodes="game_driver,tutor,gesture,skin_reader
 float() {  # a number as a ROS double parameter ("10" would be an integer and be refused)
     python3 -c 'import sys; print(float(sys.argv[1]))' "$1" 2>/dev/null || { echo "session.sh: $1 is not a number" >&2; exit 2; }
 }
+check_number() {  # check_number OPTION VALUE LO HI [int]: VALUE a finite number in [LO, HI], or exit 2 naming OPTION
+    python3 - "$@" <<'PY' || exit 2
+import math, sys
+option, text, lo, hi = sys.argv[1:5]
+integer = len(sys.argv) > 5
+try:
+    value = int(text) if integer else float(text)
+except ValueError:
+    sys.exit(f"session.sh: {option} {text!r}: not {'an integer' if integer else 'a number'}")
+if not (math.isfinite(value) and float(lo) <= value <= float(hi)):
+    sys.exit(f"session.sh: {option} {text}: must be in [{lo}, {hi}]")
+PY
+}
 tutor_args=() faults=() from_bag="" learner_params="" seed_given=""
 live="" camera="" port=8080 gesture_model="" resume="" mute=false open_browser=1
 compression=zstd record_camera=""
 while [ $# -gt 0 ]; do
+    case "$1" in  # an option that takes a value must have one
+        --live|--mute|--no-browser|-h|--help) ;;
+        --*) [ $# -ge 2 ] && [[ "$2" != --* ]] || { echo "session.sh: $1 needs a value (see --help)" >&2; exit 2; } ;;
+    esac
     case "$1" in
         --minutes) minutes="$2"; shift 2 ;;
         --speedup) speedup="$2"; shift 2 ;;
         --seed) seed="$2"; seed_given=1; shift 2 ;;
         --out) out="$2"; shift 2 ;;
         --nodes) nodes="$2"; shift 2 ;;
-        --p-missing) tutor_args+=(-p "p_missing:=$(float "$2")"); shift 2 ;;
-        --p-wrong) tutor_args+=(-p "p_wrong:=$(float "$2")"); shift 2 ;;
-        --delay-max) tutor_args+=(-p "delay_max:=$(float "$2")"); shift 2 ;;
-        --intensity-spread) tutor_args+=(-p "intensity_spread:=$(float "$2")"); shift 2 ;;
+        --p-missing) tutor_args+=(-p "p_missing:=$2"); shift 2 ;;
+        --p-wrong) tutor_args+=(-p "p_wrong:=$2"); shift 2 ;;
+        --delay-max) tutor_args+=(-p "delay_max:=$2"); shift 2 ;;
+        --intensity-spread) tutor_args+=(-p "intensity_spread:=$2"); shift 2 ;;
         --fault) faults+=("$2"); shift 2 ;;
         --from-bag) from_bag="$2"; nodes=learner; shift 2 ;;
         --learner-params) learner_params="$2"; shift 2 ;;
@@ -68,6 +85,31 @@ while [ $# -gt 0 ]; do
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
 done
+# every number checked before anything is made or started
+check_number --minutes "$minutes" 0.01 100000
+check_number --speedup "$speedup" 0.01 1000  # the sim clock's range
+check_number --seed "$seed" 0 2147483647 int
+checked=()
+for arg in "${tutor_args[@]}"; do  # -p NAME:=VALUE pairs, in the tutor node's ranges, as doubles
+    name="${arg%%:=*}" value="${arg#*:=}"
+    case "$name" in
+        p_missing|p_wrong) check_number "--${name//_/-}" "$value" 0 1 ;;
+        delay_max) check_number --delay-max "$value" 0 60 ;;
+        intensity_spread) check_number --intensity-spread "$value" 0 0.99 ;;
+    esac
+    if [ "$arg" = -p ]; then checked+=(-p); else checked+=("$name:=$(float "$value")"); fi
+done
+tutor_args=("${checked[@]}")
+for f in "${faults[@]}"; do
+    IFS=, read -r drop delay jitter <<<"${f#*=}"
+    [ "${f%%=*}" != "$f" ] && [ -n "$drop" ] || { echo "session.sh: --fault $f: expected TOPIC=DROP[,DELAY[,JITTER]]" >&2; exit 2; }
+    check_number "--fault $f: DROP" "$drop" 0 1
+    check_number "--fault $f: DELAY" "${delay:-0}" 0 3600
+    check_number "--fault $f: JITTER" "${jitter:-0}" 0 3600
+done
+if [ -n "$out" ] && { [ -e "$out/bag" ] || [ -e "$out/logs" ]; }; then  # a session's folder is never reused
+    echo "session.sh: --out $out already holds a session (bag/ or logs/): choose another folder" >&2; exit 2
+fi
 case "$compression" in zstd|lz4|none) ;; *) echo "session.sh: --compression $compression: expected zstd, lz4 or none" >&2; exit 2 ;; esac
 [ -n "$record_camera" ] || { if [ -n "$live" ]; then record_camera=trials; else record_camera=all; fi; }
 case "$record_camera" in all|trials|none) ;; *) echo "session.sh: --record-camera $record_camera: expected all, trials or none" >&2; exit 2 ;; esac
@@ -146,8 +188,14 @@ stop_all() {  # every node, the recorder last: what the others send up to their 
     stop_pids "${recorder[@]}"
     pids=() pid_names=()
 }
-trap stop_all EXIT
-trap 'exit 130' INT TERM
+monitor=""
+finish() {  # on every way out: the nodes, the monitor and the ready marker go
+    stop_all
+    if [ -n "$monitor" ]; then stop_pids "$monitor"; fi
+    rm -f "$out/ready"
+}
+trap finish EXIT
+trap 'exit 130' INT; trap 'exit 143' TERM; trap 'exit 129' HUP  # 128 + the signal
 
 # --fault TOPIC=DROP[,DELAY[,JITTER]]: the publishing node's TOPIC goes to /faults<TOPIC>, and a
 # fault_relay passes it on to TOPIC
@@ -275,7 +323,7 @@ started=$(date +%s.%N)
 interrupted=""
 # from here Ctrl-C (or SIGTERM) ends the session as its end does: nodes stopped, bag closed, the
 # summary and report written, for the minutes it ran
-trap 'interrupted=1; kill -TERM "$monitor" 2>/dev/null || true' INT TERM
+trap 'interrupted=1; kill -TERM "$monitor" 2>/dev/null || true' INT TERM HUP
 if [ -n "$from_bag" ]; then  # the recording drives the clock and the game; it ends the session
     replay_topics=(/clock /rps/robot_move /rps/tutor_move /rps/reward)
     # every replayed topic is read by the learner, the recorder and the monitor: the replay starts

@@ -6,7 +6,8 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 py="${PYTHON:-python3}"
-stamp=".venv/.rps-setup-$(cat requirements.txt constraints.txt src/*/setup.py | sha256sum | cut -c1-16)"
+# a changed package.xml (a dependency) builds the colcon workspace again too
+stamp=".venv/.rps-setup-$(cat requirements.txt constraints.txt src/*/setup.py src/*/package.xml | sha256sum | cut -c1-16)"
 if [ -f "$stamp" ]; then
     exit 0
 fi

@@ -8,7 +8,6 @@
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rps_common</exec_depend>
-  <exec_depend>rps_perception</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -3,7 +3,9 @@
 import csv
 import json
 import os
+import signal
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -129,11 +131,30 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
             assert "Traceback" not in log.read_text(), f"{log.name}:\n{log.read_text()[-1500:]}"
 
 
-@pytest.mark.parametrize("option,value", [("--compression", "gzip"), ("--record-camera", "some")])
-def test_a_bad_recording_option_is_refused_before_anything_starts(tmp_path, option, value):
-    proc = subprocess.run(["bash", str(ROOT / "ros2_ws" / "session.sh"), option, value, "--out", str(tmp_path / "s")],
+@pytest.mark.parametrize("args,says", [
+    (["--compression", "gzip"], "--compression gzip: expected"), (["--record-camera", "some"], "--record-camera some"),
+    (["--minutes", "abc"], "--minutes 'abc': not a number"), (["--minutes", "nan"], "--minutes nan: must be in"),
+    (["--speedup", "0"], "--speedup 0: must be in"), (["--speedup", "1e9"], "--speedup 1e9: must be in"),
+    (["--seed", "-1"], "--seed -1: must be in"), (["--seed", "1.5"], "--seed '1.5': not an integer"),
+    (["--p-missing", "2"], "--p-missing 2: must be in"), (["--delay-max", "x"], "--delay-max 'x': not a number"),
+    (["--fault", "/rps/reward=abc"], "DROP 'abc': not a number"), (["--minutes"], "--minutes needs a value"),
+])  # fmt: skip
+def test_a_bad_option_is_refused_in_one_line_before_anything_starts(tmp_path, args, says):
+    proc = subprocess.run(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--out", str(tmp_path / "s"), *args],
                           capture_output=True, text=True, timeout=30)  # fmt: skip
-    assert proc.returncode == 2 and f"{option} {value}: expected" in proc.stderr and not (tmp_path / "s").exists()
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and says in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr and not (tmp_path / "s").exists()
+
+
+def test_a_session_folder_is_never_reused_and_its_logs_stay_as_they_were(tmp_path):
+    logs = tmp_path / "s" / "logs"
+    logs.mkdir(parents=True)
+    (logs / "learner.log").write_text("the earlier session")
+    proc = subprocess.run(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--out", str(tmp_path / "s")],
+                          capture_output=True, text=True, timeout=30)  # fmt: skip
+    assert proc.returncode == 2 and "already holds a session" in proc.stderr
+    assert (logs / "learner.log").read_text() == "the earlier session"
 
 
 def test_a_bad_parameter_value_stops_the_session_at_once_naming_it(tmp_path):
@@ -145,3 +166,33 @@ def test_a_bad_parameter_value_stops_the_session_at_once_naming_it(tmp_path):
     assert "node tutor stopped early" in proc.stderr and "'p_missing'" in proc.stderr and "[0.0, 1.0]" in proc.stderr
     left = subprocess.run(["pgrep", "-f", str(tmp_path)], capture_output=True, text=True)
     assert left.stdout.strip() == "", "nodes left running"
+
+
+@pytest.mark.parametrize("sig,ready", [(signal.SIGTERM, True), (signal.SIGHUP, True), (signal.SIGTERM, False),
+                                       (signal.SIGINT, False)])  # fmt: skip
+def test_a_signal_to_the_script_alone_stops_every_process_of_the_session(tmp_path, sig, ready):
+    """As timeout, CI or a process manager stops it: to session.sh only, not its process group;
+    once the session runs (it ends as its end does, summary written) or while the nodes start."""
+    out = tmp_path / "s"
+    env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
+    proc = subprocess.Popen(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "5", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 240
+        started = (out / "ready") if ready else (out / "logs" / "record.log")  # the monitor starts right after
+        while time.monotonic() < deadline and proc.poll() is None and not started.exists():
+            time.sleep(0.1)
+        assert proc.poll() is None, proc.communicate(timeout=30)[0][-2000:]
+        time.sleep(2.0 if ready else 0.5)
+        proc.send_signal(sig)
+        output, _ = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    if ready:
+        assert proc.returncode == 0 and (out / "summary.json").is_file(), output[-2000:]
+    else:
+        assert proc.returncode == 128 + sig and not (out / "ready").exists(), (proc.returncode, output[-2000:])
+    left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
+    assert left.stdout.strip() == "", f"left running: {left.stdout}"
+    assert not (out / "ready").exists()

@@ -14,6 +14,8 @@ from typing import Any
 # a forearm skin port: 384 values (32 triangles x 12; 240 real taxels), 0..255, 50 Hz while touched
 SKIN_TAXEL_VALUES = 384
 SKIN_RATE_HZ = 50.0
+SKIN_CONTACT_THRESHOLD = 10.0  # taxel value (0..255) below which a taxel counts as untouched (the
+#   compensated skin reads a few units of noise at rest): the skin reader's default, and the touch tables'
 
 # camera, skin, speech, face, arm (the iCub's YARP ports)
 CAMERA_LEFT = "/icub/cam/left/image_raw"

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from rps_common.topics import SKIN_RATE_HZ, SKIN_TAXEL_VALUES
+from rps_common.topics import SKIN_CONTACT_THRESHOLD, SKIN_RATE_HZ, SKIN_TAXEL_VALUES
 
 N_TAXEL_VALUES = SKIN_TAXEL_VALUES  # per forearm port (the contract, rps_common.topics)
 TAXEL_MAX = 255.0
@@ -27,8 +27,7 @@ class SkinReaderParams:
     """How touches become reward."""
 
     gain: float = 1.0  # reward of a full-pressure press held for 1 s (the simulation's r = 1)
-    contact_threshold: float = 10.0  # taxel value (0..255) below which a taxel counts as untouched
-    #   (the compensated skin reads a few units of noise at rest)
+    contact_threshold: float = SKIN_CONTACT_THRESHOLD  # taxel value below which a taxel is untouched
     sample_period: float = 1.0 / SKIN_RATE_HZ  # s per message: the skin ports' 50 Hz; the nominal period, not
     #   the arrival gaps, so that network jitter or a replay at another rate gives the same reward
 

@@ -17,8 +17,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from rps_common.topics import SKIN_RATE_HZ
-from rps_perception.skin_reader import SkinReaderParams
+from rps_common.topics import SKIN_CONTACT_THRESHOLD, SKIN_RATE_HZ
 
 TOUCH_GAP_S = 1.5  # s without a pressed sample that ends a touch.  Chosen: the skin sends a sample
 #   every 0.02 s while touched, and its messages carry no stamp, so they are timed on arrival; on
@@ -96,20 +95,23 @@ def latest_before(times: Sequence[float], t: float) -> int | None:
     return i - 1 if i else None
 
 
-def skin_touches(skin: Mapping[str, Sequence[tuple[float, np.ndarray]]], rewards: Sequence[tuple[float, float]],
-                 gap_s: float = TOUCH_GAP_S, contact_threshold: float | None = None) -> list[Touch]:  # fmt: skip
+def skin_touches(
+    skin: Mapping[str, Sequence[tuple[float, np.ndarray]]],
+    rewards: Sequence[tuple[float, float]],
+    gap_s: float = TOUCH_GAP_S,
+    contact_threshold: float = SKIN_CONTACT_THRESHOLD,
+) -> list[Touch]:
     """Every touch in a session's skin arrays (``skin["left"]``, ``skin["right"]``: (t, 384
     values)), by onset.  A touch's total is the sum of the rewards the skin reader gave for its
     samples: it gives one per pressed sample, in order, so the k-th pressed sample of a forearm
     is paired with the k-th reward of that forearm's sign."""
-    threshold = SkinReaderParams().contact_threshold if contact_threshold is None else contact_threshold
     touches: list[Touch] = []
     for side, sign in (("left", 1.0), ("right", -1.0)):
         side_rewards = [r for _, r in rewards if r * sign > 0]
         k = 0
         run: list | None = None  # [onset, last t, total, samples, pressed taxels]
         for t, values in skin.get(side, ()):
-            pressed = set(np.flatnonzero(np.asarray(values) > threshold).tolist())
+            pressed = set(np.flatnonzero(np.asarray(values) > contact_threshold).tolist())
             if not pressed:
                 continue
             r = side_rewards[k] if k < len(side_rewards) else 0.0
