@@ -158,12 +158,15 @@ def test_a_session_folder_is_never_reused_and_its_logs_stay_as_they_were(tmp_pat
 
 
 def test_a_bad_parameter_value_stops_the_session_at_once_naming_it(tmp_path):
+    """A value the script does not check itself (a parameter file's) is refused by its node."""
     env = {k: v for k, v in os.environ.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
+    params = tmp_path / "bad_learner.yaml"
+    params.write_text("learner:\n  ros__parameters:\n    tau_c: -1.0\n")
     script = str(ROOT / "ros2_ws" / "session.sh")
-    cmd = ["bash", script, "--minutes", "1", "--p-missing", "1.5", "--out", str(tmp_path / "s")]
+    cmd = ["bash", script, "--minutes", "1", "--learner-params", str(params), "--out", str(tmp_path / "s")]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=env)
     assert proc.returncode == 1
-    assert "node tutor stopped early" in proc.stderr and "'p_missing'" in proc.stderr and "[0.0, 1.0]" in proc.stderr
+    assert "node learner stopped early" in proc.stderr and "'tau_c'" in proc.stderr and "3600.0]" in proc.stderr
     left = subprocess.run(["pgrep", "-f", str(tmp_path)], capture_output=True, text=True)
     assert left.stdout.strip() == "", "nodes left running"
 
