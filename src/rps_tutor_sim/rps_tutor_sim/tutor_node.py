@@ -28,7 +28,7 @@ from std_msgs.msg import Float32MultiArray, String
 
 from rps_common import topics
 from rps_tutor_sim.tutor_core import Judgement, SimulatedTutor, TutorTiming
-from rps_tutor_sim.tutor_policy import TutorPolicy
+from rps_tutor_sim.tutor_policy import TUTOR_RANGES, TutorPolicy
 
 SKIN_RATE = topics.SKIN_RATE_HZ
 MAX_SKIN_CATCH_UP = 50  # samples published at most per tick (1 s) after a jump of sim time
@@ -40,18 +40,11 @@ class TutorNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("tutor", **kwargs)
         d = TutorPolicy()
-        policy = TutorPolicy(
-            delay_min=declare(self, "delay_min", d.delay_min, "s, shortest feedback delay", lo=0.0, hi=60.0),
-            delay_max=declare(self, "delay_max", d.delay_max, "s, longest feedback delay", lo=0.0, hi=60.0),
-            p_missing=declare(self, "p_missing", d.p_missing, "probability of giving no feedback", lo=0.0, hi=1.0),
-            p_wrong=declare(self, "p_wrong", d.p_wrong, "probability of feedback of the wrong sign", lo=0.0, hi=1.0),
-            intensity_spread=declare(
-                self, "intensity_spread", d.intensity_spread, "|r| in [1-s, 1+s]", lo=0.0, hi=0.99
-            ),
-            habituation_tau=declare(
-                self, "habituation_tau", d.habituation_tau, "s, reward decay (0: none)", lo=0.0, hi=1e7
-            ),
-        )
+        about = {"delay_min": "s, shortest feedback delay", "delay_max": "s, longest feedback delay",
+                 "p_missing": "probability of giving no feedback", "p_wrong": "probability of a wrong sign",
+                 "intensity_spread": "|r| in [1-s, 1+s]", "habituation_tau": "s, reward decay (0: none)"}  # fmt: skip
+        policy = TutorPolicy(**{name: declare(self, name, getattr(d, name), about[name], lo=lo, hi=hi)
+                                for name, (lo, hi) in TUTOR_RANGES.items()})  # fmt: skip
         seed = declare(self, "seed", 0, "seed of the tutor's moves, scenes and feedback", lo=0, hi=2**31 - 1)
         self.camera_rate = declare(
             self, "camera_rate", 15.0, "Hz of camera frames while the hand is shown", lo=1.0, hi=60.0

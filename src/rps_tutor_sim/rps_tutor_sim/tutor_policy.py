@@ -5,11 +5,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
 from rps_common.records import record_from_mapping
+
+TUTOR_RANGES: dict[str, tuple[float, float]] = {  # the one source of the tutor's ranges, inclusive
+    "delay_min": (0.0, 60.0), "delay_max": (0.0, 60.0),  # s: a tutor who waits over a minute is gone
+    "p_missing": (0.0, 1.0), "p_wrong": (0.0, 1.0),
+    "intensity_spread": (0.0, 0.99),  # |r| in [1 - s, 1 + s]: s = 1 would allow a touch of 0
+    "habituation_tau": (0.0, 1e7),  # s; 0: no habituation
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -36,17 +43,15 @@ class TutorPolicy:
         return record_from_mapping(cls, values, "tutor")
 
     def validate(self) -> None:
-        """Raise ``ValueError`` naming the first value out of range."""
-        if not 0 <= self.delay_min <= self.delay_max:
-            raise ValueError(f"tutor delay range [{self.delay_min}, {self.delay_max}] must satisfy 0 <= min <= max")
-        for name in ("p_missing", "p_wrong"):
-            value = getattr(self, name)
-            if not 0 <= value <= 1:
-                raise ValueError(f"tutor parameter {name}={value} must be in [0, 1]")
-        if not 0 <= self.intensity_spread < 1:
-            raise ValueError(f"tutor parameter intensity_spread={self.intensity_spread} must be in [0, 1)")
-        if self.habituation_tau < 0:
-            raise ValueError(f"tutor parameter habituation_tau={self.habituation_tau} must be >= 0")
+        """Raise ``ValueError`` naming the first value out of its range (TUTOR_RANGES, which the
+        tutor node declares its parameters with too) or a delay range upside down."""
+        for f in fields(self):
+            lo, hi = TUTOR_RANGES[f.name]
+            value = getattr(self, f.name)
+            if not lo <= value <= hi:
+                raise ValueError(f"tutor parameter {f.name}={value} must be in [{lo}, {hi}]")
+        if self.delay_min > self.delay_max:
+            raise ValueError(f"tutor delay range [{self.delay_min}, {self.delay_max}] must satisfy min <= max")
 
     def habituation(self, t: float) -> float:
         """Reward scale at time t of the run."""
