@@ -109,8 +109,8 @@ JPEG_QUALITY = 90  # of recorded camera frames: a 320x240 hand frame is about 15
 COMPRESSED_FORMAT = "rgb8; jpeg compressed bgr8"  # what image_transport's compressed plugin writes
 
 
-def fill_compressed(msg: Any, rgb: np.ndarray, quality: int = JPEG_QUALITY) -> Any:
-    """Fill a CompressedImage message with the JPEG of an (H, W, 3) uint8 rgb array; returns ``msg``."""
+def encode_jpeg(rgb: np.ndarray, quality: int = JPEG_QUALITY) -> bytes:
+    """The JPEG of an (H, W, 3) uint8 rgb array; :class:`ImageFormatError` if it cannot be made."""
     import cv2
 
     rgb = np.asarray(rgb)
@@ -119,22 +119,36 @@ def fill_compressed(msg: Any, rgb: np.ndarray, quality: int = JPEG_QUALITY) -> A
     ok, jpeg = cv2.imencode(".jpg", np.ascontiguousarray(rgb[:, :, ::-1]), [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
     if not ok:
         raise ImageFormatError("OpenCV could not encode the frame as JPEG")
+    return jpeg.tobytes()
+
+
+def decode_image(data: bytes | bytearray | memoryview) -> np.ndarray:
+    """An encoded image (JPEG, PNG) as an (H, W, 3) rgb8 array; :class:`ImageFormatError` naming
+    the problem for data that is not one."""
+    import cv2
+
+    buf = np.frombuffer(data, np.uint8)
+    if buf.size == 0:
+        raise ImageFormatError("no data")
+    bgr = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+    if bgr is None:
+        raise ImageFormatError(f"{buf.size} bytes that are not a JPEG or PNG image")
+    return np.ascontiguousarray(bgr[:, :, ::-1])
+
+
+def fill_compressed(msg: Any, rgb: np.ndarray, quality: int = JPEG_QUALITY) -> Any:
+    """Fill a CompressedImage message with the JPEG of an (H, W, 3) uint8 rgb array; returns ``msg``."""
     msg.format = COMPRESSED_FORMAT
-    msg.data = jpeg.tobytes()
+    msg.data = encode_jpeg(rgb, quality)
     return msg
 
 
 def compressed_to_rgb(msg: Any) -> np.ndarray:
     """A CompressedImage (JPEG or PNG) as an (H, W, 3) rgb8 array; :class:`ImageFormatError` naming
     the problem for data that is not an image."""
-    import cv2
-
     fmt = str(getattr(msg, "format", ""))
     data = msg.data
-    buf = np.frombuffer(data if isinstance(data, (bytes, bytearray, memoryview)) else bytes(data), np.uint8)
-    if buf.size == 0:
-        raise ImageFormatError(f"compressed frame ({fmt!r}) has no data")
-    bgr = cv2.imdecode(buf, cv2.IMREAD_COLOR)
-    if bgr is None:
-        raise ImageFormatError(f"compressed frame ({fmt!r}, {buf.size} bytes) is not a JPEG or PNG image")
-    return np.ascontiguousarray(bgr[:, :, ::-1])
+    try:
+        return decode_image(data if isinstance(data, (bytes, bytearray, memoryview)) else bytes(data))
+    except ImageFormatError as exc:
+        raise ImageFormatError(f"compressed frame ({fmt!r}): {exc}") from None

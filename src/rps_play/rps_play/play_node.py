@@ -30,7 +30,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rps_common.eye_publisher import EyePublisher
 from rps_common.gesture_data import CLASSES
-from rps_common.images import ImageFormatError, colour_frame
+from rps_common.images import ImageFormatError, colour_frame, decode_image, encode_jpeg
 from rps_common.node_health import InputHealth
 from rps_common.node_main import spin_node
 from rps_common.ros_params import ParameterValueError, declare
@@ -176,11 +176,12 @@ class PlayNode(Node):
         except ImageFormatError as exc:
             self.health.reject("bad_frame", f"dropped a camera frame for the page: {exc}")
             return
-        bgr = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
-        ok, jpeg = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, VIEW_JPEG_QUALITY])
-        if ok:
-            self._last_view = now
-            self.server.broadcast(jpeg.tobytes())
+        try:
+            jpeg = encode_jpeg(rgb, VIEW_JPEG_QUALITY)
+        except ImageFormatError:  # OpenCV could not encode it: the page keeps its last picture
+            return
+        self._last_view = now
+        self.server.broadcast(jpeg)
 
     def push_state(self) -> None:
         with self._lock:
@@ -246,12 +247,12 @@ class PlayNode(Node):
         if self.camera_pub is None:
             self.health.reject("unwanted_frame", "the page sent a webcam frame, but browser_camera is false")
             return
-        bgr = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
-        if bgr is None:
+        try:
+            rgb = decode_image(data)
+        except ImageFormatError:
             self.health.reject("bad_frame", f"dropped a webcam frame from the page: not a JPEG ({len(data)} bytes)")
             return
-        self.camera_pub.publish(cv2.resize(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), (320, 240),
-                                           interpolation=cv2.INTER_AREA))  # fmt: skip
+        self.camera_pub.publish(cv2.resize(rgb, (320, 240), interpolation=cv2.INTER_AREA))
 
     # ------------------------------------------------------------------ teach me your hand
     def on_teach(self, message: dict) -> dict:
