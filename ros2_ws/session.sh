@@ -201,9 +201,8 @@ trap 'exit 130' INT; trap 'exit 143' TERM; trap 'exit 129' HUP  # 128 + the sign
 # fault_relay passes it on to TOPIC
 declare -A remaps=()
 relays=()
-for f in "${faults[@]}"; do
+for f in "${faults[@]}"; do  # (their form and numbers were checked at the start)
     topic="${f%%=*}"; IFS=, read -r drop delay jitter <<<"${f#*=}"
-    [ "$topic" != "$f" ] && [ -n "$drop" ] || { echo "session.sh: --fault $f: expected TOPIC=DROP[,DELAY[,JITTER]]" >&2; exit 2; }
     pub=$("$root/.venv/bin/python" -c 'import sys; from rps_common.topics import PUBLISHER; print(PUBLISHER.get(sys.argv[1], ""))' "$topic")
     [ -n "$pub" ] || { echo "session.sh: --fault $f: $topic is no topic a node of the graph publishes" >&2; exit 2; }
     remaps[$pub]="${remaps[$pub]:-} -r $topic:=/faults$topic"

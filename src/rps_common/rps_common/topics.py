@@ -20,6 +20,7 @@ SKIN_CONTACT_THRESHOLD = 10.0  # taxel value (0..255) below which a taxel counts
 # camera, skin, speech, face, arm (the iCub's YARP ports)
 CAMERA_LEFT = "/icub/cam/left/image_raw"
 CAMERA_LEFT_COMPRESSED = CAMERA_LEFT + "/compressed"  # image_transport's name for its JPEG stream
+CAMERA_STREAMS = (CAMERA_LEFT, CAMERA_LEFT_COMPRESSED)  # the eye's two streams: a session records one
 SKIN_LEFT_FOREARM = "/icub/skin/left_forearm_comp"
 SKIN_RIGHT_FOREARM = "/icub/skin/right_forearm_comp"
 SPEECH = "/iSpeak"

@@ -23,14 +23,12 @@ from rps_common.node_health import InputHealth
 from rps_common.node_main import spin_node
 from rps_common.protocol import PAIR_WINDOW
 from rps_common.ros_params import declare
-from rps_common.vocabulary import Move, Outcome
 from std_msgs.msg import Float32, String
 
-from rps_common import rules, topics
+from rps_common import topics
 from rps_session.touches import Touch, TouchSegmenter
-from rps_session.trial_table import MOVE_LEAD_S
+from rps_session.trial_table import MOVE_LEAD_S, verdict
 
-CAMERA_STREAMS = (topics.CAMERA_LEFT, topics.CAMERA_LEFT_COMPRESSED)
 READY_SETTLE_S = 1.0  # wall s between seeing every node and subscription and starting the clock
 READY_SUBSCRIPTION = {  # a node's name shows in the graph as soon as it is made, before its set-up
     "gesture": topics.CAMERA_LEFT,  # (the gesture classifier compiles its kernels, 50 s on a cold
@@ -92,7 +90,7 @@ class MonitorNode(Node):
         if "record" in self.wait_for:  # the recorder's subscriptions must be known too, or the
             # first messages of the session could go out before it listens (volatile QoS); it
             # records one of the camera's two streams, and a first frame missed loses nothing
-            missing += [t for t in topics.CONTRACT if t not in CAMERA_STREAMS and self.count_subscribers(t) == 0]
+            missing += [t for t in topics.CONTRACT if t not in topics.CAMERA_STREAMS and self.count_subscribers(t) == 0]
         if missing:
             self._settled_at = None
             return
@@ -110,21 +108,17 @@ class MonitorNode(Node):
     def flush_trial(self) -> None:
         if self.trial < 0:
             return
-        verdict = "-"
+        verdict_text = "-"
         against = self.shown or self.tutor
         if self.robot and against and self.answer:
-            try:
-                should = rules.outcome(Move.from_word(self.robot), Move.from_word(against))
-                right = should == Outcome.from_word(self.answer)
-                verdict = "right" if right else "WRONG"
-                self.errors += 0 if right else 1
-            except ValueError:
-                verdict = "?"
+            right = verdict(self.robot, against, self.answer)
+            verdict_text = "?" if right is None else ("right" if right else "WRONG")
+            self.errors += 1 if right is False else 0
         seen = self.tutor or "-"
         if self.shown:
             seen = f"{self.shown}" + ("" if self.tutor == self.shown else f" (read {self.tutor or 'nothing'})")
         moves = f"robot {self.robot or '-':8s} tutor {seen:24s} answer {self.answer or '-':11s}"
-        print(f"[t={self.now():7.1f} s] trial {self.trial:3d}: {moves} {verdict:5s} | errors so far {self.errors}",
+        print(f"[t={self.now():7.1f} s] trial {self.trial:3d}: {moves} {verdict_text:5s} | errors so far {self.errors}",
               flush=True)  # fmt: skip
 
     def print_touches(self, touches: list[Touch]) -> None:

@@ -26,8 +26,6 @@ from rps_session.bag_writer import COMPRESSIONS, DEFAULT_COMPRESSION, BagRecorde
 from rps_session.camera_gate import MODES as CAMERA_MODES
 from rps_session.camera_gate import CameraGate
 
-CAMERA_TOPICS = (topics.CAMERA_LEFT, topics.CAMERA_LEFT_COMPRESSED)
-
 
 class RecordNode(Node):
     """Subscribes (raw) to each topic and appends every message to the bag."""
@@ -67,7 +65,7 @@ class RecordNode(Node):
     def record(self, topic: str, msgtype: str, spec: topics.QosSpec, data: bytes, stamp: int) -> None:
         """Append one serialized message stamped ``stamp`` ns (camera frames as the camera gate says)."""
         item = (topic, msgtype, stamp, data, spec.reliable, spec.depth)
-        if topic in CAMERA_TOPICS:
+        if topic in topics.CAMERA_STREAMS:
             items = self.camera.frame(stamp * 1e-9, item)
         elif topic == topics.ROBOT_MOVE:
             items = [*self.camera.trial(stamp * 1e-9), item]

@@ -16,11 +16,6 @@ from rps_common.files import atomic_write_bytes
 from rps_session.trial_table import read_session, write_trials_csv
 
 
-def summarize(bag: str | Path, minutes: float | None = None) -> dict:
-    """The session's summary dict (docs/session_data.md lists its keys)."""
-    return read_session(bag, minutes).summary
-
-
 def headline(s: dict) -> str:
     """The summary's main figures in one line."""
     pa = s["perception_accuracy"]

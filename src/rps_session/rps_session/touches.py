@@ -48,13 +48,32 @@ class Touch:
         return self.end - self.onset
 
 
+@dataclass
+class _Run:
+    """A touch under way: what :class:`TouchSegmenter` and :func:`skin_touches` both keep."""
+
+    side: str
+    onset: float
+    last: float  # s, its latest sample
+    total: float = 0.0
+    samples: int = 0
+    taxels: frozenset[int] = frozenset()  # pressed at its latest sample (skin arrays only)
+
+    def add(self, t: float, reward: float, taxels: frozenset[int] = frozenset()) -> None:
+        self.last, self.taxels = max(self.last, t), taxels
+        self.total += reward
+        self.samples += 1
+
+    def touch(self) -> Touch:
+        return Touch(self.side, self.onset, self.last + SAMPLE_PERIOD_S, self.total, self.samples)
+
+
 class TouchSegmenter:
     """Splits a stream of reward samples into touches, one forearm at a time."""
 
-    def __init__(self, gap_s: float = TOUCH_GAP_S, sample_period_s: float = SAMPLE_PERIOD_S) -> None:
+    def __init__(self, gap_s: float = TOUCH_GAP_S) -> None:
         self.gap_s = float(gap_s)
-        self.sample_period_s = float(sample_period_s)
-        self._open: dict[str, list[float]] = {}  # side -> [onset, last sample t, total, samples]
+        self._open: dict[str, _Run] = {}
 
     def add(self, t: float, reward: float) -> list[Touch]:
         """Take the sample ``reward`` at ``t``; returns the touches that it shows to be over."""
@@ -62,21 +81,13 @@ class TouchSegmenter:
         if reward == 0.0:
             return done
         side = "left" if reward > 0 else "right"
-        run = self._open.get(side)
-        if run is None:
-            self._open[side] = [t, t, reward, 1]
-        else:
-            run[1], run[2], run[3] = max(run[1], t), run[2] + reward, run[3] + 1
+        self._open.setdefault(side, _Run(side, t, t)).add(t, reward)
         return done
 
     def close(self, t: float | None = None) -> list[Touch]:
         """The touches over by ``t`` (no sample for ``gap_s``), or every open one when ``t`` is None."""
-        done = []
-        for side, (onset, last, total, n) in list(self._open.items()):
-            if t is None or t - last > self.gap_s:
-                done.append(Touch(side, onset, last + self.sample_period_s, total, int(n)))
-                del self._open[side]
-        return sorted(done, key=lambda touch: touch.onset)
+        over = [side for side, run in self._open.items() if t is None or t - run.last > self.gap_s]
+        return sorted((self._open.pop(side).touch() for side in over), key=lambda touch: touch.onset)
 
 
 def touch_episodes(rewards: Iterable[tuple[float, float]], gap_s: float = TOUCH_GAP_S) -> list[Touch]:
@@ -109,21 +120,20 @@ def skin_touches(
     for side, sign in (("left", 1.0), ("right", -1.0)):
         side_rewards = [r for _, r in rewards if r * sign > 0]
         k = 0
-        run: list | None = None  # [onset, last t, total, samples, pressed taxels]
+        run: _Run | None = None
         for t, values in skin.get(side, ()):
-            pressed = set(np.flatnonzero(np.asarray(values) > contact_threshold).tolist())
+            pressed = frozenset(np.flatnonzero(np.asarray(values) > contact_threshold).tolist())
             if not pressed:
                 continue
             r = side_rewards[k] if k < len(side_rewards) else 0.0
             k += 1
             if run is not None:
-                overlap = len(pressed & run[4]) / len(pressed | run[4])
-                if t - run[1] > gap_s or overlap < MIN_PATCH_OVERLAP:
-                    touches.append(Touch(side, run[0], run[1] + SAMPLE_PERIOD_S, run[2], run[3]))
+                overlap = len(pressed & run.taxels) / len(pressed | run.taxels)
+                if t - run.last > gap_s or overlap < MIN_PATCH_OVERLAP:
+                    touches.append(run.touch())
                     run = None
-            if run is None:
-                run = [t, t, 0.0, 0, pressed]
-            run[1], run[2], run[3], run[4] = max(run[1], t), run[2] + r, run[3] + 1, pressed
+            run = run or _Run(side, t, t)
+            run.add(t, r, pressed)
         if run is not None:
-            touches.append(Touch(side, run[0], run[1] + SAMPLE_PERIOD_S, run[2], run[3]))
+            touches.append(run.touch())
     return sorted(touches, key=lambda touch: touch.onset)

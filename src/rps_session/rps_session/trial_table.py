@@ -56,7 +56,7 @@ class SessionTable:
     problems: list[str] = field(default_factory=list)
 
 
-def _verdict(robot: str | None, other: str | None, answer: str | None) -> bool | None:
+def verdict(robot: str | None, other: str | None, answer: str | None) -> bool | None:
     """The answer is right for the two moves (Table I); None when one is missing or unreadable."""
     if robot is None or other is None or answer is None:
         return None
@@ -83,8 +83,8 @@ def build_rows(events: dict[str, list]) -> tuple[list[dict], list[Touch], list[i
                "perceived_move": perceived and perceived[1], "answer": answer and answer[1],
                "correct": None, "correct_for_perceived": None, "feedback": 0.0, "feedback_delay_s": None,
                "touches": 0, "_t_answer": answer and answer[0]}  # fmt: skip
-        row["correct_for_perceived"] = _verdict(robot, row["perceived_move"], row["answer"])
-        row["correct"] = _verdict(robot, row["shown_move"], row["answer"]) if shown else row["correct_for_perceived"]
+        row["correct_for_perceived"] = verdict(robot, row["perceived_move"], row["answer"])
+        row["correct"] = verdict(robot, row["shown_move"], row["answer"]) if shown else row["correct_for_perceived"]
         if answer:
             answer_times.append(answer[0])
             answer_trial.append(i)
