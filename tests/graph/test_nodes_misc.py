@@ -12,12 +12,14 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from rosutil import LockStepClock, ros_context, spin_until
+from rps_common.protocol import PROTOCOL_RANGES
 from rps_common.ros_params import ParameterValueError
 from rps_motion.game_driver_node import GameDriverNode
 from rps_session.monitor_node import MonitorNode
 from rps_session.record_node import RecordNode
 from rps_tutor_sim.sim_clock_node import SimClockNode
 from rps_tutor_sim.tutor_node import TutorNode
+from rps_tutor_sim.tutor_policy import TUTOR_RANGES
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32MultiArray, String
 
@@ -34,6 +36,30 @@ def test_out_of_range_parameters_are_refused_by_name(cls, name, value):
     with ros_context() as (ctx, _):
         with pytest.raises(ParameterValueError, match=f"parameter {name!r}"):
             cls(context=ctx, parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_nodes_declare_the_ranges_their_records_validate_with():
+    """One source for each range: the record's table, read by validate() and the declarations."""
+    from rps_learner.learner_node import PROTOCOL_FIELDS, LearnerNode
+    from rps_learner.params import PARAM_RANGES
+
+    def declared(node, name):
+        d = node.describe_parameter(name)
+        r = (d.floating_point_range or d.integer_range)[0]
+        return (r.from_value, r.to_value)
+
+    with ros_context() as (ctx, _):
+        game, tutor, learner = GameDriverNode(context=ctx), TutorNode(context=ctx), LearnerNode(context=ctx)
+        for name in ("interval_min", "interval_max"):
+            assert declared(game, name) == PROTOCOL_RANGES[name]
+        for name in PROTOCOL_FIELDS:
+            assert declared(learner, name) == PROTOCOL_RANGES[name]
+        for name in ("gamma", "tau_c"):
+            assert declared(learner, name) == PARAM_RANGES[name]
+        for name, bounds in TUTOR_RANGES.items():
+            assert declared(tutor, name) == bounds
+        for node in (game, tutor, learner):
+            node.destroy_node()
 
 
 def test_sim_clock_runs_faster_than_the_wall():

@@ -76,3 +76,26 @@ def test_rewards_between_steps_enter_as_one_impulse():
         loop.on_reward(float("nan"))
     with pytest.raises(ValueError, match="out of range"):
         loop.on_robot_move(3)
+
+
+def test_running_many_steps_at_once_equals_stepping_one_at_a_time():
+    """The offline harness advances in chunks between events; the node steps one at a time."""
+    stepped, chunked = LearnerLoop(RCHPNetwork(PARAMS, seed=4)), LearnerLoop(RCHPNetwork(PARAMS, seed=4))
+    singles, answers_chunked = [], []
+    for loop in (stepped, chunked):
+        loop.on_reward(0.7)
+        loop.on_robot_move(2)
+        loop.on_tutor_move(0)
+    for _ in range(40):
+        singles.append(stepped.step())
+    got, rec = chunked.run(40)
+    answers_chunked += got
+    made = [a for a in singles if a is not None]
+    assert len(made) == len(answers_chunked) == 1
+    assert made[0].action == answers_chunked[0].action
+    assert np.array_equal(made[0].activity, answers_chunked[0].activity)
+    assert rec.output_activity.shape == (40, PARAMS.n_outputs) and rec.modulation[0] > 0
+    assert np.array_equal(stepped.net.w, chunked.net.w) and np.array_equal(stepped.net.v, chunked.net.v)
+    assert stepped.net.active_input is chunked.net.active_input is None
+    assert stepped.net.active_action is chunked.net.active_action is None
+    assert chunked.run(0)[1].modulation.shape == (0,)

@@ -35,6 +35,10 @@ def test_policy_and_protocol_refuse_bad_values_by_name():
         TutorPolicy.from_mapping({"colour": 1})
     with pytest.raises(ValueError, match="interval_min"):
         TrialProtocol.from_mapping({"interval_min": 0})
+    with pytest.raises(ValueError, match="readout_window=nan"):
+        TrialProtocol.from_mapping({"readout_window": float("nan")})
+    with pytest.raises(ValueError, match="interval_min <= interval_max"):
+        TrialProtocol.from_mapping({"interval_min": 12, "interval_max": 6})
 
 
 def test_tutor_renders_while_the_robot_counts_and_holds_the_hand_up_until_seen():

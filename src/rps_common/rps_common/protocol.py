@@ -7,7 +7,7 @@ The paper gives the trial interval (6-12 s); the rest is the choreography of sec
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from rps_common.records import record_from_mapping
@@ -15,6 +15,13 @@ from rps_common.records import record_from_mapping
 PAIR_WINDOW = 3.0  # s: a tutor move belongs to the trial of a robot move at most this far away
 #   (the gesture node answers about 0.4 s after "go"); the learner pairs moves with it, and
 #   the session summary reads trials out of a bag with it
+
+PROTOCOL_RANGES: dict[str, tuple[float, float]] = {  # the one source of the ranges, inclusive
+    "interval_min": (3.0, 600.0), "interval_max": (3.0, 600.0),  # s: "one, two, three, go" alone
+    #   takes about 3 s; ten minutes between trials is no longer a game
+    "perception_latency": (0.0, 10.0), "input_duration": (0.0, 10.0),  # s: a stage of a trial
+    "readout_window": (0.0, 10.0), "feedback_duration": (0.0, 10.0),  # longer than 10 s outlasts it
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -49,15 +56,18 @@ class TrialProtocol:
         return record_from_mapping(cls, values, "protocol")
 
     def validate(self) -> None:
-        """Raise ``ValueError`` naming the first value out of range."""
-        if not 0 < self.interval_min <= self.interval_max:
+        """Raise ``ValueError`` naming the first value out of its range (PROTOCOL_RANGES, which
+        the nodes declare their parameters with too) or stages that do not fit in a trial."""
+        for f in fields(self):
+            lo, hi = PROTOCOL_RANGES[f.name]
+            value = getattr(self, f.name)
+            if not lo <= value <= hi:  # also refuses NaN
+                raise ValueError(f"protocol parameter {f.name}={value} must be in [{lo}, {hi}]")
+        if self.interval_min > self.interval_max:
             raise ValueError(
                 f"protocol interval_min={self.interval_min}, interval_max={self.interval_max}: "
-                "need 0 < interval_min <= interval_max"
+                "need interval_min <= interval_max"
             )
-        for name in ("perception_latency", "input_duration", "readout_window", "feedback_duration"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"protocol parameter {name}={getattr(self, name)} must be >= 0")
         if self.readout_window > self.input_duration:
             raise ValueError("protocol readout_window must not exceed input_duration")
         span = self.perception_latency + self.readout_window + self.feedback_duration

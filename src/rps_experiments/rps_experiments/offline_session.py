@@ -1,23 +1,25 @@
-"""One simulated teaching session without middleware: the trial protocol of the robot loop
-wired directly to the learner core and the tutor policy (paper section III, Fig. 6)."""
+"""One simulated teaching session without middleware (paper section III, Fig. 6).
+
+The learner is the node's own core, :class:`LearnerLoop`, fed the events the ROS graph would
+deliver: the robot's move at "go", the tutor's move one perception latency later, and the
+tutor's reward after its delay.  Only the world (the tutor's moves, its judgement and the clock)
+is simulated here.
+"""
 
 from __future__ import annotations
 
-import heapq
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 from rps_common.protocol import TrialProtocol
 from rps_common.vocabulary import N_MOVES, Move, Outcome, stimulus_index
+from rps_learner.learner_loop import LearnerLoop
 from rps_learner.network import RCHPNetwork
 from rps_learner.params import LearnerParams
-from rps_tutor_sim.tutor_policy import TutorPolicy, decide_feedback
+from rps_tutor_sim.tutor_policy import Feedback, TutorPolicy, decide_feedback
 
 from rps_common import rules
-
-# event kinds, in the order they are handled when they fall on the same step
-_REWARD, _INPUT_OFF, _FEEDBACK_OFF, _GO, _INPUT_ON, _DECIDE = range(6)
 
 TRIAL_COLUMNS = (
     "trial", "t_go", "robot_move", "tutor_move", "stimulus", "answer", "correct_answer",
@@ -79,11 +81,11 @@ def run_session(
     net = RCHPNetwork(learner, seed=seed)
     if fixed_thresholds is not None:
         net.set_thresholds(*fixed_thresholds, adapt=False)
+    loop = LearnerLoop(net, protocol)
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x7475746F72])))
     dt = learner.dt
     total = int(round(minutes * 60.0 / dt))
     steps = lambda seconds: max(0, int(round(seconds / dt)))  # noqa: E731
-    readout_steps = max(1, steps(protocol.readout_window))
     correct = rules.correct_mask()
 
     out = np.empty((total, learner.n_outputs))
@@ -91,94 +93,55 @@ def run_session(
     theta = np.empty((total, 2))
     counts = np.empty((total, 2), dtype=np.int64)
     snap_every = max(1, steps(snapshot_every))
+    progress_every = steps(60.0)
     snap_times, snaps = [0.0], [net.pathways()]
-
     result = SessionResult(seed=seed, dt=dt)
-    events: list[tuple[int, int, int, dict]] = []
-    seq = 0
-
-    def push(step: int, kind: int, **data) -> None:
-        nonlocal seq
-        heapq.heappush(events, (step, kind, seq, data))
-        seq += 1
 
     def interval() -> int:
         return steps(rng.uniform(protocol.interval_min, protocol.interval_max))
 
-    push(interval(), _GO)
-    now = 0
-    pending_reward = 0.0
-    next_progress = steps(60.0)
-
-    def advance_to(target: int) -> None:
-        nonlocal now, pending_reward, next_progress
-        while now < target:
-            stop = min(target, (now // snap_every + 1) * snap_every)
-            n = stop - now
-            r = np.zeros(n)
-            r[0] = pending_reward
-            pending_reward = 0.0
-            rec = net.advance(n, r)
-            out[now:stop], mod[now:stop] = rec.output_activity, rec.modulation
-            theta[now:stop], counts[now:stop] = rec.thresholds, rec.counts
-            now = stop
-            if now % snap_every == 0:
-                snap_times.append(now * dt)
-                snaps.append(net.pathways())
-            if progress is not None and now >= next_progress:
-                progress(now * dt)
-                next_progress += steps(60.0)
-
+    next_go = interval()
+    seen: list[tuple[int, int]] = []  # (step, tutor move): the camera's sighting, after the latency
+    rewards: list[tuple[int, float]] = []  # (step, signed reward): a touch, after the tutor's delay
     trial: dict | None = None
-    while events:
-        step, kind, _, data = heapq.heappop(events)
-        if step >= total:
-            break
-        advance_to(step)
-        t = step * dt
-        if kind == _GO:
-            robot, tutor_move = Move(int(rng.integers(N_MOVES))), Move(int(rng.integers(N_MOVES)))
-            trial = {"trial": len(result.trials), "t_go": t, "robot_move": robot.word,
-                     "tutor_move": tutor_move.word, "stimulus": stimulus_index(robot, tutor_move)}  # fmt: skip
-            push(step + steps(protocol.perception_latency), _INPUT_ON, trial=trial)
-            push(step + interval(), _GO)
-        elif kind == _INPUT_ON:
-            tr = data["trial"]
-            net.set_input(tr["stimulus"])
-            tr["onset_step"] = step
-            push(step + 1 + readout_steps, _DECIDE, trial=tr)
-            push(step + steps(protocol.input_duration), _INPUT_OFF, trial=tr)
-        elif kind == _DECIDE:
-            tr = data["trial"]
-            window = out[tr["onset_step"] + 1 : step]
-            answer = int(np.argmax(window.mean(axis=0)))
-            right = rules.correct_action(tr["stimulus"])
-            net.set_action_feedback(answer)
-            push(step + steps(protocol.feedback_duration), _FEEDBACK_OFF, trial=tr)
-            fb = decide_feedback(tutor, answer == right, t, rng)
+    now = 0
+    while now < total:
+        due = [next_go, total, (now // snap_every + 1) * snap_every, (now // progress_every + 1) * progress_every]
+        due += [s for s, _ in seen] + [s for s, _ in rewards]
+        if loop.answer_due is not None:
+            due.append(loop.answer_due)  # a reward without delay lands at the answer's own step
+        stop = min(due)
+        answers, rec = loop.run(stop - now)
+        out[now:stop], mod[now:stop] = rec.output_activity, rec.modulation
+        theta[now:stop], counts[now:stop] = rec.thresholds, rec.counts
+        now = stop
+        if now % snap_every == 0:
+            snap_times.append(now * dt)
+            snaps.append(net.pathways())
+        if progress is not None and now % progress_every == 0:
+            progress(now * dt)
+        if now == total:
+            break  # an event due at the end falls outside the session
+        for answer in answers:
+            right = rules.correct_action(answer.stimulus)
+            fb = decide_feedback(tutor, answer.action == right, now * dt, rng)
             if fb.given:
-                push(step + steps(fb.delay), _REWARD, reward=fb.reward)
-            pw = net.pathways()
-            rate_c, rate_d = net.rates()
-            th_hi, th_lo = net.thresholds
-            tr.pop("onset_step")
-            tr.update(
-                answer=Outcome(answer).word, correct_answer=Outcome(right).word,
-                correct=bool(answer == right), feedback_given=fb.given, feedback_wrong=fb.wrong,
-                delay=round(fb.delay, 4), reward=round(fb.reward, 6), theta_hi=th_hi,
-                theta_lo=th_lo, rate_corr=rate_c, rate_decorr=rate_d,
-                correct_pathway_mean=float(pw[correct].mean()),
-                incorrect_pathway_mean=float(pw[~correct].mean()),
-            )  # fmt: skip
-            result.trials.append(tr)
-        elif kind == _INPUT_OFF:
-            if net.active_input == data["trial"]["stimulus"]:
-                net.set_input(None)
-        elif kind == _FEEDBACK_OFF:
-            net.set_action_feedback(None)
-        elif kind == _REWARD:
-            pending_reward += data["reward"]
-    advance_to(total)
+                rewards.append((now + steps(fb.delay), fb.reward))
+            _record_answer(trial, answer.action, right, fb, net, correct)
+            result.trials.append(trial)
+        for r in [r for s, r in rewards if s == now]:
+            loop.on_reward(r)
+        rewards = [(s, r) for s, r in rewards if s != now]
+        if now == next_go:
+            robot, tutor_move = Move(int(rng.integers(N_MOVES))), Move(int(rng.integers(N_MOVES)))
+            trial = {"trial": len(result.trials), "t_go": now * dt, "robot_move": robot.word,
+                     "tutor_move": tutor_move.word, "stimulus": stimulus_index(robot, tutor_move)}  # fmt: skip
+            loop.on_robot_move(int(robot))
+            seen.append((now + steps(protocol.perception_latency), int(tutor_move)))
+            next_go = now + interval()
+        for move in [m for s, m in seen if s == now]:
+            loop.on_tutor_move(move)
+        seen = [(s, m) for s, m in seen if s != now]
 
     window_steps = len(net.fifo_corr)
     csum = np.cumsum(counts, axis=0)
@@ -188,3 +151,19 @@ def run_session(
     result.modulation, result.output_activity, result.thresholds = mod, out, theta
     result.snapshot_times, result.pathway_snapshots = np.array(snap_times), np.array(snaps)
     return result
+
+
+def _record_answer(trial: dict, answer: int, right: int, fb: Feedback, net: RCHPNetwork,
+                   correct: np.ndarray) -> None:  # fmt: skip
+    """Fill in a trial's answer, feedback and the network's state at the answer."""
+    pw = net.pathways()
+    rate_c, rate_d = net.rates()
+    th_hi, th_lo = net.thresholds
+    trial.update(
+        answer=Outcome(answer).word, correct_answer=Outcome(right).word,
+        correct=bool(answer == right), feedback_given=fb.given, feedback_wrong=fb.wrong,
+        delay=round(fb.delay, 4), reward=round(fb.reward, 6), theta_hi=th_hi,
+        theta_lo=th_lo, rate_corr=rate_c, rate_decorr=rate_d,
+        correct_pathway_mean=float(pw[correct].mean()),
+        incorrect_pathway_mean=float(pw[~correct].mean()),
+    )  # fmt: skip

@@ -4,7 +4,7 @@ Events arrive as they happen (the robot's move at "go", the tutor's move once th
 seen it, touches as reward), and the network advances one step of dt per :meth:`step`.  The
 two moves of a trial form the stimulus (Table I order); the input group stays on for
 ``input_duration``; the answer is the output group with the highest mean activity over the
-``readout_window`` from one step after onset (as in the offline harness); the answering group
+``readout_window`` from one step after onset; the answering group
 then gets the action feedback for ``feedback_duration``.  Rewards are summed between steps and
 enter the modulation as one impulse at the next step.
 
@@ -21,7 +21,7 @@ import numpy as np
 from rps_common.protocol import PAIR_WINDOW, TrialProtocol
 from rps_common.vocabulary import N_MOVES, stimulus_index
 
-from rps_learner.network import RCHPNetwork
+from rps_learner.network import RCHPNetwork, StepRecord
 
 MAX_ABS_REWARD = 10.0  # |r| summed over one step beyond this is clipped (a stuck sensor, a burst)
 
@@ -67,6 +67,11 @@ class LearnerLoop:
     def waiting_tutor_move(self) -> bool:
         """A tutor move was seen and waits for the robot's move of its trial."""
         return self._tutor is not None
+
+    @property
+    def answer_due(self) -> int | None:
+        """The step count at which the answer to the current stimulus is made (None: no stimulus)."""
+        return self._decide_at
 
     @property
     def time(self) -> float:
@@ -122,30 +127,60 @@ class LearnerLoop:
     # ------------------------------------------------------------------ time
     def step(self) -> Answer | None:
         """Advance the network one step; returns the answer when one is made at this step."""
-        r = np.zeros(1)
+        answers, _ = self.run(1)
+        return answers[0] if answers else None
+
+    def run(self, n_steps: int) -> tuple[list[Answer], StepRecord]:
+        """Advance ``n_steps`` steps with no new event in between; returns the answers made and
+        every step's record.
+
+        The network advances in as few kernel calls as the protocol allows: a call ends where
+        the loop must act (the end of a readout window, input or feedback off), so the result
+        is the same as ``n_steps`` calls of :meth:`step`, the same random draws included.
+        """
+        answers: list[Answer] = []
+        records: list[StepRecord] = []
+        end = self.net.step_count + int(n_steps)
+        while self.net.step_count < end:
+            start = self.net.step_count
+            stop = min(t for t in (end, self._decide_at, self._input_off_at, self._feedback_off_at)
+                       if t is not None and t > start)  # fmt: skip
+            rec = self.net.advance(stop - start, self._take_reward(stop - start))
+            records.append(rec)
+            if self._onset is not None:
+                lo, hi = max(start, self._onset + 1), min(stop, self._decide_at)
+                if hi > lo:  # the readout window is output_activity[onset + 1 : decide_at]
+                    self._window.append(rec.output_activity[lo - start : hi - start])
+            if stop == self._decide_at:
+                answers.append(self._decide(stop))
+            if stop == self._input_off_at:
+                self.net.set_input(None)
+                self._input_off_at = None
+            if stop == self._feedback_off_at:
+                self.net.set_action_feedback(None)
+                self._feedback_off_at = None
+        return answers, StepRecord.concatenate(records, self.net.params.n_outputs)
+
+    @property
+    def _decide_at(self) -> int | None:
+        return None if self._onset is None else self._onset + 1 + self.readout_steps
+
+    def _take_reward(self, n: int) -> np.ndarray:
+        """The reward row of the next ``n`` steps: the pending sum as one impulse at the first."""
+        r = np.zeros(n)
         if self._pending_reward:
             r[0] = float(np.clip(self._pending_reward, -MAX_ABS_REWARD, MAX_ABS_REWARD))
             if r[0] != self._pending_reward:
                 self.counts["reward_clipped"] += 1
             self._pending_reward = 0.0
-        rec = self.net.advance(1, r)
-        now = self.net.step_count
-        answer = None
-        if self._onset is not None:
-            if now > self._onset + 1:  # the window starts one step after onset
-                self._window.append(rec.output_activity[0])
-            if len(self._window) >= self.readout_steps:
-                activity = np.mean(self._window, axis=0)
-                action = int(np.argmax(activity))
-                self.net.set_action_feedback(action)
-                self._feedback_off_at = now + self.feedback_steps
-                answer = Answer(self.trial, self._stimulus, action, activity)
-                self._onset = None
-                self.counts["answers"] += 1
-        if self._input_off_at is not None and now >= self._input_off_at:
-            self.net.set_input(None)
-            self._input_off_at = None
-        if self._feedback_off_at is not None and now >= self._feedback_off_at:
-            self.net.set_action_feedback(None)
-            self._feedback_off_at = None
-        return answer
+        return r
+
+    def _decide(self, now: int) -> Answer:
+        activity = np.concatenate(self._window).mean(axis=0)
+        action = int(np.argmax(activity))
+        self.net.set_action_feedback(action)
+        self._feedback_off_at = now + self.feedback_steps
+        self._onset = None
+        self._window = []
+        self.counts["answers"] += 1
+        return Answer(self.trial, self._stimulus, action, activity)

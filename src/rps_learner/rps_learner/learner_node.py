@@ -18,7 +18,7 @@ from rclpy.node import Node
 from rps_common.node_health import InputHealth
 from rps_common.node_log import session_info
 from rps_common.node_main import spin_node
-from rps_common.protocol import TrialProtocol
+from rps_common.protocol import PROTOCOL_RANGES, TrialProtocol
 from rps_common.ros_params import ParameterValueError, declare
 from rps_common.vocabulary import N_ACTIONS, N_STIMULI, Move, Outcome, stimulus_moves, table_cell
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
@@ -65,7 +65,8 @@ class LearnerNode(Node):
             raise ParameterValueError(f"node 'learner': {exc}") from None
         proto_defaults = TrialProtocol()
         proto = {
-            n: declare(self, n, getattr(proto_defaults, n), f"trial timing {n} (s)", lo=0.0, hi=10.0)
+            n: declare(self, n, getattr(proto_defaults, n), f"trial timing {n} (s)",
+                       lo=PROTOCOL_RANGES[n][0], hi=PROTOCOL_RANGES[n][1])
             for n in PROTOCOL_FIELDS
         }
         seed = declare(self, "seed", 0, "seed of the network (connectivity, groups, noise)", lo=0, hi=2**31 - 1)

@@ -14,7 +14,7 @@ import json
 import math
 import os
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +39,15 @@ class StepRecord:
     modulation: np.ndarray  # (n,) m(t)
     thresholds: np.ndarray  # (n, 2) theta_hi, theta_lo after the step
     counts: np.ndarray  # (n, 2) rare correlations, rare decorrelations in the step
+
+    @classmethod
+    def concatenate(cls, records: list[StepRecord], n_outputs: int) -> StepRecord:
+        """One record of consecutive ``records`` (empty arrays for none)."""
+        if len(records) == 1:
+            return records[0]
+        if not records:
+            return cls(np.empty((0, n_outputs)), np.empty(0), np.empty((0, 2)), np.empty((0, 2), dtype=np.int64))
+        return cls(*(np.concatenate([getattr(r, f.name) for r in records]) for f in fields(cls)))
 
 
 class RCHPNetwork:

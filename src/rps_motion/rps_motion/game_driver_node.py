@@ -20,7 +20,7 @@ from rclpy.node import Node
 from rps_common.node_health import InputHealth
 from rps_common.node_log import session_info
 from rps_common.node_main import spin_node
-from rps_common.protocol import TrialProtocol
+from rps_common.protocol import PROTOCOL_RANGES, TrialProtocol
 from rps_common.ros_params import ParameterValueError, declare
 from rps_common.vocabulary import Outcome
 from sensor_msgs.msg import JointState
@@ -39,12 +39,12 @@ class GameDriverNode(Node):
         super().__init__("game_driver", **kwargs)
         proto = TrialProtocol()
         seed = declare(self, "seed", 0, "seed of the robot's moves and the trial intervals", lo=0, hi=2**31 - 1)
-        self.interval_min = declare(
-            self, "interval_min", proto.interval_min, "s, shortest gap between trials", lo=3.0, hi=600.0
-        )
-        self.interval_max = declare(
-            self, "interval_max", proto.interval_max, "s, longest gap between trials", lo=3.0, hi=600.0
-        )
+        lo, hi = PROTOCOL_RANGES["interval_min"]
+        self.interval_min = declare(self, "interval_min", proto.interval_min, "s, shortest gap between trials",
+                                    lo=lo, hi=hi)  # fmt: skip
+        lo, hi = PROTOCOL_RANGES["interval_max"]
+        self.interval_max = declare(self, "interval_max", proto.interval_max, "s, longest gap between trials",
+                                    lo=lo, hi=hi)  # fmt: skip
         rate = declare(self, "joint_state_rate", 50.0, "Hz of the simulated /joint_states", lo=1.0, hi=500.0)
         rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x726F626F74])))
         try:
