@@ -12,6 +12,7 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from rps_common.gesture_data import CLASSES
 from rps_common.protocol import PAIR_WINDOW
 from rps_common.vocabulary import N_ACTIONS, N_STIMULI, Move, Outcome, stimulus_moves
 from rps_motion.choreography import COUNT_WORDS, FACE_HAPPY, FACE_SAD
@@ -152,6 +153,7 @@ class GameView:
 
 
 def rules_view() -> dict:
-    """The labels of the pathways and which cell is correct (for "show the rules")."""
+    """The labels of the pathways, which cell is correct (for "show the rules") and the classes
+    "teach me your hand" asks for, in order."""
     return {"type": "rules", "stimuli": stimulus_labels(), "answers": answer_labels(),
-            "correct": rules.correct_mask().astype(int).tolist()}  # fmt: skip
+            "correct": rules.correct_mask().astype(int).tolist(), "teach_classes": list(CLASSES)}  # fmt: skip

@@ -48,7 +48,7 @@ VIEW_RATE_HZ = 15.0  # camera view frames a second sent to the page
 VIEW_JPEG_QUALITY = 80
 STATE_RATE_HZ = 10.0  # the most state messages a second (only when something changed)
 DEBUG_FRESH_S = 1.0  # the annotated view is used while it is this fresh; the raw camera after
-TEACH_CLASSES = CLASSES  # what "teach me your hand" asks for, in this order (play.js shows the same)
+TEACH_CLASSES = CLASSES  # what "teach me your hand" asks for, in this order (sent to the page)
 TEACH_FRAMES = 30  # frames kept of each move while the page collects (one every other frame)
 TEACH_HOLDOUT = 0.2  # share of each move's frames held out for the accuracy the page shows
 

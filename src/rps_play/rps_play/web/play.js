@@ -4,7 +4,6 @@
 const params = new URLSearchParams(location.search);
 const TEACH_COUNTDOWN = Number(params.get("countdown") || 5);  // s to get ready for each move
 const TEACH_SECONDS = Number(params.get("collect") || 2);  // s of frames kept of each move
-const TEACH_CLASSES = ["rock", "paper", "scissors", "none"];
 const WEBCAM_FPS = 15;
 const MOUTHS = { happy: "M11 24 Q20 33 29 24", sad: "M11 30 Q20 21 29 30", neutral: "M12 27 L28 27" };
 const $ = (id) => document.getElementById(id);
@@ -152,7 +151,7 @@ const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 async function teach() {
   $("teach").disabled = true;
   $("teach-result").textContent = "";
-  for (const [k, label] of TEACH_CLASSES.entries()) {
+  for (const [k, label] of rules.teach_classes.entries()) {  // the server's list, in its order
     const what = label === "none" ? "no hand" : label.toUpperCase();
     for (let s = TEACH_COUNTDOWN; s > 0; s--) { $("teach-prompt").textContent = `show ${what} in ${s}`; await sleep(1000); }
     $("teach-prompt").textContent = `hold ${what}`;
