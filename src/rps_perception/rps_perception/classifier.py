@@ -54,38 +54,19 @@ from rps_perception.skin_filter import (
 )
 
 DEFAULT_MODEL = "gesture_elm.npz"
-MIN_AREA = 250  # camera px: skin regions smaller than this are specks (the smallest hand the
-#   renderer draws, a 24 px palm, covers about 1400 px)
-MIN_PALM_RADIUS = 8.0  # camera px: regions whose widest inscribed circle is smaller are not
-#   described at all; the smallest rendered palm has 9.3 (a 24 px palm), and this drops 18 %
-#   of the other candidates (speckle, thin arms, bits of clutter)
+MIN_AREA = 250  # camera px: smaller skin regions are specks (the smallest rendered hand is ~1400 px)
+MIN_PALM_RADIUS = 8.0  # camera px: narrower regions are not hands (the smallest rendered palm is 9.3)
 WORK_SCALE = 0.5  # regions are found and described at half the camera's resolution (speed)
-MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its none score by more
-#   than this: it keeps a frame without a hand called so about 98 times in 100 (the robot sees no
-#   hand most of the time, and every false hand is a move that was not made).  Higher margins read
-#   rendered frames a little better (0.9566 a frame at 0.4 against 0.9547) but left more trials of
-#   the README session unperceived (9 against 6).  Re-check after a retrain, with
-#   RETRY_MIN_MARGIN: python bench/thresholds.py --data DIR
-SPLIT_SKIP_MARGIN = 1.0  # a region that is a hand by this margin is not split by colour: its parts
-#   are a hand merged with a wall or face only when the region itself is not clearly a hand.  At
-#   1.0 nothing is lost against splitting every region (0.9542 against 0.9540 a frame on 5715
-#   unseen rendered frames) and a third of the frames skip the split.  The right value moves with
-#   the model's calibration: python bench/thresholds.py
-
+MIN_MARGIN = 0.1  # a candidate is a hand when its best hand score beats its none score by more than
+#   this: it keeps ~98 % of frames without a hand none, since a false hand is a move not made
+#   (docs/skin_constants.md; re-check after a retrain with bench/thresholds.py)
+SPLIT_SKIP_MARGIN = 1.0  # a region that is a hand by this margin is not split by colour (no loss,
+#   a third of frames skip the split; docs/skin_constants.md)
 SHAPE_SCREEN_MARGIN = -1.0  # a candidate whose shape member alone puts "none" ahead of every hand
-#   class by more than 1.0 is not described further (no grey patches, no HOG; its scores are the
-#   shape member's own): faces, walls and arms are screened at no cost in accuracy (0.9452 at -1.0
-#   against 0.9451 with none screened, on 5715 unseen rendered frames), and HOG is spared for 58 %
-#   of candidates.  Re-check after a retrain: python bench/thresholds.py --data DIR
-
-OTHER_PALM_SKIP_MARGIN = 1.5  # a candidate that is a hand by more than this (its best hand score over
-#   its none score) is not read about its other palm (Candidate.other_palm): it is clear enough
-#   about its own.  Every other candidate is, screened out or not (the other palm goes through
-#   the screen itself): about a forearm, a fist often reads as none to the shape member.  With the
-#   model trained with the other palms, one look per frame, 2000 frames each of seeds 2, 3, 4 and
-#   unseen seed 1: only kept candidates' other palms, 0.9139 with all (0.55 rows a frame),
-#   0.9138 at 1.5 (0.37), 0.9133 at 1.0, 0.9120 at 0.5, 0.9016 with no other palm; every
-#   candidate's at 1.5, 0.9171 (0.81 rows, most screened out themselves)
+#   by more than 1.0 is not described further: faces, walls and arms screened at no cost in
+#   accuracy, HOG spared for over half the candidates (docs/skin_constants.md)
+OTHER_PALM_SKIP_MARGIN = 1.5  # a candidate that is a hand by more than this is not read about its
+#   other palm (Candidate.other_palm): it is clear about its own (docs/skin_constants.md)
 
 
 def other_palm_wanted(margins: np.ndarray) -> np.ndarray:
@@ -101,73 +82,32 @@ def rows_read(alt_of: np.ndarray, margins: np.ndarray) -> np.ndarray:
     return (alt_of < 0) | other_palm_wanted(margins)[np.maximum(alt_of, 0)]
 
 
-RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # when the skin filter's box finds no
-#   hand in a frame, the frame is looked at again through these boxes in turn (skin_filter.py
-#   says what each is for), and the first hand found by more than RETRY_MIN_MARGIN is the
-#   answer.  A third of frames are looked at again (all frames without a hand among them).
-#   Frame accuracy on 2000 rendered frames of seed 2 / seed 3 / unseen seed 1 (frames
-#   40000-79999, every 20th), with the model trained on the default box alone: 0.8955 / 0.8975
-#   / 0.902 with one box; 0.928 / 0.9245 / 0.9325 with the wide box after it; 0.9375 / 0.9365 /
-#   0.9445 with the narrow one too.  A fourth box (Cr >= 145) gave +0.4 points for another
-#   0.28 looks per frame; the best of all boxes' answers instead of the first confident one,
-#   +0.03 points for 0.04 more looks per frame.  The cost: 2.46 against 1.56 ms a frame in the
-#   bench (a retry look costs as much as a first one on a frame with a large skin region)
-RETRY_MIN_MARGIN = 0.4  # a hand found only by a retry box must beat its none score by this much:
-#   the retries look at every frame without a hand, and each look is another chance of a false
-#   hand.  With the joint output layer, on the unseen seed-1 frames (MIN_MARGIN 0.1): 0.2 / 0.3 /
-#   0.4 / 0.6 gave 0.9420 / 0.9420 / 0.9430 / 0.9425; seeds 2, 3, 4 the same within 0.05 points.
-#   (With the mean of the members: 0 / 0.1 / 0.2 / 0.3 / 0.5 gave 0.9363 / 0.9387 / 0.9395 /
-#   0.9393 / 0.9383 on those sets, margin 0.)
+RETRY_SKIN_FILTERS = (WIDE_SKIN_FILTER, NARROW_SKIN_FILTER)  # a frame in which the default box finds
+#   no hand is looked at through these in turn; the first hand by more than RETRY_MIN_MARGIN is the
+#   answer (skin_filter.py says what each box is for; docs/skin_constants.md)
+RETRY_MIN_MARGIN = 0.4  # every retry look is another chance of a false hand (docs/skin_constants.md)
 
 
-SEGMENT_SKIN_FILTER = DEFAULT_SKIN_FILTER  # the last look (``segments``) cuts the large regions of
-#   this box's mask into graph segments along colour edges (hand_finder.segment_regions): a hand
-#   merged with a skin-coloured wall, face or forearm of another tone comes apart from it.  It is
-#   made only at frames in which no other look found a hand (those looks' answers come first, as
-#   a retry's do: a hand by more than RETRY_MIN_MARGIN).  On the 2000 frames of seed 2 (every
-#   2nd), with the wide box's mask instead: the same accuracy, on more pixels
-SEGMENT_MAX_REGIONS = 5  # graph segments of that look that become candidates (the largest).  On the
-#   2000 frames of seed 2: 2 / 3 / 5 gave 0.9565 / 0.9600 / 0.9600 against 0.9535 without the
-#   look; over four sets (seeds 2, 3, 4, unseen seed-1 frames) 3 / 5 gave 0.9586 / 0.9608 against
-#   0.9540.  The two cost the same within this machine's noise (+13 to +23 % of a frame's time,
-#   timed in turns in one process)
+SEGMENT_SKIN_FILTER = DEFAULT_SKIN_FILTER  # the last look cuts the large regions of this box's mask
+#   into graph segments along colour edges (hand_finder.segment_regions), so that a hand merged with
+#   a wall, face or forearm comes apart from it; made only when no other look found a hand
+SEGMENT_MAX_REGIONS = 5  # the largest graph segments of that look become candidates (docs/skin_constants.md)
 
 
-DARK_LOOK = True  # a frame in which no other look found a hand and that is dark (its gain to
-#   DARK_LUMA over DARK_MIN_GAIN) is looked at brightened (before the balance look): through the
-#   skin box, then as graph segments.  Dim light pulls skin's Cr and Cb toward the grey axis, out of every skin box; a
-#   gain pushes them back.  The frame is brightened at full resolution, then halved (brightening
-#   the half frame amplifies its rounding: 204 instead of 208 below).  Real photos
-#   (bench/real_photos.py --dimmer 1,0.8,0.6,0.45,0.35: the 11 at 1 / 0.7 / 0.5 / 0.35 of their
-#   size and 5 brightness levels, 220 frames): 186 right without, 205 with, and no fewer in any
-#   of the 20 conditions; the brightened skin box alone gave 200 of 220, the whole
-#   chain of looks brightened 207.  Rendered frames, 2000 each of seeds 2 / 3 / 4 / unseen
-#   seed 1: 0.9665 / 0.9610 / 0.9655 / 0.9680 -> 0.9675 / 0.9610 / 0.9650 / 0.9675 (the same mean,
-#   0.9653; 0-3 hands found that were missed, one more none frame read as paper in each set), at
-#   +8 % of a frame's time: 8-9 % of rendered frames are dark and without a hand, and each pays
-#   about two looks more.  A dim room is a real session's common case; the renderer's dark
-#   frames keep their skin colours, so it cannot show the gain
-DARK_LUMA = 110.0  # the mean grey level a dark frame is brightened to (the median rendered frame's
-#   is 107)
-DARK_MIN_GAIN = 1.3  # frames whose gain to DARK_LUMA is at most this (mean grey level 85 or more)
-#   are not dark
+DARK_LOOK = True  # a dark frame without a hand (gain to DARK_LUMA over DARK_MIN_GAIN) is looked at
+#   brightened, through the skin box, then as graph segments: dim light pulls skin's chroma toward
+#   grey, out of every box, and a gain pushes it back.  Brightened at full resolution, then halved
+#   (brightening the half frame amplifies its rounding).  The renderer's dark frames keep their
+#   skin colours, so only real photos show the gain (docs/skin_constants.md)
+DARK_LUMA = 110.0  # the mean grey level a dark frame is brightened to (the median rendered frame's: 107)
+DARK_MIN_GAIN = 1.3  # frames whose gain to DARK_LUMA is at most this (mean grey level 85 or more) are not dark
 DARK_MAX_GAIN = 3.0  # the gain is capped here: a nearly black frame is mostly noise brightened
 
-
-BALANCE_LOOK = True  # after the dark look, a frame without a hand whose colours are cast (CAST_MIN)
-#   is looked at once more through the skin box with its white balanced (grey world: each channel
-#   scaled to the mean of the three; brightened as the dark look does when it is dark and the
-#   dark look is on: with ``dark_look`` off it is balanced only, as measured below).  A cast
-#   moves skin out of the skin boxes, which the wide and narrow boxes only partly make up for.
-#   Real photos under 6 white balances (bench/real_photos.py --casts, CASTS there), 3 brightness
-#   levels and 4 sizes, 792 frames: 676 right without, 718 with; all 44 plain ones still right
-#   (MediaPipe Hands, which reads no colour: 767).  Rendered frames, 2000 each of seeds 2 / 3 / 4
-#   / unseen seed 1: 0.9675 / 0.9610 / 0.9650 / 0.9675 -> 0.9695 / 0.9655 / 0.9670 / 0.9690 (mean
-#   0.9653 -> 0.9678), hands found that were missed, and 0 / 0 / 1 / 1 more none frames read as
-#   a hand; about +10 % of a frame's time (most rendered frames are cast: the look is made at
-#   every frame without a hand).  Its graph segments as one more look added nothing
-CAST_MIN = 0.08  # a frame is cast when a channel's grey-world gain is off 1 by more than this (in
-#   log units; rendered frames: median 0.22, the real photos 0.06-0.24)
+BALANCE_LOOK = True  # a frame without a hand whose colours are cast (CAST_MIN) is looked at once more
+#   through the skin box with its white balanced (grey world; brightened too when it is dark and
+#   the dark look is on): a cast moves skin out of the boxes (docs/skin_constants.md)
+CAST_MIN = 0.08  # a frame is cast when a channel's grey-world gain is off 1 by more than this (log
+#   units; rendered frames: median 0.22, the real photos 0.06-0.24)
 
 
 def cast_gains(rgb: np.ndarray) -> np.ndarray | None:
@@ -185,27 +125,13 @@ def dark_gain(grey: np.ndarray) -> float:
     return gain if gain > DARK_MIN_GAIN else 0.0
 
 
-RELOOK_MARGIN = 0.0  # a hand found at the first look by a margin under this is looked at again
-#   through the retry boxes too, and the clearest hand over all looks (a retry's by more than
-#   RETRY_MIN_MARGIN) is the answer; 0 or less (the default): never, a first-look hand is the answer.  An
-#   option for accuracy over speed: on 2000 rendered frames each of seeds 2, 3, 4 and unseen seed
-#   1, 0 / 0.4 / 0.8 / 1.2 / 1.6 gave 0.9423 / 0.9436 / 0.9469 / 0.9506 / 0.9516 at 1.51 / 1.55 /
-#   1.63 / 1.78 / 2.03 looks per frame (each look about as costly as the first)
+RELOOK_MARGIN = 0.0  # a first-look hand by a margin under this is looked at through the retry boxes
+#   too, and the clearest hand over all looks is the answer; 0 or less: never.  An option of
+#   accuracy for speed (docs/skin_constants.md)
 
-
-PART_RELOOK_MARGIN = 1.0  # a first-look hand that is a colour-split part of a region (not a whole
-#   region), found by a margin under this, is looked at again as RELOOK_MARGIN's hands are: the
-#   clearest hand over all looks is the answer.  A part is the first look's guess at a hand merged
-#   with a wall, face or arm; the later looks (other boxes, graph segments) often cut the same
-#   hand out whole.  On seed 2, 15 of the 80 misread frames had a part win at a margin of 0.2-1.1
-#   while a later look held the hand (IoU >= 0.8) at 1.3-2.2.  On 2000 frames each of seeds 2 /
-#   3 / 4 / unseen seed-1 frames: 0.9600 / 0.9585 / 0.9625 / 0.9620 (mean 0.9608) without; at
-#   0.6, mean 0.9630 with 1.1-1.5 % of frames looked at again; at 1.0, 0.9665 / 0.9610 / 0.9655 /
-#   0.9680 (mean 0.9653) with 3.2-4.3 %; at 1.2, mean 0.9655 with 5-6 %; at 1.5, 0.9659 with 10.6 %
-#   on seed 2.  At 1.0 it costs +7 to +10 % of a frame's time (those frames have large merged
-#   regions, whose later looks cost the most): 3.63 against 3.40 ms in the bench, 3.51 against
-#   3.16 in the frontier.  It never makes a hand out of a frame's none (the first
-#   look's hand stays the answer when no later look finds a clearer one)
+PART_RELOOK_MARGIN = 1.0  # the same for a first-look hand that is a colour-split part (the first
+#   look's guess at a merged hand; later looks often cut it out whole).  It never turns a frame's
+#   none into a hand (docs/skin_constants.md)
 
 
 @njit(cache=True, nogil=True)
@@ -227,12 +153,9 @@ def _hand_margins(scores: np.ndarray, hand: np.ndarray, none: int) -> tuple[np.n
     return cls, margin
 
 
-FRAME_BLAS_THREADS = 1  # numpy's BLAS threads in a process that classifies frames (the gesture node,
-#   rps-eval-gestures): a frame's products are a few rows by 2500 units, too small to share out.
-#   On 2 cores, the whole pipeline on the 2000 frames of seed 2, one and two threads in turns of 50
-#   frames, two runs: 4.55 / 4.55 ms a frame with one, 4.78 / 4.73 with OpenBLAS's default of two
-#   (in a slow hour), and the robot loop's other nodes keep the second core.  Training
-#   keeps every thread (its Gram matrices gain)
+FRAME_BLAS_THREADS = 1  # numpy's BLAS threads in a process that classifies frames: a frame's products
+#   are a few rows by 2500 units, too small to share out, and the loop's other nodes keep the
+#   second core (docs/skin_constants.md).  Training keeps every thread: its Gram matrices gain
 
 
 def limit_blas_threads(threads: int = FRAME_BLAS_THREADS) -> threadpool_limits:

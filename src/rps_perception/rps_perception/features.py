@@ -54,9 +54,7 @@ PATCH_SIZE = 32  # grey-level patch over [-4 R, 4 R]^2, same orientation as the 
 # merged the hand with a skin-coloured background
 INNER_HALF_WIDTH = CROP_RADII / 2  # in R: the inner patch covers [-2 R, 2 R]^2 (palm and finger
 #   roots) in the same 32 px, so at 8 px per R: the middle of one 64 px warp whose area-averaged
-#   half is the outer patch (turned_patches).  As a third committee member, its HOG took frame accuracy on
-#   rendered seed 2 from 0.866 to 0.8845 (two seeds each; 1.5 R: 0.883, 2.5 R: 0.878, 3.0 R:
-#   0.872; 48 px or full-resolution patches at 2-2.5 R: 0.882-0.885, at more cost)
+#   half is the outer patch (turned_patches); the width that reads best (docs/skin_constants.md)
 _HOG = cv2.HOGDescriptor((PATCH_SIZE, PATCH_SIZE), (16, 16), (8, 8), (8, 8), 9)
 _HOG_STRIDE = (PATCH_SIZE, PATCH_SIZE)  # both patches side by side in one call: two windows
 

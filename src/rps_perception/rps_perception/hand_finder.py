@@ -36,33 +36,23 @@ CROP_RADII = 4.0  # features look at the region within 4 palm radii of the palm 
 MAX_CROP = 96  # px: longest side of a region's crop after shrinking (speed; features use R units)
 SPLIT_MIN_AREA = 600  # px (at the half resolution the classifier works at, 2400 camera px):
 #   regions this large are also split by colour (a hand before a wall)
-MAX_SPLIT_PARTS = 5  # colour-split parts kept as candidates (the largest ones); 3 -> 5 finds
-#   the hand as a region of its own in 89 % of rendered frames instead of 85 %
+MAX_SPLIT_PARTS = 5  # colour-split parts kept as candidates (the largest ones; docs/skin_constants.md)
 SPLIT_CLUSTERS = 3  # a hand, the surface behind it and a third object often merge into one region
 SPLIT_LUMA_WEIGHT = 0.4  # shading changes luminance across a hand; colour tells hand from wall better
 SPLIT_MEDIAN_PX = 3  # the region's colours are median-filtered over this square before they are
-#   clustered (0 or 1: not).  Camera noise scatters single pixels into the wall's cluster and
-#   the opening then cuts the hand apart; a 3 px median keeps edges.  Hands found as a part
-#   or region of their own (IoU > 0.5): 0.8947 -> 0.9107 of 750 hand frames of seed 2, 0.9147 ->
-#   0.9227 of 750 of seed 1 (unseen); a 5 px median, a 3x3 box, a Gaussian or a bilateral
-#   filter gave 0.893-0.905, and the median applied before the skin filter too 0.904
-SPLIT_SAMPLE = 200  # pixels k-means is fitted on (every n-th of the region); the rest are assigned to
-#   the nearest centre.  Three colour centres are well fixed by a few hundred pixels, and this
-#   makes the split 4x cheaper on a region of several thousand pixels.  Mean frame accuracy
-#   over four sets: 0.9547 at 400, 0.9559 at 200, 0.9544 at 150, 0.9533 at
-#   100 (the model trained at 400), and k-means takes half the time
+#   clustered (0 or 1: not): camera noise scatters single pixels into the wall's cluster and the
+#   opening then cuts the hand apart; a median keeps edges (docs/skin_constants.md)
+SPLIT_SAMPLE = 200  # pixels k-means is fitted on (every n-th of the region), the rest assigned to the
+#   nearest centre: three colour centres are fixed by a few hundred pixels (docs/skin_constants.md)
 SPLIT_MIN_DISTANCE = 12.0  # YCrCb units between the farthest colour centres for a split to count
 SPLIT_MAX_SHARE = 0.9  # a part with this share of its region or more is the region again: skipped
 SEGMENT_EIGHT = False  # graph segmentation joins each pixel to its 4 neighbours (True: 8): half the
-#   edges, and as accurate (below)
+#   edges, and as accurate (docs/skin_constants.md)
 SEGMENT_K = 1000.0  # graph segmentation (segment_regions): Felzenszwalb & Huttenlocher's k, in colour
-#   units times pixels (larger: larger segments).  On the 2000 frames of seed 2 (every 2nd), as a
-#   fourth look at frames in which no other look found a hand: 300 / 600 / 1000 / 2000 gave
-#   0.957 / 0.959 / 0.959 / 0.956 against 0.951 without
+#   units times pixels (larger: larger segments; docs/skin_constants.md)
 SEGMENT_MIN_PX = 20  # segments smaller than this (half-resolution px) are merged into a neighbour
-SEGMENT_BLUR_SIGMA = 0.0  # px: the frame is blurred this much before its edges are weighed (0: not).
-#   The authors blur by 0.8 against noise; the half-resolution frame is averaged already, and
-#   0.8 gave 0.959 against 0.962 unblurred (K 600, 8 neighbours)
+SEGMENT_BLUR_SIGMA = 0.0  # px the frame is blurred before its edges are weighed (0: not): the authors'
+#   0.8 is against noise, which the half-resolution frame has averaged out already (docs/skin_constants.md)
 
 
 @dataclass
@@ -195,13 +185,8 @@ PALM_TIE = 0.8  # inscribed circles at least this share of the largest count as 
 #   of those, the one farthest from where the region leaves the image is the palm: a forearm
 #   is often as wide as the palm, but it is the hand that is at the free end
 PALM_OTHER_MIN_SEPARATION = 0.5  # in R (the larger of the two): a palm moved off the widest point
-#   by more than this keeps the widest point as its other palm (Candidate.other_palm).  The rule
-#   above is wrong for some hands: of the 957 hands of 20000 rendered training frames whose palm
-#   it put more than 0.8 palm widths from the drawn one, the widest point was the nearest of
-#   six palm guesses for 576 (both ends of the region at 0.6 and 0.8 of the widest circle were
-#   the nearest for the rest).  Read about both, one look per frame, 2000 frames each of seeds
-#   2, 3, 4: 0.9073 / 0.9080 -> 0.9148 / 0.9110 (two seeds of the random layers; all six
-#   guesses: 0.9153, at 3.4 times the rows)
+#   by more than this keeps the widest point as its other palm (Candidate.other_palm), since the
+#   free-end rule above is wrong for some hands (docs/skin_constants.md)
 
 
 def _candidate(region: np.ndarray, origin: tuple[int, int], s: float, area: int,

@@ -20,17 +20,14 @@ class SkinFilterParams:
 
     cr_min: int = 133  # Chai & Ngan (1999) give Cr 133-173, Cb 77-127, a box that is widely used
     cr_max: int = 180  #   and holds across skin tones; Cr is widened to 180 for reddened and
-    cb_min: int = 70  #   warm-lit skin, Cb to 70 for dark skin under warm light (measured on
-    cb_max: int = 130  #   rendered scenes: more hand pixels found, no more background taken).
+    cb_min: int = 70  #   warm-lit skin, Cb to 70 for dark skin under warm light
+    cb_max: int = 130  #   (docs/skin_constants.md)
     y_min: int = 20  # luminance floor: below it chroma is camera noise (very dark skin in dim light
     #   sits at Y 20-30, so the floor is low)
     open_px: int = 0  # opening (px; 0 = none) removes speckles (camera noise, textured backgrounds),
-    close_px: int = 0  #   closing fills nail highlights and creases.  The classifier filters the
-    #   half-resolution frame, whose area-averaging (2x2 camera px per pixel) already does both:
-    #   there a 3 px opening and closing (6 camera px) changed frame accuracy by less than the
-    #   random layer's noise (0.8865 / 0.8865 against 0.8855 / 0.8905 without, two seeds, 10000
-    #   training frames) and cost a tenth of a frame's time.  On a full-resolution frame, 3 and 3
-    #   are the sizes to use; 5 merges fingers held a few px apart
+    close_px: int = 0  #   closing fills nail highlights and creases.  The classifier's half-resolution
+    #   frame is area-averaged, which does both already (docs/skin_constants.md); on a full-resolution
+    #   frame use 3 and 3 (5 merges fingers held a few px apart)
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming a bound that is out of range."""
@@ -45,8 +42,7 @@ class SkinFilterParams:
 
 DEFAULT_SKIN_FILTER = SkinFilterParams()
 # The classifier's second and third looks at a frame in which the default box finds no hand
-# (classifier.RETRY_SKIN_FILTERS).  Each was the best box to add, in that order, over 15 boxes
-# tried on 6000 rendered frames (seeds 2 and 3, and unseen seed-1 frames):
+# (classifier.RETRY_SKIN_FILTERS): each was the best box to add, in that order (docs/skin_constants.md).
 WIDE_SKIN_FILTER = SkinFilterParams(cr_min=126, cr_max=190, cb_max=135)  # very light skin under a
 #   cool white balance or overexposed keeps only a little chroma (Cr 126-133), and skin under
 #   warm light goes over Cr 180: the default box takes a hand like that only in pieces

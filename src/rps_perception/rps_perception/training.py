@@ -35,32 +35,11 @@ from rps_perception.features import HOG_MIRROR, N_FEATURES, N_OUTER_FEATURES, N_
 
 ROUNDS = 3
 # The shipped classifier: an ELM on the 67 shape measures, one on the 324 HOG values of the whole
-# crop and one on the 324 of the inner patch, their scores averaged (rps_perception.committee).
-# Trained on 40000 rendered frames (seed 1, masks), frame accuracy on seed 2 (two seeds of the
-# random layers each):
-#   one ELM on all shape and outer HOG features (4000 units, 150 axes)   0.847
-#   shape 3000 / HOG 3000 units, HOG on 100 axes (SHAPE_HOG, below)       0.8685, 0.863
-#   shape 3000 / HOG 4000, 120 axes                                       0.864, 0.8685
-#   shape / HOG / inner HOG, 2000 units each, HOGs on 100 axes            0.8755, 0.8735
-#   the same, 2500 units each                                             0.8835, 0.882
-#   the same, 3000 units each                                             0.8845, 0.8845
-#   3000 each and a fourth member on the HOG at 3 R                       0.883, 0.8815
-# and, with a hand-over-none margin of -0.1 (classifier.MIN_MARGIN before the class weights went
-# to 0.7) and both patches from one warp
-# (features.turned_patches):
-#   2500 units each, HOGs on 100 axes                                     0.8885, 0.889
-#   2500 units each, HOGs on 64 axes (these; then class weights 0.7, below)  0.89, 0.89
-# Units cost training time as their square (the Gram matrix): 3 x 2500 costs what 2 x 3000 did
-# (training on 5000 unmasked images had to stay under 30 s on 2 cores), 3 x 3000 44 % more.
-# 64 instead of 100 axes cut the weights read per frame by a quarter (before the margin and the
-# one warp, 64 / 80 / 100 axes gave 0.8855-0.8885 / 0.886-0.8875 / 0.8885-0.887).
-# The HOG members' hidden layers are made invariant to a left-right mirror of the patch
-# (features.HOG_MIRROR; the shape measures are nearly invariant already).  Frame accuracy, one look,
-# every candidate scored, mean of four sets of 2000 (seeds 2, 3, 4, unseen seed-1 frames), three
-# seeds of the random layers: 0.9076 / 0.9075 / 0.9068 without, 0.9133 / 0.9119 / 0.911 with.
-# Only the test frames' mirror averaged in: 0.9103; each HOG flipped to put more of its gradient
-# on the left (a canonical side, no extra cost): 0.9119 / 0.9077 / 0.91.  Half the HOG units with
-# the mirror (the same cost per frame as before): 0.9084.
+# crop and one on the 324 of the inner patch, scored by one joint output layer (committee.py).
+# Three members read more than two or one; units cost training time as their square, and 2500
+# each keeps training on 5000 unmasked images under 30 s on 2 cores.  The HOG members' hidden
+# layers are blind to a left-right mirror of the patch (a left and a right hand are the same
+# move).  The comparisons: docs/skin_constants.md
 COMMITTEE = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=2500),  # 67 inputs: no projection needed
     MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=2500, n_components=64,
@@ -74,19 +53,14 @@ SHAPE_HOG = (
     MemberSpec("shape", 0, N_SHAPE_FEATURES, n_hidden=3000),
     MemberSpec("hog", N_SHAPE_FEATURES, N_OUTER_FEATURES, n_hidden=3000, n_components=100),
 )  # two members, no inner HOG: the smaller committee, for comparison
-SINGLE = (MemberSpec("all", 0, N_FEATURES, n_hidden=4000, n_components=150),)  # one ELM on every feature:
-#   on the shape and outer HOG features, 150 of 391 principal axes kept 93 % of the variance;
-#   100 / 120 / 150 / 200 / all 391 gave 0.841 / 0.836 / 0.847 / 0.848 / 0.846
+SINGLE = (MemberSpec("all", 0, N_FEATURES, n_hidden=4000, n_components=150),)  # one ELM on every
+#   feature, for comparison: 150 of 391 principal axes keep 93 % of the variance
 GROUPS = {"shape+hog+inner": COMMITTEE, "shape+hog": SHAPE_HOG, "all": SINGLE}
 DEFAULT_GROUPS = "shape+hog+inner"
-ALPHA = 1e-2  # ridge penalty relative to the mean of diag(H^T H); 1e-3 was no better
-CLASS_BALANCE = 0.7  # examples are weighted by (1 / class frequency) ** this.  "none" regions
-#   (faces, walls, arms, every region of a none image) outnumber each hand class about 4 to 1;
-#   unweighted, the least-squares fit leans to "none" and calls found hands none.  With one ELM,
-#   0 / 0.5 / 0.7 / 1 gave frame accuracy 0.81 / 0.87 / 0.87 / 0.86 (4000 units).  With the
-#   three-member committee, on 2000 seed-1 frames it never saw (two seeds; none recall after
-#   the slash): 0.5 -> 0.8905 / 0.99, 0.7 -> 0.8995 / 0.979, 1.0 -> 0.895 / 0.936; seeds 2 and 3
-#   agreed (0.8821 -> 0.8908).  Heavier weights trade none recall for hands: 0.7 keeps it near 0.98
+ALPHA = 1e-2  # ridge penalty relative to the mean of diag(H^T H) (docs/skin_constants.md)
+CLASS_BALANCE = 0.7  # examples are weighted by (1 / class frequency) ** this: none regions outnumber
+#   each hand class about 4 to 1, and unweighted, found hands are called none; 0.7 keeps none
+#   recall near 0.98 (docs/skin_constants.md)
 
 
 @dataclass
@@ -105,23 +79,13 @@ class Sample:
 
 
 JOINT_OUTPUT = True  # the committee's scores from one output layer fitted over all the members'
-#   hidden units (committee.py), not the mean of the members' own.  On 2000 rendered frames of
-#   each of seeds 2, 3, 4 and unseen seed-1 frames, one look per frame, every candidate scored:
-#   0.896 / 0.898 / 0.898 / 0.901 with the mean, 0.908 / 0.911 / 0.915 / 0.907 with the joint layer.  The
-#   ridge penalty is the same ALPHA (3e-3 and 3e-2 were no better on seed 2: 0.9065, 0.9045
-#   against 0.908).  Fitting it costs a Gram matrix of 7500 units instead of three of 2500
-RECHOICE_UNITS = 0.5  # share of each member's hidden units in the multiple-instance rounds before the
-#   last (images without masks), which only choose each image's hand region for the next round.
-#   Trained on 5000 rendered images without masks, frame accuracy on four sets of 2000 (one look,
-#   every candidate scored) and the fit's time on one core: all units 0.8700 in 16.4 s, half
-#   0.8734 in 10.8 s, 0.3 0.8744 in 9.6 s.  The training target is 30 s on 5000 images
+#   hidden units (committee.py), not the mean of the members' own: about a point better (docs/skin_constants.md).
+#   Fitting it costs a Gram matrix of 7500 units instead of three of 2500
+RECHOICE_UNITS = 0.5  # share of each member's hidden units in the multiple-instance rounds before
+#   the last (images without masks), which only choose each image's hand region: a third less
+#   time at the same accuracy (docs/skin_constants.md)
 NONE_SHARE = 0.5  # share of the "none" examples each fit sees, drawn at random (seeded), their
-#   weights divided by it.  None examples (faces, walls, arms, every region of a none image)
-#   outnumber the hand ones about 4 to 1, and the fit's time is that of its rows.  Trained on the
-#   40000 masked seed-1 frames, mean frame accuracy on four sets of 2000 (seeds 2, 3, 4, unseen
-#   seed-1 frames), one look: all 0.9106, half 0.9107 / 0.9101 (two draws), 0.35 0.9084; with the
-#   retries, all 0.9454, half 0.9461.  On 5000 images without masks the fit took 9.2-9.4 s on one
-#   core instead of 11.5-13.6 (the 30 s training target)
+#   weights divided by it: the fit's time is that of its rows, and half loses nothing (docs/skin_constants.md)
 MIN_NONE_ROWS = 5000  # but a fit keeps this many none examples while it has them: a small set
 #   (photos of one's own hands) keeps all of its few
 MASK_HAND_IOU = 0.5  # with a mask: the candidate overlapping the hand most, if by this much, is the hand
