@@ -53,10 +53,10 @@ PY
 }
 tutor_args=() faults=() from_bag="" learner_params="" seed_given=""
 live="" camera="" port=8080 gesture_model="" resume="" mute=false open_browser=1
-compression=zstd record_camera=""
+compression=zstd record_camera="" join=""
 while [ $# -gt 0 ]; do
     case "$1" in  # an option that takes a value must have one
-        --live|--mute|--no-browser|-h|--help) ;;
+        --live|--mute|--no-browser|--join|-h|--help) ;;
         --*) [ $# -ge 2 ] && [[ "$2" != --* ]] || { echo "session.sh: $1 needs a value (see --help)" >&2; exit 2; } ;;
     esac
     case "$1" in
@@ -81,6 +81,7 @@ while [ $# -gt 0 ]; do
         --no-browser) open_browser=""; shift ;;
         --compression) compression="$2"; shift 2 ;;
         --record-camera) record_camera="$2"; shift 2 ;;
+        --join) join=1; shift ;;
         -h|--help) sed -n '2,37p' "$0"; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
@@ -147,9 +148,15 @@ if [ -z "${ROS_DOMAIN_ID:-}" ]; then  # a domain no other session on this machin
         if flock -n "$lockfd"; then export ROS_DOMAIN_ID=$id; break; fi
         exec {lockfd}>&-
     done
+elif [ -z "$join" ]; then  # the user's domain: refuse it if another graph is there
+    "$root/.venv/bin/python" -m rps_session.domain_check || exit 2
 fi
 stamp="$(date -u +%Y%m%d-%H%M%S)"
 out="${out:-$here/bags/$stamp}"
+disk_kind=sim
+{ [ "$record_camera" = none ] || [ -n "$from_bag" ]; } && disk_kind=none
+[ -n "$live" ] && [ "$record_camera" != none ] && disk_kind=live
+"$root/.venv/bin/python" -m rps_session.disk_space "$out" "$minutes" "$disk_kind" || exit 2
 mkdir -p "$out/logs"
 speedup=$(float "$speedup")
 
@@ -192,7 +199,7 @@ monitor=""
 finish() {  # on every way out: the nodes, the monitor and the ready marker go
     stop_all
     if [ -n "$monitor" ]; then stop_pids "$monitor"; fi
-    rm -f "$out/ready"
+    rm -f "$out/ready" "$out/up" "$out/ended"
 }
 trap finish EXIT
 trap 'exit 130' INT; trap 'exit 143' TERM; trap 'exit 129' HUP  # 128 + the signal
@@ -297,7 +304,10 @@ else
     echo "session: ${minutes} min at ${speedup}x, seed ${seed}, ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, nodes: ${nodes}; logs in $out/logs"
 fi
 names=$(IFS=,; echo "${wait_for[*]}")
-(run rps_session monitor "${sim[@]}" -p duration:="$duration" -p "wait_for:=[$names]" -p ready_file:="$out/ready") &
+barrier=false  # a simulated session's clock starts held, and runs once every node has seen it
+[ -z "$live" ] && [ -z "$from_bag" ] && barrier=true
+(run rps_session monitor "${sim[@]}" -p duration:="$duration" -p "wait_for:=[$names]" -p up_file:="$out/up" \
+    -p ready_file:="$out/ready" -p clock_barrier:=$barrier -p end_file:="$out/ended") &
 monitor=$!
 died_early() {  # a node that exits before the end (a refused parameter, a crash): say which, and why
     for i in "${!pids[@]}"; do
@@ -312,17 +322,17 @@ died_early() {  # a node that exits before the end (a refused parameter, a crash
     return 1
 }
 for _ in $(seq 1 3000); do  # up to 300 s: nodes compiling their kernels on a cold cache take a while
-    [ -e "$out/ready" ] && break
+    [ -e "$out/up" ] && break
     kill -0 "$monitor" 2>/dev/null || break
     died_early && exit 1
     sleep 0.1
 done
-[ -e "$out/ready" ] || { echo "session.sh: the nodes did not come up (see $out/logs)" >&2; exit 1; }
-started=$(date +%s.%N)
+[ -e "$out/up" ] || { echo "session.sh: the nodes did not come up (see $out/logs)" >&2; exit 1; }
 interrupted=""
-# from here Ctrl-C (or SIGTERM) ends the session as its end does: nodes stopped, bag closed, the
-# summary and report written, for the minutes it ran
-trap 'interrupted=1; kill -TERM "$monitor" 2>/dev/null || true' INT TERM HUP
+# from here Ctrl-C (or SIGTERM, SIGHUP) ends the session as its end does: nodes stopped, bag
+# closed, the summary and report written, for the minutes it ran; then exit 128 + the signal
+interrupt() { interrupted=$1; kill -TERM "$monitor" 2>/dev/null || true; }
+trap 'interrupt 130' INT; trap 'interrupt 143' TERM; trap 'interrupt 129' HUP
 if [ -n "$from_bag" ]; then  # the recording drives the clock and the game; it ends the session
     replay_topics=(/clock /rps/robot_move /rps/tutor_move /rps/reward)
     # every replayed topic is read by the learner, the recorder and the monitor: the replay starts
@@ -347,22 +357,26 @@ elif [ -n "$live" ]; then  # the wall clock runs: the game starts as soon as eve
         "$root/.venv/bin/python" -m webbrowser -t "$url" >/dev/null 2>&1 || echo "open $url in a browser" >&2
     fi
 else
-    start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup"
+    start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup" -p hold:=true
 fi
 while kill -0 "$monitor" 2>/dev/null; do  # until the session is over; stop if a node dies
     [ -n "$interrupted" ] && break  # Ctrl-C: the nodes stop of it too, which is not dying early
     died_early && exit 1
     sleep 0.5 || true  # a sleep cut short by Ctrl-C fails, which set -e must not take as the end
 done
-wait "$monitor" || true
+monitor_rc=0
+wait "$monitor" || monitor_rc=$?
 stop_all
-rm -f "$out/ready"
-if [ -n "$interrupted" ]; then  # the session's length is what ran (ROS time: wall clock x speed-up)
-    [ -n "$live" ] && speedup=1.0
-    minutes=$(python3 -c 'import sys, time; print(round((time.time() - float(sys.argv[1])) * float(sys.argv[2]) / 60, 3))' \
-        "$started" "$speedup")
-    echo "session.sh: stopped after ${minutes} min" >&2
+rm -f "$out/ready" "$out/up"
+if [ -n "$interrupted" ]; then  # the session's length is what ran: the monitor's session time at its end
+    ended=$(cat "$out/ended" 2>/dev/null || echo 0); rm -f "$out/ended"
+    echo "session.sh: interrupted at t = $ended s" >&2
+    minutes=$(python3 -c 'import sys; print(max(round(float(sys.argv[1]) / 60, 3), 0.001))' "$ended")
+elif [ "$monitor_rc" != 0 ]; then
+    echo "session.sh: the monitor stopped early (exit $monitor_rc); the end of its output is above" >&2
+    exit 1
 fi
 "$root/.venv/bin/rps-report" "$out/bag" --out "$out/report" --minutes "$minutes" --quiet >/dev/null
 "$root/.venv/bin/rps-session-summary" "$out/bag" --minutes "$minutes" --out "$out/summary.json" --headline
 echo "bag: $out/bag   summary: $out/summary.json   figures: $out/report/report.html"
+[ -z "$interrupted" ] || exit "$interrupted"

@@ -146,3 +146,37 @@ def test_a_node_whose_middleware_teardown_hangs_ends_itself_and_says_so():
     assert "returned" not in proc.stdout  # it did not wait out the hang
     assert node_main.TEARDOWN_GRACE_S <= took < node_main.TEARDOWN_GRACE_S + 20  # well before 60 s
     assert node_main.TEARDOWN_GRACE_S < 10  # session.sh SIGKILLs 10 s after SIGTERM
+
+
+def test_the_held_clock_runs_only_once_every_node_has_seen_it(tmp_path):
+    """The start barrier: sim_clock holds its first tick; the monitor opens the barrier once each
+    node it waits for has announced that its clock reads that tick."""
+    from rps_common.start_barrier import announce_clock_seen
+
+    sim = [Parameter("use_sim_time", value=True)]
+    up, ready = tmp_path / "up", tmp_path / "ready"
+    with ros_context() as (ctx, ex):
+        clock = SimClockNode(context=ctx, parameter_overrides=[Parameter("hold", value=True),
+                                                              Parameter("speedup", value=20.0)])  # fmt: skip
+        early = Node("early", context=ctx, parameter_overrides=sim)
+        announce_clock_seen(early)
+        monitor = MonitorNode(context=ctx, parameter_overrides=[
+            *sim, Parameter("wait_for", value=["early", "late"]), Parameter("clock_barrier", value=True),
+            Parameter("up_file", value=str(up)), Parameter("ready_file", value=str(ready))])  # fmt: skip
+        for n in (clock, early, monitor):
+            ex.add_node(n)
+        spin_until(ex, lambda: False, timeout=2.0)
+        assert not up.exists() and not monitor.ready  # "late" is not up yet
+        assert early.get_clock().now().nanoseconds == 50_000_000  # held at the first tick, 0.05 s
+        late = Node("late", context=ctx, parameter_overrides=sim)
+        ex.add_node(late)
+        assert spin_until(ex, lambda: up.exists(), timeout=10)
+        spin_until(ex, lambda: False, timeout=1.0)
+        assert not monitor.ready and early.get_clock().now().nanoseconds == 50_000_000  # late is silent
+        assert monitor.clock_seen.missing == ["late"]
+        announce_clock_seen(late)
+        assert spin_until(ex, lambda: monitor.ready and ready.exists(), timeout=10)
+        assert spin_until(ex, lambda: early.get_clock().now().nanoseconds > 500_000_000, timeout=10)
+        assert monitor.t_ready == pytest.approx(0.05)
+        for n in (clock, early, late, monitor):
+            n.destroy_node()

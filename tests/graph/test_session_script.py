@@ -65,6 +65,7 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     # no node is left behind
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
     assert left.stdout.strip() == ""
+    _assert_nothing_stamped_before_the_first_tick(out / "bag")
 
     # the recording re-taught to a fresh learner with other values (session.sh --from-bag)
     params = tmp_path / "other_learner.yaml"
@@ -83,6 +84,20 @@ def test_session_script_runs_a_short_session_and_records_it(tmp_path):
     resummary = json.loads((again / "summary.json").read_text())
     assert resummary["trials"] == summary["trials"] and resummary["answered"] >= 1, (resummary, summary)
     assert recorded_again.get(topics.LEARNER_PATHWAYS, 0) > 0  # the new learner's own state
+
+
+def _assert_nothing_stamped_before_the_first_tick(bag: Path) -> None:
+    """The start barrier: the clock ran only once every node, the recorder included, had seen it."""
+    from rps_session.bag_reader import read_bag
+
+    wanted = [topics.CLOCK, topics.ROBOT_MOVE, topics.SPEECH, topics.JOINT_STATES, topics.LEARNER_PATHWAYS,
+              topics.SKIN_LEFT_FOREARM, topics.DIAGNOSTICS]  # fmt: skip
+    contents = read_bag(bag, wanted)
+    first_tick = min(t for t, _ in contents.messages[topics.CLOCK])
+    stamps = [t for topic in wanted for t, _ in contents.messages[topic]]
+    assert first_tick > 0 and min(stamps) >= first_tick, (first_tick, min(stamps))
+    held = [t for topic in wanted if topic != topics.CLOCK for t, _ in contents.messages[topic] if t == first_tick]
+    assert len(held) < 10, held  # not a pile of messages at one instant
 
 
 def test_colcon_workspace_puts_every_executable_where_ros2_run_finds_it():
@@ -129,6 +144,7 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
             assert "drop_rate': 0.1" in (out / "logs" / "fault_relay_1.log").read_text()
         for log in (out / "logs").glob("*.log"):  # every node stopped cleanly on SIGTERM
             assert "Traceback" not in log.read_text(), f"{log.name}:\n{log.read_text()[-1500:]}"
+        _assert_nothing_stamped_before_the_first_tick(out / "bag")  # under the other session's load
 
 
 @pytest.mark.parametrize("args,says", [
@@ -138,6 +154,7 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
     (["--seed", "-1"], "--seed -1: must be in"), (["--seed", "1.5"], "--seed '1.5': not an integer"),
     (["--p-missing", "2"], "--p-missing 2: must be in"), (["--delay-max", "x"], "--delay-max 'x': not a number"),
     (["--fault", "/rps/reward=abc"], "DROP 'abc': not a number"), (["--minutes"], "--minutes needs a value"),
+    (["--minutes", "99999"], "-minute session needs about 1499985 MB"),  # more than this disk has
 ])  # fmt: skip
 def test_a_bad_option_is_refused_in_one_line_before_anything_starts(tmp_path, args, says):
     proc = subprocess.run(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--out", str(tmp_path / "s"), *args],
@@ -145,6 +162,30 @@ def test_a_bad_option_is_refused_in_one_line_before_anything_starts(tmp_path, ar
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1 and says in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr and not (tmp_path / "s").exists()
+
+
+def test_a_domain_that_already_holds_a_graph_is_refused_unless_joined(tmp_path, monkeypatch):
+    """An exported ROS_DOMAIN_ID with nodes on it: another session's, or anything else's."""
+    from rosutil import ros_context
+
+    domain = str(150 + os.getpid() % 50)
+    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    with ros_context() as (ctx, ex):
+        from rclpy.node import Node
+
+        other = Node("someone_elses_node", context=ctx)
+        ex.add_node(other)
+        proc = subprocess.Popen(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--out", str(tmp_path / "s")],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+        while proc.poll() is None:  # the node answers discovery while the script looks
+            ex.spin_once(timeout_sec=0.05)
+        other.destroy_node()
+    err = proc.stderr.read()
+    lines = err.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, err
+    assert f"ROS_DOMAIN_ID={domain} already has nodes: /someone_elses_node" in lines[0] and "--join" in lines[0]
+    assert not (tmp_path / "s").exists()
 
 
 def test_a_session_folder_is_never_reused_and_its_logs_stay_as_they_were(tmp_path):
@@ -192,8 +233,11 @@ def test_a_signal_to_the_script_alone_stops_every_process_of_the_session(tmp_pat
     finally:
         if proc.poll() is None:
             proc.kill()
-    if ready:
-        assert proc.returncode == 0 and (out / "summary.json").is_file(), output[-2000:]
+    if ready:  # ended as its end does, for the minutes that ran, then 128 + the signal
+        assert proc.returncode == 128 + sig and (out / "summary.json").is_file(), output[-2000:]
+        ended = float(output.split("interrupted at t = ")[1].split(" s")[0])
+        summary = json.loads((out / "summary.json").read_text())
+        assert 0 < ended < 5 * 60 and summary["minutes"] == pytest.approx(ended / 60, abs=0.001), (ended, summary)
     else:
         assert proc.returncode == 128 + sig and not (out / "ready").exists(), (proc.returncode, output[-2000:])
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)

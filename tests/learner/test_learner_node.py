@@ -154,3 +154,29 @@ def test_damaged_or_missing_checkpoint_is_refused(tmp_path):
                 make(ctx, checkpoint_path=str(path), resume=True)
         with pytest.raises(ParameterValueError, match="needs 'checkpoint_path'"):
             make(ctx, resume=True)
+
+
+def test_a_checkpoint_that_cannot_be_written_is_a_warning_and_keeps_the_previous_one(tmp_path, monkeypatch):
+    """A full disk mid-session: the learner goes on learning, the last good checkpoint stays whole."""
+    import errno
+    import tempfile
+
+    from rps_learner.network import RCHPNetwork
+
+    path = tmp_path / "state.npz"
+    with ros_context() as (ctx, _):
+        node = make(ctx, seed=8, checkpoint_path=str(path))
+        assert node.checkpoint() is True
+        good = path.read_bytes()
+        node.loop.run(25)  # the state moves on
+
+        def no_space(*_args, **_kwargs):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+        monkeypatch.setattr(tempfile, "mkstemp", no_space)
+        assert node.checkpoint() is False
+        assert node.counts["checkpoint_failed"] == 1 and node.counts["checkpoints"] == 1
+        assert path.read_bytes() == good and RCHPNetwork.load(path).step_count == 0
+        assert node.loop.step() is None  # and it keeps stepping
+        node.destroy_node()  # the final checkpoint fails too: logged, no exception
+        assert path.read_bytes() == good

@@ -203,3 +203,77 @@ def test_the_node_flushes_its_bag_every_second_of_wall_time(tmp_path):
         rec.destroy_node()
         helper.destroy_node()
     assert yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]["message_count"] == 3
+
+
+def test_on_sim_time_messages_before_the_first_clock_tick_are_stamped_at_it(tmp_path):
+    from rosutil import LockStepClock
+
+    bag = tmp_path / "bag"
+    with ros_context() as (ctx, ex):
+        rec = RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(bag)),
+                                                           Parameter("use_sim_time", value=True)])  # fmt: skip
+        helper = Node("helper", context=ctx)
+        pub = helper.create_publisher(String, topics.ANSWER, topics.qos_profile(topics.ANSWER))
+        ex.add_node(rec)
+        ex.add_node(helper)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        pub.publish(String(data="early"))
+        assert spin_until(ex, lambda: len(rec._early) == 1, timeout=5)
+        clock = LockStepClock(ctx, ex, start=3.5)
+        clock.publish()
+        assert spin_until(ex, lambda: rec.get_clock().now().nanoseconds > 0, timeout=5)
+        pub.publish(String(data="later"))
+        assert spin_until(ex, lambda: rec.bag.counts.get(topics.ANSWER, 0) == 2, timeout=5)
+        rec.destroy_node()
+        helper.destroy_node()
+        clock.node.destroy_node()
+    with Reader(bag) as reader:
+        stamps = [t for conn, t, _ in reader.messages() if conn.topic == topics.ANSWER]
+    assert stamps == [3_500_000_000, 3_500_000_000]
+
+
+def _record_until_the_disk_is_full(bag, env, preexec):
+    code = "import sys; from rps_session.record_node import main; sys.exit(main())"
+    proc = subprocess.Popen([sys.executable, "-c", code, "--ros-args", "-p", f"output:={bag}",
+                             "-p", "compression:=none"], env=env, preexec_fn=preexec,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)  # fmt: skip
+    helper = None
+    try:
+        with ros_context() as (ctx, ex):
+            helper = Node("camera_stand_in", context=ctx)
+            pub = helper.create_publisher(Image, topics.CAMERA_LEFT, topics.qos_profile(topics.CAMERA_LEFT))
+            ex.add_node(helper)
+            assert spin_until(ex, lambda: pub.get_subscription_count() > 0, timeout=30)
+            frame = fill_image(Image(), np.random.default_rng(0).integers(0, 255, (240, 320, 3), dtype=np.uint8))
+            deadline = time.monotonic() + 60
+            while proc.poll() is None and time.monotonic() < deadline:  # 230 kB a frame
+                pub.publish(frame)
+                ex.spin_once(timeout_sec=0.02)
+            helper.destroy_node()
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return proc.returncode, out
+
+
+def test_a_full_disk_stops_the_recorder_which_says_when_and_keeps_what_it_wrote(tmp_path, monkeypatch):
+    """Under a 3 MB file-size limit (a stand-in for a full disk that needs no mount): the write
+    fails, the node names the time and the bag, exits 1, and the bag holds the frames before."""
+    import resource
+
+    from rps_session.bag_reader import read_bag
+
+    def small_files():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # the write then fails with EFBIG
+        resource.setrlimit(resource.RLIMIT_FSIZE, (3_000_000, 3_000_000))
+
+    bag = tmp_path / "bag"
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(120 + os.getpid() % 50))  # the recorder's process and this one
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rc, out = _record_until_the_disk_is_full(bag, dict(os.environ), small_files)
+    assert rc == 1, out
+    assert "cannot write (File too large) at t = " in out and f"{bag} keeps the messages" in out, out
+    assert "MB free in" in out and "Traceback" not in out
+    kept = read_bag(bag, [topics.CAMERA_LEFT])
+    assert len(kept.messages[topics.CAMERA_LEFT]) >= 2, kept.problems

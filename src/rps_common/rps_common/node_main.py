@@ -18,6 +18,7 @@ from collections.abc import Callable
 from typing import Any
 
 from rps_common.ros_params import ParameterValueError
+from rps_common.start_barrier import announce_clock_seen
 
 CLEANUP_GRACE_S = 20.0  # s the node's own cleanup (bag closed, checkpoint written) may take; then
 #   exit anyway, with code 1
@@ -44,6 +45,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
     node = executor = None
     try:
         node = make_node()
+        announce_clock_seen(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok() and (until is None or not until(node)):
@@ -77,7 +79,7 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
                 done.set()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    return 0
+    return int(getattr(node, "exit_code", 0) or 0)  # a node that stopped itself says how
 
 
 def _shut_executor(executor: Any) -> None:

@@ -45,6 +45,10 @@ TUTOR_SIM_JUDGEMENT = "/tutor_sim/judgement"
 DIAGNOSTICS = "/diagnostics"
 CLOCK = "/clock"
 
+# the session's start barrier (rps_common.start_barrier), not part of the recorded contract:
+SESSION_CLOCK_SEEN = "/rps/session/clock_seen"  # std_msgs/String: a node's name, once its clock runs
+SESSION_START = "/rps/session/start"  # std_msgs/String: sent once every node has seen the clock
+
 
 @dataclass(frozen=True)
 class QosSpec:
@@ -65,6 +69,8 @@ REWARD_QOS = SKIN  # rewards come one per touched skin sample, at the same 50 Hz
 EVENTS = QosSpec(reliable=True, depth=20)  # game events: none may be lost
 STATE = QosSpec(reliable=True, depth=10)
 CLOCK_QOS = QosSpec(reliable=False, depth=1)  # as ROS publishes /clock
+BARRIER_QOS = QosSpec(reliable=True, depth=1, transient_local=True)  # latched: a late subscriber
+#   still hears each node's one message
 
 # topic -> (message type, QoS)
 CONTRACT: dict[str, tuple[str, QosSpec]] = {

@@ -137,28 +137,37 @@ class LearnerNode(Node):
         )
         return net
 
-    def checkpoint(self) -> None:
+    def checkpoint(self) -> bool:
         """Save the whole learner state atomically (temp file, fsync, rename), then acknowledge it
-        in the log and on /diagnostics with its step and state digest."""
+        in the log and on /diagnostics with its step and state digest.  A failed write (a full
+        disk, say) is a warning: the previous checkpoint stays whole and learning goes on."""
         if not self.checkpoint_path:
-            return
+            return False
         net = self.loop.net
-        net.save(self.checkpoint_path, extra={"feedback_episodes": self.feedback_episodes, "trial": self.loop.trial})
+        extra = {"feedback_episodes": self.feedback_episodes, "trial": self.loop.trial}
+        try:
+            net.save(self.checkpoint_path, extra=extra)
+        except OSError as exc:
+            self.counts["checkpoint_failed"] += 1
+            self.get_logger().warning(
+                f"checkpoint at t = {net.time:.1f} s not written ({exc.strerror or exc}): "
+                f"{self.checkpoint_path} keeps the previous one; learning goes on"
+            )
+            return False
         self.counts["checkpoints"] += 1
         self.last_checkpoint = (net.step_count, net.state_digest())
         self.get_logger().info(
             f"checkpoint after {self.feedback_episodes} feedback episodes: step {net.step_count}, "
             f"state {self.last_checkpoint[1]}"
         )
+        return True
 
     def destroy_node(self) -> None:
         """Checkpoint on shutdown, then go."""
-        try:
-            self.checkpoint()
-            if self.checkpoint_path:
-                self.get_logger().info(f"final checkpoint: {self.checkpoint_path} (t = {self.loop.time:.1f} s)")
-        except OSError as exc:
-            self.get_logger().error(f"could not write the final checkpoint {self.checkpoint_path}: {exc}")
+        if self.checkpoint():
+            self.get_logger().info(f"final checkpoint: {self.checkpoint_path} (t = {self.loop.time:.1f} s)")
+        elif self.checkpoint_path:
+            self.get_logger().error(f"the final checkpoint was not written: {self.checkpoint_path} is older")
         super().destroy_node()
 
     # ------------------------------------------------------------------ input

@@ -1,12 +1,16 @@
 """Reading a session bag as far as it is valid.
 
-A bag closed cleanly is read with rosbags.  A bag cut short (recorder killed with SIGKILL,
-disk full) has no metadata.yaml and an MCAP file without its summary: its records are then
-streamed with the ``mcap`` library up to the first damaged one, and the caller is told.
+A bag closed cleanly is read with rosbags.  A bag cut short (recorder killed with SIGKILL, disk
+full) has no metadata.yaml and an MCAP file without its summary; a damaged one (bytes lost,
+flipped or inserted) makes rosbags fail.  Either is then scanned record by record: each top-level
+record is framed by its opcode and length and parsed with the ``mcap`` library, and past a record
+that does not parse the scan resynchronises on the next chunk that does.  The caller is told what
+was skipped.
 """
 
 from __future__ import annotations
 
+import io
 import struct
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -70,12 +74,18 @@ def read_bag(bag: str | Path, topics: Iterable[str], progress: Callable[[int], N
         from rosbags.rosbag2 import Reader
 
         try:
+            undecodable = 0
             with Reader(bag) as reader:
                 conns = [c for c in reader.connections if c.topic in wanted]
                 for i, (conn, stamp, raw) in enumerate(reader.messages(connections=conns)):
-                    out[conn.topic].append((stamp * 1e-9, store.deserialize_cdr(raw, conn.msgtype)))
+                    msg = _decode(store, raw, conn.msgtype)
+                    if msg is None:
+                        undecodable += 1
+                    else:
+                        out[conn.topic].append((stamp * 1e-9, msg))
                     if progress and i % 1000 == 0:
                         progress(1000)
+                _check_counts(reader, {c.topic for c in conns}, {t: len(m) for t, m in out.items()}, undecodable)
             return BagContents(out)
         except Exception as exc:  # noqa: BLE001 - fall back to streaming the MCAP records
             problems = [f"rosbags could not read the bag ({type(exc).__name__}: {exc}); read the MCAP records instead"]
@@ -85,14 +95,45 @@ def read_bag(bag: str | Path, topics: Iterable[str], progress: Callable[[int], N
     return _stream_mcap(_mcap_file(bag), wanted, store, out, problems, progress)
 
 
+def _check_counts(reader, topics: set[str], read: dict[str, int], undecodable: int) -> None:
+    """Raise ValueError (the cue to scan the records instead) when rosbags gave fewer messages of
+    a topic than the bag's metadata counts, or some did not decode: rosbags follows the chunk
+    indexes, and a damaged index makes it skip chunks without a word."""
+    if undecodable:
+        raise ValueError(f"{undecodable} messages do not decode")
+    expected: dict[str, int] = {}
+    for conn in reader.connections:
+        if conn.topic in topics:
+            expected[conn.topic] = expected.get(conn.topic, 0) + conn.msgcount
+    short = {t: (read.get(t, 0), n) for t, n in expected.items() if read.get(t, 0) != n}
+    if short:
+        raise ValueError("messages read / counted in the metadata: "
+                         + ", ".join(f"{t} {got}/{n}" for t, (got, n) in sorted(short.items())))  # fmt: skip
+
+
+def _decode(store, raw: bytes, msgtype: str) -> object | None:
+    """The message in ``raw``, or None if its bytes do not decode as ``msgtype`` (damage)."""
+    try:
+        return store.deserialize_cdr(raw, msgtype)
+    except Exception:  # noqa: BLE001 - damaged bytes raise anything from struct to unicode errors
+        return None
+
+
 def _stream_mcap(path: Path, wanted: set[str], store, out: dict, problems: list[str], progress) -> BagContents:
     raw = _stream_raw(path, problems)
+    undecodable = 0
     for i, m in enumerate(raw):
         if m.topic in wanted:
-            out[m.topic].append((m.t, store.deserialize_cdr(m.data, m.msgtype)))
+            msg = _decode(store, m.data, m.msgtype)
+            if msg is None:
+                undecodable += 1
+            else:
+                out[m.topic].append((m.t, msg))
         if progress and i % 1000 == 999:
             progress(1000)
-    return BagContents(out, problems, complete=not any("damaged record" in p for p in problems))
+    if undecodable:
+        problems.append(f"{undecodable} damaged messages that do not decode are left out")
+    return BagContents(out, problems, complete=not problems)
 
 
 @dataclass
@@ -118,6 +159,10 @@ def read_raw(bag: str | Path) -> tuple[list[RawMessage], list[str]]:
             with Reader(bag) as reader:
                 for conn, stamp, raw in reader.messages():
                     out.append(RawMessage(stamp * 1e-9, conn.topic, conn.msgtype, bytes(raw)))
+                read = {}
+                for m in out:
+                    read[m.topic] = read.get(m.topic, 0) + 1
+                _check_counts(reader, {c.topic for c in reader.connections}, read, 0)
             return out, []
         except Exception as exc:  # noqa: BLE001 - fall back to streaming the records
             problems = [f"rosbags could not read the bag ({type(exc).__name__}: {exc}); read the MCAP records instead"]
@@ -129,30 +174,92 @@ def read_raw(bag: str | Path) -> tuple[list[RawMessage], list[str]]:
     return out, problems
 
 
-def _stream_raw(path: Path, problems: list[str]) -> list[RawMessage]:
-    """The messages of an MCAP file, record by record, up to the first damaged one."""
-    from mcap.exceptions import McapError
-    from mcap.records import Channel, Message, Schema
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+_OP_FOOTER, _OP_CHUNK = 0x02, 0x06
+_OPCODES = frozenset(range(0x01, 0x10))  # MCAP v0's record kinds, header (1) to data end (15)
+_FOOTER = bytes([_OP_FOOTER]) + struct.pack("<Q", 20) + bytes(20)  # ends a one-record stream
+
+
+def _parse_record(data: bytes, pos: int) -> tuple[list, int] | None:
+    """The records in the top-level MCAP record at ``pos`` (a chunk's inner ones), and the offset
+    after it; None if no whole, parseable record starts there."""
     from mcap.stream_reader import StreamReader
 
-    out: list[RawMessage] = []
-    channels: dict[int, tuple[str, str]] = {}
-    schemas: dict[int, str] = {}
+    if pos + 9 > len(data) or data[pos] not in _OPCODES:
+        return None
+    end = pos + 9 + struct.unpack_from("<Q", data, pos + 1)[0]
+    if end > len(data):
+        return None
+    try:  # the record alone, as a stream: magic, the record, a footer, magic
+        stream = io.BytesIO(MCAP_MAGIC + data[pos:end] + _FOOTER + MCAP_MAGIC)
+        records = list(StreamReader(stream, validate_crcs=True).records)
+    except Exception:  # noqa: BLE001 - damaged bytes raise anything from struct to zstd errors
+        return None
+    return records[:-1], end  # the footer is ours
+
+
+def _next_chunk(data: bytes, pos: int) -> tuple[list, int, int] | None:
+    """The first chunk at or after ``pos`` that parses: (its records, its offset, the offset after)."""
+    while (pos := data.find(bytes([_OP_CHUNK]), pos)) >= 0:
+        parsed = _parse_record(data, pos)
+        if parsed is not None:
+            return parsed[0], pos, parsed[1]
+        pos += 1
+    return None
+
+
+def _stream_raw(path: Path, problems: list[str]) -> list[RawMessage]:
+    """The messages of an MCAP file, record by record, reading around damaged records."""
+    from mcap.records import Channel, Footer, Message, Schema
+
     try:
-        with open(path, "rb") as fh:
-            for record in StreamReader(fh).records:
-                if isinstance(record, Schema):
-                    schemas[record.id] = record.name
-                elif isinstance(record, Channel):
-                    channels[record.id] = (record.topic, schemas.get(record.schema_id, ""))
-                elif isinstance(record, Message) and record.channel_id in channels:
-                    topic, msgtype = channels[record.channel_id]
-                    out.append(RawMessage(record.log_time * 1e-9, topic, msgtype, bytes(record.data)))
-    except (McapError, EOFError, ValueError, KeyError, AssertionError, struct.error) as exc:
-        problems.append(f"the MCAP file ends in a damaged record after {len(out)} messages ({type(exc).__name__}); "
-                        "the rest is lost")  # fmt: skip
+        data = path.read_bytes()
     except OSError as exc:
-        raise BagReadError(f"{path}: cannot read ({exc})") from None
+        raise BagReadError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if not data.startswith(MCAP_MAGIC):
+        raise BagReadError(f"{path}: not an MCAP file (it does not start with MCAP's magic bytes)")
+    channels: dict[int, tuple[str, int]] = {}
+    schemas: dict[int, str] = {}
+    stored: list[tuple[int, int, bytes]] = []  # (channel id, log time, data): channels may come later
+    skipped: list[tuple[int, int]] = []  # (offset, bytes) of damaged stretches
+    pos = len(MCAP_MAGIC)
+    while pos < len(data):
+        parsed = _parse_record(data, pos)
+        if parsed is not None:
+            records, after = parsed
+            start = pos
+        else:
+            found = _next_chunk(data, pos + 1)
+            if found is None:
+                skipped.append((pos, len(data) - pos))
+                break
+            records, start, after = found
+            skipped.append((pos, start - pos))
+        for record in records:
+            if isinstance(record, Schema):
+                schemas[record.id] = record.name
+            elif isinstance(record, Channel):
+                channels[record.id] = (record.topic, record.schema_id)
+            elif isinstance(record, Message):
+                stored.append((record.channel_id, record.log_time, bytes(record.data)))
+        if any(isinstance(r, Footer) for r in records) or data[start] == _OP_FOOTER:
+            break
+        pos = after
+    out = []
+    unknown = 0
+    for channel_id, log_time, payload in stored:
+        if channel_id in channels:
+            topic, schema_id = channels[channel_id]
+            out.append(RawMessage(log_time * 1e-9, topic, schemas.get(schema_id, ""), payload))
+        else:
+            unknown += 1
+    if skipped:
+        lost = sum(n for _, n in skipped)
+        where = ", ".join(f"{n} bytes at {off}" for off, n in skipped[:3]) + (" ..." if len(skipped) > 3 else "")
+        problems.append(f"damaged record: skipped {lost} bytes of {len(data)} ({where}); read "
+                        f"{len(out)} messages around them")  # fmt: skip
+    if unknown:
+        problems.append(f"{unknown} messages of channels whose definition was lost are left out")
     if not out and not channels:
         raise BagReadError(f"{path}: not an MCAP bag, or nothing in it can be read")
     return out

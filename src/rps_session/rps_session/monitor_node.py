@@ -19,10 +19,12 @@ from pathlib import Path
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
+from rps_common.files import atomic_write_bytes
 from rps_common.node_health import InputHealth
 from rps_common.node_main import spin_node
 from rps_common.protocol import PAIR_WINDOW
 from rps_common.ros_params import declare
+from rps_common.start_barrier import REPEAT_S, ClockSeenLog
 from std_msgs.msg import Float32, String
 
 from rps_common import topics
@@ -30,6 +32,7 @@ from rps_session.touches import Touch, TouchSegmenter
 from rps_session.trial_table import MOVE_LEAD_S, verdict
 
 READY_SETTLE_S = 1.0  # wall s between seeing every node and subscription and starting the clock
+BARRIER_REPORT_S = 10.0  # wall s between lines naming the nodes whose clock does not run yet
 READY_SUBSCRIPTION = {  # a node's name shows in the graph as soon as it is made, before its set-up
     "gesture": topics.CAMERA_LEFT,  # (the gesture classifier compiles its kernels, 50 s on a cold
     "learner": topics.REWARD,  #   numba cache on a slow machine); it is up once it subscribes to
@@ -45,7 +48,12 @@ class MonitorNode(Node):
         super().__init__("monitor", **kwargs)
         self.duration = declare(self, "duration", 1200.0, "s of ROS time from the start until the end", lo=1.0, hi=1e7)
         self.wait_for = declare(self, "wait_for", [""], "node names that must be up before the clock starts")
-        self.ready_file = declare(self, "ready_file", "", "file touched once every node is up")
+        self.up_file = declare(self, "up_file", "", "file touched once every node is up (the cue to start the clock)")
+        self.ready_file = declare(self, "ready_file", "", "file touched once the session starts")
+        self.clock_barrier = declare(self, "clock_barrier", False,
+                                     "start the session only once every node has seen the held clock "
+                                     "(rps_common.start_barrier)")  # fmt: skip
+        self.end_file = declare(self, "end_file", "", "file the session time at the end is written to (s)")
         qos = topics.qos_profile
         self.create_subscription(String, topics.ROBOT_MOVE, self.on_robot, qos(topics.ROBOT_MOVE))
         self.create_subscription(String, topics.TUTOR_MOVE, self.on_tutor, qos(topics.TUTOR_MOVE))
@@ -69,6 +77,14 @@ class MonitorNode(Node):
         self.ready = False
         self.t_ready = 0.0
         self._settled_at: float | None = None
+        self._graph_up = False  # every node and the recorder's subscriptions are seen
+        self._barrier_since = 0.0
+        self._barrier_report_at = BARRIER_REPORT_S
+        self._start_sent = 0.0  # wall time the start was last sent (0: not yet)
+        self.clock_seen = ClockSeenLog(self.wait_for)
+        latched = topics.qos_profile(topics.BARRIER_QOS)
+        self.create_subscription(String, topics.SESSION_CLOCK_SEEN, lambda m: self.clock_seen.heard(m.data), latched)
+        self.pub_start = self.create_publisher(String, topics.SESSION_START, latched)
         self.create_timer(0.2, self.check_ready, clock=rclpy.clock.Clock())  # wall clock: works before /clock runs
         self.create_timer(0.1, self.check_end)
 
@@ -79,31 +95,72 @@ class MonitorNode(Node):
 
     def check_ready(self) -> None:
         if self.ready:
+            if self._start_sent and self.get_clock().now().nanoseconds * 1e-9 <= self.t_ready:
+                self._repeat_start()  # the clock has not moved yet: the sim clock may not have heard
             return
+        if not self._graph_up:
+            self._graph_up = self._graph_settled()
+            if not self._graph_up:
+                return
+            if self.up_file:
+                Path(self.up_file).touch()  # the session script's cue to start the clock
+            self._barrier_since = time.monotonic()
+            if not self.clock_barrier:
+                self._start()
+            return
+        missing = self.clock_seen.missing
+        if self.get_clock().now().nanoseconds == 0:
+            missing = [*missing, "monitor"]
+        if missing:
+            waited = time.monotonic() - self._barrier_since
+            if waited >= self._barrier_report_at:
+                self._barrier_report_at += BARRIER_REPORT_S
+                print(f"waiting {waited:.0f} s for the clock to reach: {', '.join(missing)}", flush=True)
+            return
+        self._start()
+        self._start_sent = time.monotonic()
+        self.pub_start.publish(String(data=f"{self.t_ready:.9f}"))
+
+    def _repeat_start(self) -> None:
+        if time.monotonic() - self._start_sent >= REPEAT_S:
+            self._start_sent = time.monotonic()
+            self.pub_start.publish(String(data=f"{self.t_ready:.9f}"))
+
+    def _graph_settled(self) -> bool:
+        """Every node named in ``wait_for`` is up, with the subscriptions that mark it ready, and
+        the recorder itself subscribes to every recorded topic; then one more second."""
         up = {name for name, _ in self.get_node_names_and_namespaces()}
         missing = [n for n in self.wait_for if n and n not in up]
-        for name, topic in READY_SUBSCRIPTION.items():
-            if name in self.wait_for and name in up and not any(
-                info.node_name == name for info in self.get_subscriptions_info_by_topic(topic)
-            ):  # fmt: skip
-                missing.append(f"{name}'s subscription to {topic}")
-        if "record" in self.wait_for:  # the recorder's subscriptions must be known too, or the
-            # first messages of the session could go out before it listens (volatile QoS); it
-            # records one of the camera's two streams, and a first frame missed loses nothing
-            missing += [t for t in topics.CONTRACT if t not in topics.CAMERA_STREAMS and self.count_subscribers(t) == 0]
+        subscribed = {n: READY_SUBSCRIPTION[n] for n in self.wait_for if n in READY_SUBSCRIPTION}
+        if "record" in self.wait_for:  # the recorder's own subscriptions, or the first messages of
+            # the session could go out before it listens (volatile QoS); it records one of the
+            # camera's two streams, and a first frame missed loses nothing
+            subscribed.update({t: t for t in topics.CONTRACT if t not in topics.CAMERA_STREAMS})
+        for name, topic in subscribed.items():
+            node = "record" if name.startswith("/") else name
+            if node in up and not any(i.node_name == node for i in self.get_subscriptions_info_by_topic(topic)):
+                missing.append(f"{node}'s subscription to {topic}")
         if missing:
             self._settled_at = None
-            return
+            return False
         if self._settled_at is None:  # let endpoint matching finish: one more second
             self._settled_at = time.monotonic()
-            return
-        if time.monotonic() - self._settled_at >= READY_SETTLE_S:
-            self.ready = True
-            self.t_ready = self.get_clock().now().nanoseconds * 1e-9
-            if self.ready_file:
-                Path(self.ready_file).touch()
-            names = ", ".join(n for n in self.wait_for if n)
-            print(f"all nodes up ({names}); session of {self.duration / 60:.1f} min starts", flush=True)
+            return False
+        return time.monotonic() - self._settled_at >= READY_SETTLE_S
+
+    def _start(self) -> None:
+        self.ready = True
+        self.t_ready = self.get_clock().now().nanoseconds * 1e-9
+        if self.ready_file:
+            Path(self.ready_file).touch()
+        names = ", ".join(n for n in self.wait_for if n)
+        print(f"all nodes up ({names}); session of {self.duration / 60:.1f} min starts", flush=True)
+
+    def destroy_node(self) -> None:
+        """Write the session time reached to ``end_file`` (the session script's minutes)."""
+        if self.ready and self.end_file:
+            atomic_write_bytes(self.end_file, f"{self.now():.3f}\n".encode())
+        super().destroy_node()
 
     def flush_trial(self) -> None:
         if self.trial < 0:

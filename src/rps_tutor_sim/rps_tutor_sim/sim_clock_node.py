@@ -2,7 +2,8 @@
 
 Publishes simulated time in steps of ``step`` s, ``speedup / step`` times per wall second, so
 nodes started with ``use_sim_time:=true`` run the session faster than real time.  This node
-itself runs on the wall clock (it must not be started with ``use_sim_time``).
+itself runs on the wall clock (it must not be started with ``use_sim_time``).  With ``hold`` it
+publishes its first tick until the session's start barrier opens (rps_common.start_barrier).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from rps_common.node_main import spin_node
 from rps_common.ros_params import ParameterValueError, declare
+from std_msgs.msg import String
 
 from rps_common import topics
 
@@ -31,14 +33,28 @@ class SimClockNode(Node):
         # simulated time (skin, joint states) then fire once per tick and catch up in it.
         self.step = declare(self, "step", 0.05, "s of simulated time per /clock message", lo=0.001, hi=1.0)
         self.t_sim = declare(self, "start", 0.0, "simulated time of the first /clock (s)", lo=0.0, hi=1e9)
+        self.held = declare(self, "hold", False, "publish the first tick until /rps/session/start, then run")
+        if self.held:  # the first tick must read above 0: a node's clock reads 0 until it has one
+            self.t_sim = max(self.t_sim, self.step)
+            latched = topics.qos_profile(topics.BARRIER_QOS)
+            self.create_subscription(String, topics.SESSION_START, self.on_start, latched)
         self.pub = self.create_publisher(Clock, topics.CLOCK, topics.qos_profile(topics.CLOCK))
         self._wall0 = time.monotonic()
         self._sim0 = self.t_sim
         self.create_timer(self.step / self.speedup, self.tick)
 
+    def on_start(self, _msg: String) -> None:
+        """Every node has seen the held tick: run from it."""
+        if self.held:
+            self.held = False
+            self._wall0 = time.monotonic()
+            self.get_logger().info(f"clock runs from t = {self._sim0:.3f} s")
+
     def tick(self) -> None:
-        """Publish the simulated time that corresponds to the wall time elapsed (no drift)."""
-        self.t_sim = self._sim0 + (time.monotonic() - self._wall0) * self.speedup
+        """Publish the simulated time that corresponds to the wall time elapsed (no drift), or the
+        first tick while held."""
+        if not self.held:
+            self.t_sim = self._sim0 + (time.monotonic() - self._wall0) * self.speedup
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = topics.seconds_to_stamp(self.t_sim)
         self.pub.publish(msg)
