@@ -5,7 +5,7 @@
 #                      [--p-missing P] [--p-wrong P] [--delay-max S] [--intensity-spread S]
 #                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
 #                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...] [--compression zstd|lz4|none]
-#                      [--record-camera all|trials|none]
+#                      [--record-camera all|trials|none] [--join]
 #   ros2_ws/session.sh --from-bag BAG [--learner-params FILE.yaml] [--speedup 10] [--seed 0] [--out DIR]
 #   ros2_ws/session.sh --live [--camera SOURCE] [--port 8080] [--minutes 20] [--out DIR]
 #                      [--gesture-model FILE] [--resume DIR] [--mute] [--no-browser]
@@ -20,6 +20,10 @@
 # camera frame (all; the default of a simulated session), only those around each trial (trials; the
 # default of a live one) or none; a live session records the camera as JPEG (.../image_raw/compressed).
 # --nodes chooses which nodes to start, so a real robot or camera can replace some of them.
+# An exported ROS_DOMAIN_ID that already has nodes is refused (--join: share it).  The sim clock
+# starts held and runs once every node has seen it (rps_common.start_barrier).  A folder without
+# room for the bag is refused.  Ctrl-C (SIGTERM, SIGHUP) ends the session as its end does, then
+# exits 128 + the signal.
 # --fault puts a lossy link (rps_session fault_relay: drop rate, delay and jitter in s of sim time)
 # between the node that publishes TOPIC and every subscriber, the recorder included.
 # --from-bag re-teaches a recorded session to a fresh learner: the bag's /clock, moves and rewards
@@ -82,7 +86,7 @@ while [ $# -gt 0 ]; do
         --compression) compression="$2"; shift 2 ;;
         --record-camera) record_camera="$2"; shift 2 ;;
         --join) join=1; shift ;;
-        -h|--help) sed -n '2,37p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -153,6 +157,22 @@ elif [ -z "$join" ]; then  # the user's domain: refuse it if another graph is th
 fi
 stamp="$(date -u +%Y%m%d-%H%M%S)"
 out="${out:-$here/bags/$stamp}"
+if [ -n "$from_bag" ]; then
+    [ -f "$from_bag/metadata.yaml" ] || { echo "session.sh: --from-bag $from_bag: no rosbag2 directory there" >&2; exit 2; }
+    from_bag="$(cd "$from_bag" && pwd)"
+    # the recorded session's length: its summary.json (session.sh writes one beside the bag), else
+    # the bag's metadata, else its last message
+    minutes=$("$root/.venv/bin/python" -c 'import sys
+from rps_session.bag_reader import BagReadError, recorded_minutes
+try:
+    print(recorded_minutes(sys.argv[1]))
+except BagReadError as exc:
+    sys.exit(f"session.sh: --from-bag: {exc}")' "$from_bag") || exit 2
+fi
+if [ -n "$learner_params" ]; then
+    [ -f "$learner_params" ] || { echo "session.sh: --learner-params $learner_params: no such file" >&2; exit 2; }
+    learner_params="$(cd "$(dirname "$learner_params")" && pwd)/$(basename "$learner_params")"
+fi
 disk_kind=sim
 { [ "$record_camera" = none ] || [ -n "$from_bag" ]; } && disk_kind=none
 [ -n "$live" ] && [ "$record_camera" != none ] && disk_kind=live
@@ -233,24 +253,6 @@ params() {
     [ -f "$file" ] && extra=" --params-file $file$extra"
     echo "--ros-args$extra -p use_sim_time:=$sim_time${remaps[$1]:-}"
 }
-if [ -n "$from_bag" ]; then
-    [ -f "$from_bag/metadata.yaml" ] || { echo "session.sh: --from-bag $from_bag: no rosbag2 directory there" >&2; exit 2; }
-    from_bag="$(cd "$from_bag" && pwd)"
-    # the recorded session's length: from its summary.json (session.sh writes one beside the bag),
-    # else the bag's end
-    minutes=$("$root/.venv/bin/python" -c 'import json, pathlib, sys, yaml
-summary = pathlib.Path(sys.argv[1]).parent / "summary.json"
-recorded = json.loads(summary.read_text()).get("minutes") if summary.is_file() else None
-if recorded:
-    print(recorded)
-else:
-    m = yaml.safe_load(open(pathlib.Path(sys.argv[1]) / "metadata.yaml"))["rosbag2_bagfile_information"]
-    print((m["starting_time"]["nanoseconds_since_epoch"] + m["duration"]["nanoseconds"]) / 60e9)' "$from_bag")
-fi
-if [ -n "$learner_params" ]; then
-    [ -f "$learner_params" ] || { echo "session.sh: --learner-params $learner_params: no such file" >&2; exit 2; }
-    learner_params="$(cd "$(dirname "$learner_params")" && pwd)/$(basename "$learner_params")"
-fi
 duration=$(python3 -c 'import sys; print(float(sys.argv[1]) * 60.0)' "$minutes")
 IFS=, read -r -a chosen <<<"$nodes"
 wait_for=(record)

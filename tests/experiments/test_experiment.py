@@ -79,11 +79,13 @@ def test_experiment_command_writes_summary_csv_and_figures(tmp_path, capsys):
     assert again["runs"][1]["pathways_final"] == summary["runs"][1]["pathways_final"]
 
 
-def test_experiment_refuses_bad_params_file(tmp_path):
+def test_experiment_refuses_bad_params_file(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("learner:\n  p_connect: 3\n")
-    with pytest.raises(SystemExit, match="p_connect"):
-        experiment.main(["--params", str(bad), "--out", str(tmp_path / "x")])
-    bad.write_text("nonsense: 1\n")
-    with pytest.raises(SystemExit, match="unknown section"):
-        experiment.main(["--params", str(bad), "--out", str(tmp_path / "x")])
+    for text, says in [("learner:\n  p_connect: 3\n", "p_connect"), ("nonsense: 1\n", "unknown section"),
+                       ("learner: [1, 2]\n", "bad.yaml"), ("\x00\xff", "bad.yaml")]:  # fmt: skip
+        bad.write_text(text)
+        with pytest.raises(SystemExit) as exit_:
+            experiment.main(["--params", str(bad), "--out", str(tmp_path / "x")])
+        err = capsys.readouterr().err
+        assert exit_.value.code == 2 and says in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "x").exists()  # refused before anything is written

@@ -33,15 +33,16 @@ def test_sweep_writes_points_on_the_same_seeds(tmp_path):
     assert fig.stat().st_size > 10_000
 
 
-def test_bad_factor_or_value_is_refused_before_running(tmp_path):
-    with pytest.raises(SystemExit, match="section.name"):
-        sweep.main(["--factor", "p_missing", "--values", "0", "--out", str(tmp_path)])
-    with pytest.raises(SystemExit, match="no value 'colour'"):
-        sweep.main(["--factor", "tutor.colour", "--values", "0", "--out", str(tmp_path)])
-    with pytest.raises(SystemExit, match="p_missing"):
-        sweep.main(["--factor", "tutor.p_missing", "--values", "0", "1.5", "--out", str(tmp_path)])
-    with pytest.raises(SystemExit, match="not a number"):
-        sweep.main(["--factor", "tutor.p_missing", "--values", "0", "--set", "learner.mu=low", "--out", str(tmp_path)])
+def test_bad_factor_or_value_is_refused_before_running(tmp_path, capsys):
+    p_missing = ["--factor", "tutor.p_missing", "--values", "0"]
+    for args, says in [(["--factor", "p_missing", "--values", "0"], "section.name"),
+                       (["--factor", "tutor.colour", "--values", "0"], "no value 'colour'"),
+                       ([*p_missing, "1.5"], "p_missing"),
+                       ([*p_missing, "--set", "learner.mu=low"], "not a number")]:  # fmt: skip
+        with pytest.raises(SystemExit) as exit_:
+            sweep.main([*args, "--out", str(tmp_path)])
+        err = capsys.readouterr().err
+        assert exit_.value.code == 2 and says in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "sweep.json").exists()
 
 
@@ -77,10 +78,11 @@ def test_calibrate_ranks_the_defaults_and_random_configs_and_writes_a_usable_par
         assert protocol.input_duration == float(best["protocol.input_duration"])
 
 
-def test_calibrate_refuses_a_space_that_touches_unknown_values(tmp_path):
+def test_calibrate_refuses_a_space_that_touches_unknown_values(tmp_path, capsys):
     from rps_experiments import calibrate
 
     space = tmp_path / "space.yaml"
     space.write_text("learner.colour: [0, 1]\n")
-    with pytest.raises(SystemExit, match="colour"):
+    with pytest.raises(SystemExit) as exit_:
         calibrate.main(["--configs", "1", "--space", str(space), "--out", str(tmp_path / "o")])
+    assert exit_.value.code == 2 and "colour" in capsys.readouterr().err

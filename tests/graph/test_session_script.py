@@ -243,3 +243,26 @@ def test_a_signal_to_the_script_alone_stops_every_process_of_the_session(tmp_pat
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
     assert left.stdout.strip() == "", f"left running: {left.stdout}"
     assert not (out / "ready").exists()
+
+
+def test_a_failed_replay_ends_the_session_with_nothing_left_running(tmp_path):
+    """--from-bag with a bag whose data is gone: the replay fails, the script says so, exits 1, and
+    every process of the session (the monitor included) is stopped."""
+    bag = tmp_path / "old" / "bag"
+    bag.mkdir(parents=True)
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information:\n  version: 9\n")
+    (bag / "bag.mcap").write_bytes(b"\x89MCAP0\r\n" + bytes(100))
+    env = {k: v for k, v in os.environ.items() if k not in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
+    script = str(ROOT / "ros2_ws" / "session.sh")
+    early = subprocess.run(["bash", script, "--from-bag", str(bag), "--out", str(tmp_path / "never")],
+                           capture_output=True, text=True, timeout=60, env=env)  # fmt: skip
+    assert early.returncode == 2 and "nothing in it can be read" in early.stderr  # its length unknown: refused
+    assert not (tmp_path / "never").exists()
+    (bag.parent / "summary.json").write_text('{"minutes": 1.0}')  # the length known, the replay starts
+    out = tmp_path / "again"
+    proc = subprocess.run(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--from-bag", str(bag), "--out", str(out)],
+                          capture_output=True, text=True, timeout=240, env=env)  # fmt: skip
+    assert proc.returncode == 1 and "the replay failed" in proc.stderr, proc.stdout[-1500:] + proc.stderr[-1500:]
+    left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
+    assert left.stdout.strip() == "", f"left running: {left.stdout}"
+    assert not (out / "ready").exists() and not (out / "up").exists()

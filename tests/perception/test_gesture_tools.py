@@ -106,7 +106,9 @@ def test_training_options_are_checked(rendered, tmp_path, capsys):
     assert train_elm.main([*argv, "--workers", "1", "--components", "0"]) == 0
     single = load_model(out).members
     assert len(single) == 1 and single[0].n_hidden == 150 and single[0].n_components is None
-    assert train_elm.main(["--data", str(tmp_path / "nope"), "--out", str(tmp_path / "m.npz")]) == 2
+    with pytest.raises(SystemExit) as exit_:
+        train_elm.main(["--data", str(tmp_path / "nope"), "--out", str(tmp_path / "m.npz")])
+    assert exit_.value.code == 2 and "nope: no such file or folder" in capsys.readouterr().err
 
 
 def test_evaluate_photos_of_any_format_and_size(rendered, tmp_path, capsys):

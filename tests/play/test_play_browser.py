@@ -121,8 +121,8 @@ def test_a_person_plays_a_live_session_in_the_browser(tmp_path):
         printed, _ = session.communicate(timeout=120)
     if failure is not None:
         raise AssertionError(f"{failure!r}; the session printed:\n{printed[-3000:]}") from failure
-    assert session.returncode == 0, printed[-3000:]
-    assert "stopped after" in printed and (out / "summary.json").is_file()
+    assert session.returncode == 130, printed[-3000:]  # Ctrl-C: ended as its end does, then 128 + SIGINT
+    assert "interrupted at t = " in printed and (out / "summary.json").is_file()
     assert (out / "report" / "report.html").is_file()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["trials"] >= 1 and 0 < summary["minutes"] < 10

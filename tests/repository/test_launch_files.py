@@ -54,6 +54,14 @@ def test_a_launch_file_starts_the_scripts_nodes_with_their_parameter_files(launc
     assert re.search(prefix + "skip_stream=" + re.escape(expected) + "$", SCRIPT, re.M)
 
 
+def test_the_session_launch_holds_the_clock_behind_the_start_barrier_as_the_script_does():
+    text = (LAUNCH / "session.launch.py").read_text()
+    assert '"hold": True' in text and "barrier=True" in text
+    assert re.search(r"start sim_clock rps_tutor_sim sim_clock .*-p hold:=true", SCRIPT)
+    assert "-p clock_barrier:=$barrier" in SCRIPT
+    assert '[ -z "$live" ] && [ -z "$from_bag" ] && barrier=true' in SCRIPT
+
+
 def test_the_launch_files_and_the_parameter_files_are_installed():
     setup = (ROOT / "src" / "rps_session" / "setup.py").read_text()
     assert '"share/" + package_name + "/launch", glob("launch/*.launch.py")' in setup

@@ -40,7 +40,8 @@ def test_params_file_matches_the_node(name):
 
 
 # parameters that take any text: paths and names (a range or a fixed set would make no sense)
-FREE_TEXT = {"checkpoint_path", "output", "ready_file", "input_topic", "wait_for", "model", "model_path", "source",
+FREE_TEXT = {"checkpoint_path", "output", "ready_file", "up_file", "end_file",
+             "input_topic", "wait_for", "model", "model_path", "source",
              "frame_id"}
 
 

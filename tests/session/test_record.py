@@ -257,9 +257,11 @@ def _record_until_the_disk_is_full(bag, env, preexec):
     return proc.returncode, out
 
 
-def test_a_full_disk_stops_the_recorder_which_says_when_and_keeps_what_it_wrote(tmp_path, monkeypatch):
-    """Under a 3 MB file-size limit (a stand-in for a full disk that needs no mount): the write
-    fails, the node names the time and the bag, exits 1, and the bag holds the frames before."""
+@pytest.mark.parametrize("disk", ["tmpfs", "rlimit"])
+def test_a_full_disk_stops_the_recorder_which_says_when_and_keeps_what_it_wrote(tmp_path, monkeypatch, disk):
+    """On a 3 MB tmpfs (where the machine lets the test mount one), else under a 3 MB file-size
+    limit: the write fails, the node names the time and the bag, exits 1, and the bag holds the
+    frames written before."""
     import resource
 
     from rps_session.bag_reader import read_bag
@@ -268,12 +270,24 @@ def test_a_full_disk_stops_the_recorder_which_says_when_and_keeps_what_it_wrote(
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # the write then fails with EFBIG
         resource.setrlimit(resource.RLIMIT_FSIZE, (3_000_000, 3_000_000))
 
-    bag = tmp_path / "bag"
+    where, preexec, says = tmp_path, small_files, "cannot write (File too large) at t = "
+    if disk == "tmpfs":
+        where = tmp_path / "small_disk"
+        where.mkdir()
+        mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3m", "tmpfs", str(where)], capture_output=True)
+        if mounted.returncode != 0:
+            pytest.skip(f"cannot mount a tmpfs here ({mounted.stderr.decode().strip()}); the rlimit case runs")
+        preexec, says = None, "disk full at t = "
+    bag = where / "bag"
     monkeypatch.setenv("ROS_DOMAIN_ID", str(120 + os.getpid() % 50))  # the recorder's process and this one
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    rc, out = _record_until_the_disk_is_full(bag, dict(os.environ), small_files)
-    assert rc == 1, out
-    assert "cannot write (File too large) at t = " in out and f"{bag} keeps the messages" in out, out
-    assert "MB free in" in out and "Traceback" not in out
-    kept = read_bag(bag, [topics.CAMERA_LEFT])
-    assert len(kept.messages[topics.CAMERA_LEFT]) >= 2, kept.problems
+    try:
+        rc, out = _record_until_the_disk_is_full(bag, dict(os.environ), preexec)
+        assert rc == 1, out
+        assert says in out and f"{bag} keeps the messages" in out, out
+        assert "MB free in" in out and "Traceback" not in out
+        kept = read_bag(bag, [topics.CAMERA_LEFT])
+        assert len(kept.messages[topics.CAMERA_LEFT]) >= 2, kept.problems
+    finally:
+        if disk == "tmpfs":
+            subprocess.run(["umount", str(where)], capture_output=True)

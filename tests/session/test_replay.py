@@ -95,4 +95,4 @@ def test_replay_waits_for_the_subscribers_it_is_told_to_and_says_which_are_missi
     assert f"fewer than 2 subscribers for {topics.SPEECH}" in proc.stderr  # nobody listens here
     assert "published 3 messages" in proc.stdout  # it says so, then replays anyway
     bad = subprocess.run([*cmd, "--min-subscribers", "0"], capture_output=True, text=True, timeout=60)
-    assert bad.returncode == 2 and "--min-subscribers 0 must be >= 1" in bad.stderr
+    assert bad.returncode == 2 and "--min-subscribers: 0 must be in [1, 1000]" in bad.stderr

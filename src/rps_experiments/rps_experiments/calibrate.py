@@ -20,14 +20,14 @@ import math
 import multiprocessing as mp
 import os
 import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 from tqdm import tqdm
 
-from rps_experiments.experiment import _warm_up, load_config
+from rps_common import cli
+from rps_experiments.experiment import MAX_MINUTES, MAX_RUNS, _warm_up, load_config
 from rps_experiments.offline_session import run_session
 from rps_experiments.sweep import SECTIONS, check_name, parse_factor, with_values
 
@@ -148,36 +148,43 @@ def best_params_file(base: dict[str, Any], row: dict[str, Any], space: dict[str,
 
 def build_parser() -> argparse.ArgumentParser:
     """Command-line options."""
-    ap = argparse.ArgumentParser(prog="rps-calibrate", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
-    ap.add_argument("--configs", type=int, default=200, help="random configurations (besides the defaults)")
-    ap.add_argument("--seeds", type=int, nargs="+", default=[1000, 1001], help="run seeds, the same for every config")
-    ap.add_argument("--minutes", type=float, default=20.0, help="simulated minutes per run")
-    ap.add_argument("--late-window", type=float, default=300.0, help="s at the end over which late accuracy is taken")
-    ap.add_argument("--sampler-seed", type=int, default=0, help="seed of the random search itself")
-    ap.add_argument("--space", type=Path, default=None, help="YAML search space (default: the built-in one)")
-    ap.add_argument("--params", default=None, help="base configuration (rps-experiment --params YAML)")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel processes")
-    ap.add_argument("--out", type=Path, required=True, help="output directory")
+    ap = cli.Parser(prog="rps-calibrate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    seed = cli.integer(0, 2**31 - 1)
+    ap.add_argument("--configs", type=cli.integer(0, MAX_RUNS), default=200,
+                    help="random configurations (besides the defaults)")  # fmt: skip
+    ap.add_argument("--seeds", type=seed, nargs="+", default=[1000, 1001], help="run seeds, the same for every config")
+    ap.add_argument("--minutes", type=cli.number(0, MAX_MINUTES, lo_open=True), default=20.0,
+                    help="simulated minutes per run")  # fmt: skip
+    ap.add_argument("--late-window", type=cli.number(0, 60 * MAX_MINUTES, lo_open=True), default=300.0,
+                    help="s at the end over which late accuracy is taken")  # fmt: skip
+    ap.add_argument("--sampler-seed", type=seed, default=0, help="seed of the random search itself")
+    ap.add_argument("--space", type=cli.existing, default=None, help="YAML search space (default: the built-in one)")
+    ap.add_argument("--params", type=cli.existing, default=None,
+                    help="base configuration (rps-experiment --params YAML)")  # fmt: skip
+    ap.add_argument("--workers", type=cli.integer(1, 1024), default=os.cpu_count() or 1, help="parallel processes")
+    ap.add_argument("--out", type=cli.out_dir, required=True, help="output directory")
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rps-calibrate``."""
     args = build_parser().parse_args(argv)
-    learner, protocol, tutor = load_config(args.params)
+    try:
+        learner, protocol, tutor = load_config(args.params)
+    except ValueError as exc:
+        cli.fail("rps-calibrate", str(exc))
     base = {"learner": learner, "protocol": protocol, "tutor": tutor}
     space = DEFAULT_SPACE
     if args.space is not None:
         try:
             space = yaml.safe_load(args.space.read_text()) or {}
-        except (OSError, yaml.YAMLError) as exc:
-            raise SystemExit(f"rps-calibrate: cannot read the space {args.space}: {exc}") from None
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            cli.fail("rps-calibrate", f"cannot read the space {args.space}: {exc}")
     try:
         rows = search(base, space, args.configs, args.seeds, args.minutes, args.sampler_seed, args.workers,
                       args.late_window)  # fmt: skip
     except (TypeError, ValueError, KeyError) as exc:  # KeyError: a malformed space entry
-        raise SystemExit(f"rps-calibrate: {exc}") from None
+        cli.fail("rps-calibrate", str(exc))
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "results.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))

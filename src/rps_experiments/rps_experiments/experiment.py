@@ -24,34 +24,34 @@ from rps_learner.params import LearnerParams
 from rps_tutor_sim.tutor_policy import TutorPolicy
 from tqdm import tqdm
 
-from rps_common import rules
+from rps_common import cli, rules
 from rps_experiments.offline_session import TRIAL_COLUMNS, SessionResult, run_session
 
 _progress_queue: Any = None
 
 
-def load_config(path: str | None) -> tuple[LearnerParams, TrialProtocol, TutorPolicy]:
-    """Read a YAML file with optional sections ``learner``, ``protocol`` and ``tutor``."""
+def load_config(path: str | Path | None) -> tuple[LearnerParams, TrialProtocol, TutorPolicy]:
+    """Read a YAML file with optional sections ``learner``, ``protocol`` and ``tutor``; ValueError
+    naming the file and what is wrong."""
     if path is None:
         return LearnerParams(), TrialProtocol(), TutorPolicy()
     try:
         data = yaml.safe_load(Path(path).read_text()) or {}
-    except (OSError, yaml.YAMLError) as exc:
-        raise SystemExit(f"rps-experiment: cannot read params file {path}: {exc}") from None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ValueError(f"cannot read params file {path}: {exc}") from None
     if not isinstance(data, dict):
-        raise SystemExit(f"rps-experiment: params file {path} must hold a mapping")
+        raise ValueError(f"params file {path} must hold a mapping")
     unknown = sorted(set(data) - {"learner", "protocol", "tutor"})
     if unknown:
-        raise SystemExit(f"rps-experiment: params file {path}: unknown section(s) {unknown} "
-                         "(allowed: learner, protocol, tutor)")  # fmt: skip
+        raise ValueError(f"params file {path}: unknown section(s) {unknown} (allowed: learner, protocol, tutor)")
     try:
         return (
             LearnerParams.from_mapping(data.get("learner") or {}),
             TrialProtocol.from_mapping(data.get("protocol") or {}),
             TutorPolicy.from_mapping(data.get("tutor") or {}),
         )
-    except (TypeError, ValueError) as exc:
-        raise SystemExit(f"rps-experiment: params file {path}: {exc}") from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise ValueError(f"params file {path}: {exc}") from None
 
 
 def _init_worker(queue: Any) -> None:
@@ -208,22 +208,26 @@ def write_outputs(out: Path, results: list[SessionResult], summary: dict) -> Non
         )  # fmt: skip
 
 
+MAX_RUNS = 100_000  # runs of one experiment: beyond it the job list alone is a memory problem
+MAX_MINUTES = 100_000.0  # simulated minutes per run (69 days): the traces of a run are ~1 MB per hour
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Command-line options."""
-    ap = argparse.ArgumentParser(prog="rps-experiment", description=__doc__,
-                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)  # fmt: skip
-    ap.add_argument("--runs", type=int, default=10, help="independent runs")
-    ap.add_argument("--minutes", type=float, default=60.0, help="simulated minutes per run")
-    ap.add_argument("--seed", type=int, default=0, help="run i uses seed SEED + i")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel processes")
-    ap.add_argument("--out", type=Path, default=None, help="output directory (default runs/experiment-<time>)")
-    ap.add_argument("--params", default=None, help="YAML with sections learner / protocol / tutor")
-    ap.add_argument("--delay-max", type=float, default=None, help="tutor feedback delay upper bound, s")
-    ap.add_argument("--delay-min", type=float, default=None, help="tutor feedback delay lower bound, s")
-    ap.add_argument("--p-missing", type=float, default=None, help="probability of no feedback")
-    ap.add_argument("--p-wrong", type=float, default=None, help="probability of wrong-signed feedback")
-    ap.add_argument("--intensity-spread", type=float, default=None, help="|r| uniform in [1-s, 1+s]")
-    ap.add_argument("--fixed-thresholds", type=float, nargs=2, metavar=("THETA_HI", "THETA_LO"),
+    ap = cli.Parser(prog="rps-experiment", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("--runs", type=cli.integer(1, MAX_RUNS), default=10, help="independent runs")
+    ap.add_argument("--minutes", type=cli.number(0, MAX_MINUTES, lo_open=True), default=60.0,
+                    help="simulated minutes per run")  # fmt: skip
+    ap.add_argument("--seed", type=cli.integer(0, 2**31 - 1), default=0, help="run i uses seed SEED + i")
+    ap.add_argument("--workers", type=cli.integer(1, 1024), default=os.cpu_count() or 1, help="parallel processes")
+    ap.add_argument("--out", type=cli.out_dir, default=None, help="output directory (default runs/experiment-<time>)")
+    ap.add_argument("--params", type=cli.existing, default=None, help="YAML with sections learner / protocol / tutor")
+    ap.add_argument("--delay-max", type=cli.number(0, 60), default=None, help="tutor feedback delay upper bound, s")
+    ap.add_argument("--delay-min", type=cli.number(0, 60), default=None, help="tutor feedback delay lower bound, s")
+    ap.add_argument("--p-missing", type=cli.number(0, 1), default=None, help="probability of no feedback")
+    ap.add_argument("--p-wrong", type=cli.number(0, 1), default=None, help="probability of wrong-signed feedback")
+    ap.add_argument("--intensity-spread", type=cli.number(0, 0.99), default=None, help="|r| uniform in [1-s, 1+s]")
+    ap.add_argument("--fixed-thresholds", type=cli.number(), nargs=2, metavar=("THETA_HI", "THETA_LO"),
                     default=None, help="hold the RCHP thresholds fixed (control without rarity)")  # fmt: skip
     ap.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -233,18 +237,17 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rps-experiment`` / ``ros2 run rps_experiments experiment``."""
     args = build_parser().parse_args(argv)
-    if args.runs < 1:
-        raise SystemExit("rps-experiment: --runs must be >= 1")
-    if args.minutes <= 0:
-        raise SystemExit("rps-experiment: --minutes must be > 0")
-    learner, protocol, tutor = load_config(args.params)
+    try:
+        learner, protocol, tutor = load_config(args.params)
+    except ValueError as exc:
+        cli.fail("rps-experiment", str(exc))
     overrides = {"delay_max": args.delay_max, "delay_min": args.delay_min, "p_missing": args.p_missing,
                  "p_wrong": args.p_wrong, "intensity_spread": args.intensity_spread}  # fmt: skip
     try:
         tutor = replace(tutor, **{k: v for k, v in overrides.items() if v is not None})
         tutor.validate()
     except ValueError as exc:
-        raise SystemExit(f"rps-experiment: {exc}") from None
+        cli.fail("rps-experiment", str(exc))
     out = args.out or Path("runs") / time.strftime("experiment-%Y%m%d-%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()

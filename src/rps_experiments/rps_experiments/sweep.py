@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 from rps_common.records import typed_values
 
-from rps_experiments.experiment import load_config, run_experiment, summarize
+from rps_common import cli
+from rps_experiments.experiment import MAX_MINUTES, MAX_RUNS, load_config, run_experiment, summarize
 from rps_experiments.offline_session import SessionResult
 
 SECTIONS = ("learner", "protocol", "tutor")
@@ -163,20 +164,21 @@ def plot_sweeps(sweeps: list[dict], out: Path) -> Path:
 
 def build_parser() -> argparse.ArgumentParser:
     """Command-line options."""
-    ap = argparse.ArgumentParser(prog="rps-sweep", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    ap = cli.Parser(prog="rps-sweep", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--factor", help="section.name of the swept value, e.g. tutor.p_missing")
-    ap.add_argument("--values", type=float, nargs="+", help="values of the factor")
+    ap.add_argument("--values", type=cli.number(), nargs="+", help="values of the factor")
     ap.add_argument("--set", dest="assignments", nargs="*", default=[], metavar="SECTION.NAME=VALUE",
                     help="values fixed for the whole sweep")  # fmt: skip
-    ap.add_argument("--params", default=None, help="YAML with sections learner / protocol / tutor")
-    ap.add_argument("--runs", type=int, default=10, help="runs per value")
-    ap.add_argument("--minutes", type=float, default=60.0, help="simulated minutes per run")
-    ap.add_argument("--seed", type=int, default=0, help="run i uses seed SEED + i, for every value")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel processes")
+    ap.add_argument("--params", type=cli.existing, default=None, help="YAML with sections learner / protocol / tutor")
+    ap.add_argument("--runs", type=cli.integer(1, MAX_RUNS), default=10, help="runs per value")
+    ap.add_argument("--minutes", type=cli.number(0, MAX_MINUTES, lo_open=True), default=60.0,
+                    help="simulated minutes per run")  # fmt: skip
+    ap.add_argument("--seed", type=cli.integer(0, 2**31 - 1), default=0,
+                    help="run i uses seed SEED + i, for every value")  # fmt: skip
+    ap.add_argument("--workers", type=cli.integer(1, 1024), default=os.cpu_count() or 1, help="parallel processes")
     ap.add_argument("--label", default=None, help="name of this sweep in figures (default: the --set values)")
-    ap.add_argument("--out", type=Path, required=True, help="output directory (or PNG file with --plot)")
-    ap.add_argument("--plot", type=Path, nargs="+", default=None, metavar="SWEEP_JSON",
+    ap.add_argument("--out", type=cli.out_dir, required=True, help="output directory (or PNG file with --plot)")
+    ap.add_argument("--plot", type=cli.existing, nargs="+", default=None, metavar="SWEEP_JSON",
                     help="only draw finished sweeps side by side into --out")  # fmt: skip
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     return ap
@@ -188,24 +190,22 @@ def main(argv: list[str] | None = None) -> int:
     if args.plot:
         try:
             sweeps = [json.loads(p.read_text()) for p in args.plot]
-        except (OSError, json.JSONDecodeError) as exc:
-            raise SystemExit(f"rps-sweep: cannot read a sweep: {exc}") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            cli.fail("rps-sweep", f"cannot read a sweep: {exc}")
         print(plot_sweeps(sweeps, args.out))
         return 0
     if not args.factor or not args.values:
-        raise SystemExit("rps-sweep: --factor and --values are required (or --plot)")
-    if args.runs < 1 or args.minutes <= 0:
-        raise SystemExit("rps-sweep: --runs must be >= 1 and --minutes > 0")
-    learner, protocol, tutor = load_config(args.params)
-    config = {"learner": learner, "protocol": protocol, "tutor": tutor}
+        cli.fail("rps-sweep", "--factor and --values are required (or --plot)")
     try:
+        learner, protocol, tutor = load_config(args.params)
+        config = {"learner": learner, "protocol": protocol, "tutor": tutor}
         parse_factor(args.factor)
         fixed = [parse_assignment(a) for a in args.assignments]
         config = with_values(config, fixed)
         for value in args.values:  # refuse a bad value before hours of runs
             with_values(config, [(*parse_factor(args.factor), value)])
     except (TypeError, ValueError) as exc:
-        raise SystemExit(f"rps-sweep: {exc}") from None
+        cli.fail("rps-sweep", str(exc))
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     points = run_sweep(args.factor, args.values, config, args.runs, args.minutes, args.seed, args.workers,

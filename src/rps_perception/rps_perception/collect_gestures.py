@@ -22,12 +22,10 @@ model; ``--no-check``: not).  Then see why, and train a model that has seen your
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
-from pathlib import Path
 
-from rps_common import topics
+from rps_common import cli, topics
 from rps_perception.bag_source import BagSource, is_bag
 from rps_perception.camera_source import ImageFolderSource, SourceError, open_source
 from rps_perception.classifier import GestureClassifier, limit_blas_threads
@@ -137,24 +135,24 @@ def _report(take: Take, clf, model: str | None, front_end: str) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="rps-collect-gestures", description=__doc__.split("\n")[0])
+    ap = cli.Parser(prog="rps-collect-gestures", description=__doc__.split("\n")[0])
     ap.add_argument("--source", required=True,
                     help="camera device index (0) or path (/dev/video0), 'topic' (the eye camera's ROS topic) "
                          "or topic:/an/image/topic; or, with --segments, a video file or a session bag")
-    ap.add_argument("--out", required=True, type=Path, help="image folder to write DIR/<class>/*.png to")
+    ap.add_argument("--out", required=True, type=cli.out_dir, help="image folder to write DIR/<class>/*.png to")
     ap.add_argument("--classes", default=",".join(CLASSES),
                     help="classes of a live take, in the order asked for (default rock,paper,scissors,none)")
-    ap.add_argument("--frames", type=int, default=FRAMES_PER_CLASS,
+    ap.add_argument("--frames", type=cli.integer(1, 100_000), default=FRAMES_PER_CLASS,
                     help=f"frames kept per class in a live take (default {FRAMES_PER_CLASS})")
-    ap.add_argument("--every", type=int, default=EVERY,
+    ap.add_argument("--every", type=cli.integer(1, 10_000), default=EVERY,
                     help=f"keep one frame in this many (default {EVERY}: at 30 Hz, 10 a second)")
-    ap.add_argument("--countdown", type=float, default=COUNTDOWN_S,
+    ap.add_argument("--countdown", type=cli.number(0, 3600), default=COUNTDOWN_S,
                     help=f"seconds counted down before each class's frames are kept (default {COUNTDOWN_S:g})")
     ap.add_argument("--no-enter", action="store_true",
                     help="do not wait for Enter before each class (the countdown only)")
     ap.add_argument("--segments", default=None,
                     help="label a video by time instead: class=start-end in seconds, comma-separated")
-    ap.add_argument("--fps", type=float, default=None,
+    ap.add_argument("--fps", type=cli.number(0, 1000, lo_open=True), default=None,
                     help="frames a second of the video (default: what the file says)")
     ap.add_argument("--bag-topic", default=topics.CAMERA_LEFT,
                     help=f"the image topic of a session bag given as --source (default {topics.CAMERA_LEFT})")

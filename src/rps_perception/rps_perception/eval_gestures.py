@@ -37,7 +37,6 @@ reads right, with McNemar's exact p-value of that split: whether a model trained
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -45,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rps_common import cli
 from rps_perception.classifier import (
     MIN_MARGIN,
     NONE,
@@ -80,12 +80,13 @@ def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = No
         raise DatasetError(f"{data}: --hands-only is for images that all show a hand, and {NONE}/ has some")
     readers = [clf] if against is None else [clf, against]
     tallies = [_Tally(len(classes)) for _ in readers]
-    unreadable = gains = losses = 0
+    unreadable: list[str] = []
+    gains = losses = 0
     for path, label in items:
         try:
             frame = fit_to_camera(read_rgb(path))
-        except DatasetError:
-            unreadable += 1
+        except DatasetError as exc:
+            unreadable.append(str(exc))
             continue
         right = []
         for reader, tally in zip(readers, tallies, strict=True):
@@ -99,7 +100,8 @@ def evaluate_folder(clf: GestureClassifier, data: Path, errors: list | None = No
         if against is not None:
             gains += right[0] and not right[1]
             losses += right[1] and not right[0]
-    out = tallies[0].summary(classes) | {"unreadable": unreadable, "hands_only": hands_only}
+    out = tallies[0].summary(classes) | {"unreadable": len(unreadable), "unreadable_files": unreadable,
+                                         "hands_only": hands_only}  # fmt: skip
     if against is not None:
         out["against"] = tallies[1].summary(classes) | {
             "gains": gains, "losses": losses, "p_value": paired_p_value(gains, losses)}  # fmt: skip
@@ -149,12 +151,13 @@ def error_sheet(errors: list, path: Path, columns: int = 8) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="rps-eval-gestures", description=__doc__.split("\n")[0])
-    ap.add_argument("--data", required=True, type=Path, help="image folder with rock/ paper/ scissors/ none/")
+    ap = cli.Parser(prog="rps-eval-gestures", description=__doc__.split("\n")[0])
+    ap.add_argument("--data", required=True, type=cli.existing, help="image folder with rock/ paper/ scissors/ none/")
     ap.add_argument("--front-end", choices=("landmarks", "skin"), default="landmarks",
                     help="landmarks: hand landmarks + ELM (default); skin: skin-colour filter + ELM")  # fmt: skip
-    ap.add_argument("--model", type=Path, default=None, help="model file of the front end (default: the one shipped)")
-    ap.add_argument("--min-margin", type=float, default=None,
+    ap.add_argument("--model", type=cli.existing, default=None,
+                    help="model file of the front end (default: the one shipped)")  # fmt: skip
+    ap.add_argument("--min-margin", type=cli.number(-100, 100), default=None,
                     help=f"margin a frame's best class must beat to show a hand (default: skin {MIN_MARGIN}, "
                          f"landmarks {LANDMARK_MIN_MARGIN})")  # fmt: skip
     ap.add_argument("--no-retry", action="store_true",
@@ -166,10 +169,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-balance-look", action="store_true",
                     help="no last look at a frame with a colour cast white-balanced (faster; misses hands under"
                          " tinted light)")  # fmt: skip
-    ap.add_argument("--relook-margin", type=float, default=RELOOK_MARGIN,
+    ap.add_argument("--relook-margin", type=cli.number(-100, 100), default=RELOOK_MARGIN,
                     help="look again through the retry boxes at hands found by a margin under this and take "
                          f"the clearest (default {RELOOK_MARGIN}: never)")  # fmt: skip
-    ap.add_argument("--part-relook-margin", type=float, default=PART_RELOOK_MARGIN,
+    ap.add_argument("--part-relook-margin", type=cli.number(-100, 100), default=PART_RELOOK_MARGIN,
                     help="look again at hands that are a colour-split part of a region, found by a margin under "
                          f"this, and take the clearest (default {PART_RELOOK_MARGIN}; 0: never)")  # fmt: skip
     ap.add_argument("--hands-only", action="store_true",
@@ -178,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="read every image with this model too (a file, or 'shipped'), same settings, and say "
                          "which reads more right and whether the difference is more than chance")  # fmt: skip
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
-    ap.add_argument("--errors", type=Path, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
+    ap.add_argument("--errors", type=cli.out_file, default=None, help=f"PNG of up to {MAX_ERRORS_SHOWN} misread images")
     args = ap.parse_args(argv)
     skin_only = [flag for flag, given in (("--no-retry", args.no_retry), ("--no-segments", args.no_segments),
                  ("--no-dark-look", args.no_dark_look), ("--no-balance-look", args.no_balance_look),
@@ -212,6 +215,8 @@ def main(argv: list[str] | None = None) -> int:
     except (DatasetError, ModelFileError, LandmarkModelError, OSError) as exc:
         print(f"rps-eval-gestures: {exc}", file=sys.stderr)
         return 2
+    for problem in result["unreadable_files"]:  # left out of the score, and said so
+        print(f"rps-eval-gestures: left out {problem}", file=sys.stderr)
     if args.json:
         print(json.dumps(result))
     else:

@@ -15,7 +15,6 @@ left out of the fit (they cannot teach the ELM anything).
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -25,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from rps_common import cli
 from rps_perception import training
 from rps_perception.dataset import DatasetError, list_images, read_rgb
 from rps_perception.elm import ExtremeLearningMachine, ModelFileError
@@ -145,17 +145,22 @@ def train_on_folders(folders: list[list[tuple[Path, str]]], landmarker: HandLand
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="rps-train-elm --front-end landmarks", description=__doc__.split("\n")[0])
-    ap.add_argument("--data", type=Path, action="append", default=[],
+    ap = cli.Parser(prog="rps-train-elm --front-end landmarks", description=__doc__.split("\n")[0])
+    ap.add_argument("--data", type=cli.existing, action="append", default=[],
                     help="image folder with rock/ paper/ scissors/ none/ (repeat it to train on several)")
-    ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
+    ap.add_argument("--out", required=True, type=cli.out_file, help="model file to write (.npz)")
     ap.add_argument("--beside-shipped", action="store_true", help="add the shipped model's training hands")
-    ap.add_argument("--synthetic", type=int, default=0, help="add this many fresh kinematic hands of each class")
-    ap.add_argument("--hidden", type=int, default=HIDDEN, help=f"ELM hidden units (default {HIDDEN})")
-    ap.add_argument("--alpha", type=float, default=ALPHA, help=f"ridge penalty (default {ALPHA})")
-    ap.add_argument("--seed", type=int, default=0, help="seed of the hidden layer, the split and --synthetic")
-    ap.add_argument("--holdout", type=float, default=0.2, help="share held out for the accuracy (default 0.2)")
-    ap.add_argument("--save-training-set", type=Path, default=None,
+    ap.add_argument("--synthetic", type=cli.integer(0, 1_000_000), default=0,
+                    help="add this many fresh kinematic hands of each class")  # fmt: skip
+    ap.add_argument("--hidden", type=cli.integer(1, 20_000), default=HIDDEN,
+                    help=f"ELM hidden units (default {HIDDEN})")  # fmt: skip
+    ap.add_argument("--alpha", type=cli.number(0, 1e6, lo_open=True), default=ALPHA,
+                    help=f"ridge penalty (default {ALPHA})")  # fmt: skip
+    ap.add_argument("--seed", type=cli.integer(0, 2**31 - 1), default=0,
+                    help="seed of the hidden layer, the split and --synthetic")  # fmt: skip
+    ap.add_argument("--holdout", type=cli.number(0, 0.9), default=0.2,
+                    help="share held out for the accuracy (default 0.2)")  # fmt: skip
+    ap.add_argument("--save-training-set", type=cli.out_file, default=None,
                     help="also write every hand trained on (points, labels) to this .npz (what --beside-shipped reads)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)

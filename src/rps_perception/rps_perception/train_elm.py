@@ -24,7 +24,6 @@ ELM on every feature (``--groups all``); ``--hidden`` and ``--components`` give 
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -34,6 +33,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from rps_common import cli
 from rps_perception import feature_cache, training
 from rps_perception.classifier import GestureClassifier
 from rps_perception.committee import MemberSpec
@@ -117,7 +117,7 @@ def _folder_weights(text: str | None, n_folders: int) -> list[float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    front = argparse.ArgumentParser(add_help=False)
+    front = cli.Parser(add_help=False)
     front.add_argument("--front-end", choices=("skin", "landmarks"), default="skin")
     chosen, rest = front.parse_known_args(sys.argv[1:] if argv is None else argv)
     if chosen.front_end == "landmarks":
@@ -129,45 +129,44 @@ def main(argv: list[str] | None = None) -> int:
 
 def train_skin(argv: list[str]) -> int:
     """The skin front end's training (the paper's section II.D)."""
-    ap = argparse.ArgumentParser(prog="rps-train-elm", description=__doc__.split("\n")[0])
+    ap = cli.Parser(prog="rps-train-elm", description=__doc__.split("\n")[0])
     ap.add_argument("--front-end", choices=("skin", "landmarks"), default="skin",
                     help="skin: the skin filter + ELM committee (this help); landmarks: hand landmarks + ELM "
                          "(rps-train-elm --front-end landmarks --help)")  # fmt: skip
-    ap.add_argument("--data", required=True, type=Path, action="append",
+    ap.add_argument("--data", required=True, type=cli.existing, action="append",
                     help="image folder with rock/ paper/ scissors/ none/ (repeat it to train on several)")
     ap.add_argument("--weights", default=None,
                     help="how much each --data folder's examples count, comma-separated, > 0 (default all 1)")
-    ap.add_argument("--out", required=True, type=Path, help="model file to write (.npz)")
+    ap.add_argument("--out", required=True, type=cli.out_file, help="model file to write (.npz)")
     ap.add_argument("--groups", choices=sorted(training.GROUPS), default=training.DEFAULT_GROUPS,
                     help=f"feature groups, one ELM each (default {training.DEFAULT_GROUPS}; all: one ELM on all)")
     ap.add_argument("--hidden", default=None,
                     help=f"hidden units per group, comma-separated (default {_defaults('n_hidden')})")  # fmt: skip
     ap.add_argument("--components", default=None, help="principal axes each group's inputs are projected onto, "
                     f"comma-separated, 0 = no projection (default {_defaults('n_components')})")  # fmt: skip
-    ap.add_argument("--alpha", type=float, default=training.ALPHA, help=f"ridge penalty (default {training.ALPHA})")
-    ap.add_argument("--balance", type=float, default=training.CLASS_BALANCE,
+    ap.add_argument("--alpha", type=cli.number(0, 1e6, lo_open=True), default=training.ALPHA,
+                    help=f"ridge penalty (default {training.ALPHA})")  # fmt: skip
+    ap.add_argument("--balance", type=cli.number(0, 1), default=training.CLASS_BALANCE,
                     help=f"class weights (1 / frequency) ** this (default {training.CLASS_BALANCE}; 0 = none)")
-    ap.add_argument("--none-share", type=float, default=training.NONE_SHARE,
+    ap.add_argument("--none-share", type=cli.number(0, 1, lo_open=True), default=training.NONE_SHARE,
                     help=f"share of the 'none' examples each fit sees, at least {training.MIN_NONE_ROWS} "
                          f"(default {training.NONE_SHARE}; 1: all)")  # fmt: skip
     ap.add_argument("--separate-outputs", action="store_true",
                     help="the committee's scores as the mean of its members' own (no joint output layer)")
-    ap.add_argument("--seed", type=int, default=0, help="seed of the hidden layer and the split")
-    ap.add_argument("--holdout", type=float, default=0.2, help="share held out for the accuracy (default 0.2)")
-    ap.add_argument("--workers", type=int, default=0, help="processes for feature extraction (default: all cores)")
+    ap.add_argument("--seed", type=cli.integer(0, 2**31 - 1), default=0, help="seed of the hidden layer and the split")
+    ap.add_argument("--holdout", type=cli.number(0, 0.9), default=0.2,
+                    help="share held out for the accuracy (default 0.2)")  # fmt: skip
+    ap.add_argument("--workers", type=cli.integer(0, 1024), default=0,
+                    help="processes for feature extraction (default: all cores)")  # fmt: skip
     ap.add_argument("--refit-all", action="store_true", help="after measuring, retrain on every image")
-    ap.add_argument("--cache", type=Path, default=None,
+    ap.add_argument("--cache", type=cli.out_file, default=None,
                     help="file (.npz) to keep the extracted features in and reuse for unchanged images")  # fmt: skip
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
-    if not 0.0 <= args.holdout < 1.0:
-        ap.error("--holdout must be in [0, 1)")
     try:
         members = _members(training.GROUPS[args.groups], args.hidden, args.components)
     except ValueError as exc:
         ap.error(str(exc))
-    if not 0.0 <= args.balance <= 1.0:
-        ap.error("--balance must be in [0, 1]")
     try:
         weights = _folder_weights(args.weights, len(args.data))
     except ValueError as exc:
@@ -182,7 +181,12 @@ def train_skin(argv: list[str]) -> int:
     if len({str(p) for p, _ in items}) < len(items):
         ap.error("an image is in more than one --data folder")
     bar = tqdm(total=len(items), unit="img", desc="features", disable=args.quiet)
-    samples, cached = feature_cache.extract(items, args.cache, args.workers, bar.update)
+    try:
+        samples, cached = feature_cache.extract(items, args.cache, args.workers, bar.update)
+    except DatasetError as exc:  # an image that cannot be read: named, no model written
+        bar.close()
+        print(f"rps-train-elm: {exc}; remove or replace it and train again", file=sys.stderr)
+        return 2
     bar.close()
     if args.cache is not None:
         print(f"features: {cached} images from {args.cache}, {len(items) - cached} extracted")

@@ -1,11 +1,11 @@
 """``ros2 launch rps_session session.launch.py``: a simulated teaching session, as ``ros2_ws/session.sh``.
 
 The same nodes, executables and parameter files (installed under ``share/<pkg>/config``) as the
-script's default session, on simulated time.  The clock starts when the monitor has seen every
-node and every recorder subscription ("all nodes up"), and the launch ends when the monitor
-does, after ``minutes``.  session.sh stays the way where there is no ``ros2 launch``; it also
-writes the summary and the report, which here are ``rps-session-summary`` and ``rps-report`` on
-the bag afterwards.
+script's default session, on simulated time.  The clock starts held and runs once every node
+has seen it and the recorder subscribes (the monitor's start barrier, rps_common.start_barrier),
+and the launch ends when the monitor does, after ``minutes``.  session.sh stays the way where
+there is no ``ros2 launch``; it also writes the summary and the report, which here are
+``rps-session-summary`` and ``rps-report`` on the bag afterwards.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import time
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
-from launch.event_handlers import OnProcessExit, OnProcessIO
+from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
@@ -35,17 +35,11 @@ def generate_launch_description() -> LaunchDescription:
     sim = {"use_sim_time": True}
     extra = {"game_driver": {"seed": seed}, "tutor": {"seed": seed}, "gesture": {"front_end": "skin"},
              "learner": {"seed": seed, "checkpoint_path": in_session("learner_state.npz")}}  # fmt: skip
-    record, monitor = recorder_and_monitor(sim, SKIP_STREAM, [n for n, _, _ in NODES],
-                                           {"compression": LaunchConfiguration("compression")})  # fmt: skip
+    recorder = {"compression": LaunchConfiguration("compression")}
+    record, monitor = recorder_and_monitor(sim, SKIP_STREAM, [n for n, _, _ in NODES], recorder, barrier=True)
+    speedup = PythonExpression(["float(", LaunchConfiguration("speedup"), ")"])
     clock = Node(package="rps_tutor_sim", executable="sim_clock", name="sim_clock",
-                 parameters=[{"speedup": PythonExpression(["float(", LaunchConfiguration("speedup"), ")"])}])
-    started = []
-
-    def start_clock(event):  # once, when the monitor says every node is up
-        if not started and b"all nodes up" in event.text:
-            started.append(True)
-            return [clock]
-        return None
+                 parameters=[{"speedup": speedup, "hold": True}])  # fmt: skip
 
     stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime())
     return LaunchDescription([
@@ -54,7 +48,6 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument("seed", default_value="0", description="seed of every node"),
         DeclareLaunchArgument("out", default_value=f"bags/{stamp}", description="session folder (must not exist)"),
         DeclareLaunchArgument("compression", default_value="zstd", description="bag chunks: zstd, lz4 or none"),
-        *graph_nodes(NODES, sim, extra), record, monitor,
-        RegisterEventHandler(OnProcessIO(target_action=monitor, on_stdout=start_clock)),
+        *graph_nodes(NODES, sim, extra), record, monitor, clock,
         RegisterEventHandler(OnProcessExit(target_action=monitor, on_exit=[EmitEvent(event=Shutdown())])),
     ])  # fmt: skip

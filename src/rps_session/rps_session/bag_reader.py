@@ -136,6 +136,33 @@ def _stream_mcap(path: Path, wanted: set[str], store, out: dict, problems: list[
     return BagContents(out, problems, complete=not problems)
 
 
+def recorded_minutes(bag: str | Path) -> float:
+    """How long the recorded session ran: its ``summary.json`` beside the bag (what session.sh
+    writes), else the bag's metadata, else its last message; BagReadError if none can be read."""
+    import json
+
+    import yaml
+
+    bag = Path(bag)
+    try:
+        minutes = json.loads((bag.parent / "summary.json").read_text()).get("minutes")
+        if isinstance(minutes, int | float) and minutes > 0:
+            return float(minutes)
+    except (OSError, ValueError, AttributeError):
+        pass
+    try:
+        info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        end = info["starting_time"]["nanoseconds_since_epoch"] + info["duration"]["nanoseconds"]
+        if end > 0:
+            return end / 60e9
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        pass
+    messages, _ = read_raw(bag)
+    if not messages:
+        raise BagReadError(f"{bag}: no messages to replay")
+    return max(m.t for m in messages) / 60.0
+
+
 @dataclass
 class RawMessage:
     """One stored message, serialized as recorded."""

@@ -34,13 +34,16 @@ def graph_nodes(nodes: Sequence[tuple[str, str, str]], clock: dict, extra: dict[
                  parameters=[*config(pkg, name), clock, extra.get(name, {})]) for name, pkg, exe in nodes]  # fmt: skip
 
 
-def recorder_and_monitor(clock: dict, skip_stream: str, wait_for: list[str], recorder: dict) -> tuple[Any, Any]:
+def recorder_and_monitor(clock: dict, skip_stream: str, wait_for: list[str], recorder: dict,
+                         barrier: bool = False) -> tuple[Any, Any]:  # fmt: skip
     """The recorder (every contract topic but ``skip_stream``, the camera stream not recorded) and
-    the monitor, which waits for ``wait_for`` and ends the session after the ``minutes`` argument."""
+    the monitor, which waits for ``wait_for`` (and, with ``barrier``, for each to see the held
+    clock) and ends the session after the ``minutes`` argument."""
     record = Node(package="rps_session", executable="record", name="record", output="screen",
                   parameters=[clock, {"output": in_session("bag"), "topics": [t for t in CONTRACT if t != skip_stream],
                                       **recorder}])  # fmt: skip
     duration = PythonExpression(["float(", LaunchConfiguration("minutes"), ") * 60.0"])
     monitor = Node(package="rps_session", executable="monitor", name="monitor", output="screen",
-                   parameters=[clock, {"duration": duration, "wait_for": [*wait_for, "record"]}])  # fmt: skip
+                   parameters=[clock, {"duration": duration, "wait_for": [*wait_for, "record"],
+                                       "clock_barrier": barrier}])  # fmt: skip
     return record, monitor

@@ -14,9 +14,8 @@ import argparse
 import sys
 import time
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
-from rps_common import topics
+from rps_common import cli, topics
 from rps_session.bag_reader import BagReadError, RawMessage, read_raw
 
 ACK_WAIT_S = 2.0  # s replay waits, after its last message, for every reliable subscriber to have
@@ -75,18 +74,18 @@ def parse_remap(items: Sequence[str]) -> dict[str, str]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="replay", description=__doc__.split("\n")[0])
-    ap.add_argument("bag", type=Path)
-    ap.add_argument("--rate", type=float, default=1.0, help="speed factor (default 1)")
+    ap = cli.Parser(prog="replay", description=__doc__.split("\n")[0])
+    ap.add_argument("bag", type=cli.existing)
+    ap.add_argument("--rate", type=cli.number(0, 1000, lo_open=True), default=1.0, help="speed factor (default 1)")
     ap.add_argument("--clock", action="store_true", help="publish /clock from the bag's time")
     ap.add_argument("--topics", nargs="+", default=None, help="only these topics")
     ap.add_argument("--exclude", nargs="+", default=[], help="not these topics")
-    ap.add_argument("--start-offset", type=float, default=0.0, help="skip the first S seconds")
+    ap.add_argument("--start-offset", type=cli.number(0), default=0.0, help="skip the first S seconds")
     ap.add_argument("--loop", action="store_true", help="start again at the end")
     ap.add_argument("--remap", nargs="+", default=[], help="FROM:=TO topic renames")
-    ap.add_argument("--wait-subscribers", type=float, default=0.0, metavar="S",
+    ap.add_argument("--wait-subscribers", type=cli.number(0, 3600), default=0.0, metavar="S",
                     help="wait up to S seconds until every replayed topic has --min-subscribers")  # fmt: skip
-    ap.add_argument("--min-subscribers", type=int, default=1, metavar="N",
+    ap.add_argument("--min-subscribers", type=cli.integer(1, 1000), default=1, metavar="N",
                     help="subscribers each replayed topic must have before the replay starts (default 1; "
                          "session.sh asks for 3, the learner, the recorder and the monitor: with fewer, the "
                          "recorder could match after the others and miss the first messages)")  # fmt: skip
@@ -104,10 +103,6 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(remove_ros_args(args_all)[1:])
     try:
         remap = parse_remap(args.remap)
-        if args.rate <= 0:
-            raise ValueError(f"--rate {args.rate} must be > 0")
-        if args.min_subscribers < 1:
-            raise ValueError(f"--min-subscribers {args.min_subscribers} must be >= 1")
         messages, problems = read_raw(args.bag)
     except (ValueError, BagReadError) as exc:
         print(f"replay: {exc}", file=sys.stderr)

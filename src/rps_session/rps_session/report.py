@@ -19,7 +19,6 @@ that is not a bag gets a one-line error and exit code 2.
 
 from __future__ import annotations
 
-import argparse
 import html
 import json
 import sys
@@ -30,7 +29,7 @@ from rps_common.files import atomic_write_bytes
 from rps_common.vocabulary import Outcome
 from tqdm import tqdm
 
-from rps_common import rules, topics
+from rps_common import cli, rules, topics
 from rps_session.bag_reader import BagReadError
 from rps_session.summary import positive_minutes
 from rps_session.trial_table import TRIAL_COLUMNS, SessionTable, read_session, write_touches_csv, write_trials_csv
@@ -317,9 +316,9 @@ def render_html(summary: dict, rows: list[dict], figs: list[str]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="rps-report", description=__doc__.split("\n")[0])
-    ap.add_argument("bag", type=Path, help="rosbag2 directory (or its .mcap file)")
-    ap.add_argument("--out", type=Path, required=True, help="folder for the report")
+    ap = cli.Parser(prog="rps-report", description=__doc__.split("\n")[0])
+    ap.add_argument("bag", type=cli.existing, help="rosbag2 directory (or its .mcap file)")
+    ap.add_argument("--out", type=cli.out_dir, required=True, help="folder for the report")
     ap.add_argument("--minutes", type=positive_minutes, default=None, help="session length (as rps-session-summary)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)

@@ -6,13 +6,12 @@ The session's summary, from its trial table (:mod:`rps_session.trial_table`, the
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
-from pathlib import Path
 
 from rps_common.files import atomic_write_bytes
 
+from rps_common import cli
 from rps_session.trial_table import read_session, write_trials_csv
 
 
@@ -25,22 +24,19 @@ def headline(s: dict) -> str:
             f"{s['touches']} touches; bag {s['bag_bytes'] / 1e6:.0f} MB")  # fmt: skip
 
 
+MAX_MINUTES = 1e6  # minutes: a session of two years is a typo
+
+
 def positive_minutes(text: str) -> float:
-    """argparse type of ``--minutes``: a number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"{text} must be > 0")
-    return value
+    """argparse type of ``--minutes``: a finite number > 0."""
+    return cli.number(0, MAX_MINUTES, lo_open=True)(text)
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="rps-session-summary", description=__doc__.split("\n")[0])
-    ap.add_argument("bag", type=Path)
-    ap.add_argument("--out", type=Path, default=None, help="write the summary here (JSON)")
-    ap.add_argument("--trials", type=Path, default=None, help="write the trial table here (CSV)")
+    ap = cli.Parser(prog="rps-session-summary", description=__doc__.split("\n")[0])
+    ap.add_argument("bag", type=cli.existing)
+    ap.add_argument("--out", type=cli.out_file, default=None, help="write the summary here (JSON)")
+    ap.add_argument("--trials", type=cli.out_file, default=None, help="write the trial table here (CSV)")
     ap.add_argument("--minutes", type=positive_minutes, default=None,
                     help="session length: later trials are left out; the last 5 minutes end here")  # fmt: skip
     ap.add_argument("--headline", action="store_true", help="end with the main figures in one line")

@@ -9,7 +9,6 @@ does not depend on the number of workers.
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from multiprocessing import get_context
@@ -20,6 +19,7 @@ import numpy as np
 from rps_common.gesture_data import MASKS_DIR, mask_path
 from tqdm import tqdm
 
+from rps_common import cli
 from rps_tutor_sim.hand_renderer import CLASSES, render_scene, scene_rng
 
 
@@ -68,12 +68,13 @@ def render_dataset(
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="rps-render-hands", description=__doc__.split("\n")[0])
-    ap.add_argument("--out", required=True, type=Path, help="output folder")
-    ap.add_argument("--n", type=int, default=2000, help="number of images (default 2000)")
-    ap.add_argument("--seed", type=int, default=0, help="seed of the set (default 0)")
-    ap.add_argument("--start", type=int, default=0, help="index of the first image (to extend a set; default 0)")
-    ap.add_argument("--workers", type=int, default=0, help="processes (default: all cores)")
+    ap = cli.Parser(prog="rps-render-hands", description=__doc__.split("\n")[0])
+    ap.add_argument("--out", required=True, type=cli.out_dir, help="output folder")
+    ap.add_argument("--n", type=cli.integer(1, 10_000_000), default=2000, help="number of images (default 2000)")
+    ap.add_argument("--seed", type=cli.integer(0, 2**31 - 1), default=0, help="seed of the set (default 0)")
+    ap.add_argument("--start", type=cli.integer(0, 10_000_000), default=0,
+                    help="index of the first image (to extend a set; default 0)")  # fmt: skip
+    ap.add_argument("--workers", type=cli.integer(0, 1024), default=0, help="processes (default: all cores)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--masks", action="store_true", help="also write each frame's hand mask to OUT/masks/")
     args = ap.parse_args(argv)
