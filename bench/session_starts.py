@@ -65,14 +65,16 @@ def main() -> int:
         seeds = (args.seed + i, args.seed + 1000 + i)
         outs = [work / f"pair{i}_{s}" for s in seeds]
         procs = [run(s, args.minutes, o) for s, o in zip(seeds, outs, strict=True)]
-        codes = [p.wait(timeout=900) for p in procs]
+        errors = [p.communicate(timeout=900)[1] for p in procs]
+        codes = [p.returncode for p in procs]
         time.sleep(1.0)
         line = []
-        for s, o, rc in zip(seeds, outs, codes, strict=True):
+        for s, o, rc, err in zip(seeds, outs, codes, errors, strict=True):
             totals["sessions"] += 1
             if rc != 0 or not (o / "summary.json").is_file():
                 totals["failed"] += 1
-                line.append(f"seed {s}: rc {rc}")
+                last = err.strip().splitlines()[-1] if err.strip() else ""
+                line.append(f"seed {s}: rc {rc} ({last})")
                 continue
             early, left = early_messages(o / "bag"), orphans(o)
             if s not in solo:

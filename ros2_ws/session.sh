@@ -5,7 +5,7 @@
 #                      [--p-missing P] [--p-wrong P] [--delay-max S] [--intensity-spread S]
 #                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
 #                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...] [--compression zstd|lz4|none]
-#                      [--record-camera all|trials|none] [--join]
+#                      [--record-camera all|trials|none] [--join] [--lockstep]
 #   ros2_ws/session.sh --from-bag BAG [--learner-params FILE.yaml] [--speedup 10] [--seed 0] [--out DIR]
 #   ros2_ws/session.sh --live [--camera SOURCE] [--port 8080] [--minutes 20] [--out DIR]
 #                      [--gesture-model FILE] [--resume DIR] [--mute] [--no-browser]
@@ -23,7 +23,8 @@
 # An exported ROS_DOMAIN_ID that already has nodes is refused (--join: share it).  The sim clock
 # starts held and runs once every node has seen it (rps_common.start_barrier).  A folder without
 # room for the bag is refused.  Ctrl-C (SIGTERM, SIGHUP) ends the session as its end does, then
-# exits 128 + the signal.
+# exits 128 + the signal.  --lockstep: the clock moves on only once every node has done what was
+# due (rps_common.lockstep), so that a seed gives the same session whatever the machine's load.
 # --fault puts a lossy link (rps_session fault_relay: drop rate, delay and jitter in s of sim time)
 # between the node that publishes TOPIC and every subscriber, the recorder included.
 # --from-bag re-teaches a recorded session to a fresh learner: the bag's /clock, moves and rewards
@@ -57,10 +58,10 @@ PY
 }
 tutor_args=() faults=() from_bag="" learner_params="" seed_given=""
 live="" camera="" port=8080 gesture_model="" resume="" mute=false open_browser=1
-compression=zstd record_camera="" join=""
+compression=zstd record_camera="" join="" lockstep=""
 while [ $# -gt 0 ]; do
     case "$1" in  # an option that takes a value must have one
-        --live|--mute|--no-browser|--join|-h|--help) ;;
+        --live|--mute|--no-browser|--join|--lockstep|-h|--help) ;;
         --*) [ $# -ge 2 ] && [[ "$2" != --* ]] || { echo "session.sh: $1 needs a value (see --help)" >&2; exit 2; } ;;
     esac
     case "$1" in
@@ -86,6 +87,7 @@ while [ $# -gt 0 ]; do
         --compression) compression="$2"; shift 2 ;;
         --record-camera) record_camera="$2"; shift 2 ;;
         --join) join=1; shift ;;
+        --lockstep) lockstep=1; shift ;;
         -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
@@ -118,6 +120,10 @@ fi
 case "$compression" in zstd|lz4|none) ;; *) echo "session.sh: --compression $compression: expected zstd, lz4 or none" >&2; exit 2 ;; esac
 [ -n "$record_camera" ] || { if [ -n "$live" ]; then record_camera=trials; else record_camera=all; fi; }
 case "$record_camera" in all|trials|none) ;; *) echo "session.sh: --record-camera $record_camera: expected all, trials or none" >&2; exit 2 ;; esac
+if [ -n "$lockstep" ] && { [ -n "$live" ] || [ -n "$from_bag" ]; }; then
+    echo "session.sh: --lockstep is for a simulated session (a person and a replay keep their own time)" >&2; exit 2
+fi
+[ -n "$lockstep" ] && export RPS_LOCKSTEP=1
 if [ -n "$live" ]; then  # the live options, checked before anything starts
     [ -n "$camera" ] || { if [ -e /dev/video0 ]; then camera=0; else camera=browser; fi; }
     if [[ "$camera" =~ ^[0-9]+$ ]] && [ ! -e "/dev/video$camera" ]; then
@@ -359,7 +365,9 @@ elif [ -n "$live" ]; then  # the wall clock runs: the game starts as soon as eve
         "$root/.venv/bin/python" -m webbrowser -t "$url" >/dev/null 2>&1 || echo "open $url in a browser" >&2
     fi
 else
-    start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup" -p hold:=true
+    stepped=()
+    [ -n "$lockstep" ] && stepped=(-p lockstep:=true -p "lockstep_nodes:=[$names,monitor]")
+    start sim_clock rps_tutor_sim sim_clock --ros-args -p speedup:="$speedup" -p hold:=true "${stepped[@]}"
 fi
 while kill -0 "$monitor" 2>/dev/null; do  # until the session is over; stop if a node dies
     [ -n "$interrupted" ] && break  # Ctrl-C: the nodes stop of it too, which is not dying early

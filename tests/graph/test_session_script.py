@@ -266,3 +266,24 @@ def test_a_failed_replay_ends_the_session_with_nothing_left_running(tmp_path):
     left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True)
     assert left.stdout.strip() == "", f"left running: {left.stdout}"
     assert not (out / "ready").exists() and not (out / "up").exists()
+
+
+def test_in_lock_step_one_seed_gives_the_same_session_whatever_the_load(tmp_path):
+    """Two --lockstep sessions of one seed side by side (each the other's load): the same trial
+    table, and the same game messages at the same times."""
+    from rps_session.bag_reader import read_raw
+
+    env = {k: v for k, v in os.environ.items() if k not in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
+    procs = [subprocess.Popen(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "0.8", "--seed", "3",
+                               "--lockstep", "--out", str(tmp_path / name)], stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, env=env) for name in ("a", "b")]  # fmt: skip
+    outputs = [p.communicate(timeout=400)[0] for p in procs]
+    for p, printed in zip(procs, outputs, strict=True):
+        assert p.returncode == 0, printed[-3000:]
+    tables = [(tmp_path / n / "report" / "trials.csv").read_text() for n in ("a", "b")]
+    assert tables[0] == tables[1] and len(tables[0].splitlines()) >= 3, tables
+    game = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.SPEECH,
+            topics.LEARNER_PATHWAYS)  # fmt: skip
+    seen = [sorted((m.topic, round(m.t, 3), m.data) for m in read_raw(tmp_path / n / "bag")[0] if m.topic in game)
+            for n in ("a", "b")]  # fmt: skip
+    assert seen[0] == seen[1]

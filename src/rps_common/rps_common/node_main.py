@@ -17,6 +17,8 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+from rps_common import lockstep
+from rps_common.lockstep import LockstepAgent
 from rps_common.ros_params import ParameterValueError
 from rps_common.start_barrier import announce_clock_seen
 
@@ -46,10 +48,13 @@ def spin_node(make_node: Callable[[], Any], args: list[str] | None = None, name:
     try:
         node = make_node()
         announce_clock_seen(node)
+        agent = LockstepAgent(node) if lockstep.enabled() and node.get_parameter("use_sim_time").value else None
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok() and (until is None or not until(node)):
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            if agent is not None:  # session.sh --lockstep: report once nothing is left to run
+                agent.drain_and_report(executor)
     except ExternalShutdownException:  # the context was shut down from elsewhere
         pass
     except RCLError:

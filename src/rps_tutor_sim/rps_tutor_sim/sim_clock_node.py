@@ -13,6 +13,7 @@ import time
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from rps_common.lockstep import LOCKSTEP_ACK, LOCKSTEP_TIMEOUT_S, LockstepLedger
 from rps_common.node_main import spin_node
 from rps_common.ros_params import ParameterValueError, declare
 from std_msgs.msg import String
@@ -38,6 +39,19 @@ class SimClockNode(Node):
             self.t_sim = max(self.t_sim, self.step)
             latched = topics.qos_profile(topics.BARRIER_QOS)
             self.create_subscription(String, topics.SESSION_START, self.on_start, latched)
+        self.lockstep = declare(self, "lockstep", False,
+                                "advance only once every node of lockstep_nodes has done what was due "
+                                "(rps_common.lockstep)")  # fmt: skip
+        names = declare(self, "lockstep_nodes", [""], "the nodes the lock-step clock waits for")
+        self.ledger = LockstepLedger([n for n in names if n])
+        self.lockstep_timeouts = 0
+        self._tick_since = time.monotonic()
+        if self.lockstep:
+            if not self.ledger.expected:
+                raise ParameterValueError("node 'sim_clock': parameter 'lockstep_nodes' must name the nodes "
+                                          "to wait for")  # fmt: skip
+            self.create_subscription(String, LOCKSTEP_ACK, lambda m: self.ledger.add(m.data),
+                                     topics.qos_profile(topics.EVENTS))  # fmt: skip
         self.pub = self.create_publisher(Clock, topics.CLOCK, topics.qos_profile(topics.CLOCK))
         self._wall0 = time.monotonic()
         self._sim0 = self.t_sim
@@ -47,17 +61,35 @@ class SimClockNode(Node):
         """Every node has seen the held tick: run from it."""
         if self.held:
             self.held = False
-            self._wall0 = time.monotonic()
+            self._wall0 = self._tick_since = time.monotonic()
             self.get_logger().info(f"clock runs from t = {self._sim0:.3f} s")
 
     def tick(self) -> None:
         """Publish the simulated time that corresponds to the wall time elapsed (no drift), or the
-        first tick while held."""
-        if not self.held:
+        first tick while held; in lock step, the next tick once the graph is done with this one
+        (never ahead of the wall time at the speed-up), else this one again."""
+        if self.lockstep and not self.held:
+            self._lockstep_tick()
+        elif not self.held:
             self.t_sim = self._sim0 + (time.monotonic() - self._wall0) * self.speedup
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = topics.seconds_to_stamp(self.t_sim)
         self.pub.publish(msg)
+
+
+    def _lockstep_tick(self) -> None:
+        now_ns = round(self.t_sim * 1e9)
+        waiting = self.ledger.waiting_for(now_ns)
+        if waiting and time.monotonic() - self._tick_since < LOCKSTEP_TIMEOUT_S:
+            return  # the same tick again: a node that missed it (best effort) gets it now
+        if waiting:
+            self.lockstep_timeouts += 1
+            self.get_logger().warning(f"lock step: t = {self.t_sim:.2f} s waited {LOCKSTEP_TIMEOUT_S:g} s "
+                                      f"for {', '.join(waiting[:4])}; moving on")  # fmt: skip
+        if self._sim0 + (time.monotonic() - self._wall0) * self.speedup < self.t_sim + self.step:
+            return  # not faster than the speed-up
+        self.t_sim = round(self.t_sim + self.step, 9)
+        self._tick_since = time.monotonic()
 
 
 def main(args: list[str] | None = None) -> int:
