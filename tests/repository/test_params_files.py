@@ -42,7 +42,7 @@ def test_params_file_matches_the_node(name):
 # parameters that take any text: paths and names (a range or a fixed set would make no sense)
 FREE_TEXT = {"checkpoint_path", "output", "ready_file", "up_file", "end_file",
              "input_topic", "wait_for", "model", "model_path", "source",
-             "frame_id"}
+             "frame_id", "lockstep_nodes"}
 
 
 def all_node_classes():

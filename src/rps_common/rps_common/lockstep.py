@@ -25,7 +25,7 @@ ENV = "RPS_LOCKSTEP"  # set to 1 by session.sh --lockstep for every node it star
 LOCKSTEP_ACK = "/rps/session/lockstep_ack"  # std_msgs/String, JSON: node, t (ns), sent, handled
 LOCKSTEP_TIMEOUT_S = 5.0  # wall s a tick may wait for the graph before the clock moves on regardless
 IDLE_SPINS = 2  # empty executor turns in a row that make a node idle: a timer that the clock's last
-#   tick made due is sometimes ready only at the second turn
+#   tick made due is sometimes not among the executor's ready work at the first
 NOT_COUNTED = frozenset({topics.CLOCK, topics.DIAGNOSTICS})  # the clock itself; diagnostics are
 #   sent on wall-clock timers of some nodes, outside simulated time
 
@@ -115,6 +115,7 @@ class LockstepAgent:
         while idle < IDLE_SPINS:
             before = self.calls
             executor.spin_once(timeout_sec=0.0)
+            self.run_due_timers()  # a timer the last tick made due, which the executor's wait missed
             idle = idle + 1 if self.calls == before else 0
         self.wrap()
         now = self.node.get_clock().now().nanoseconds
