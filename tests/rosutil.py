@@ -34,6 +34,21 @@ def spin_until(ex: SingleThreadedExecutor, cond: Callable[[], bool], timeout: fl
     return cond()
 
 
+def publisher_to(ctx, ex: SingleThreadedExecutor, node, msg_class, topic: str):
+    """Add ``node`` and a helper node to ``ex``; return (helper, publisher on ``topic``) once the
+    publisher has matched a subscriber (the contract's QoS)."""
+    from rclpy.node import Node
+
+    from rps_common import topics
+
+    helper = Node("helper", context=ctx)
+    pub = helper.create_publisher(msg_class, topic, topics.qos_profile(topic))
+    ex.add_node(node)
+    ex.add_node(helper)
+    assert spin_until(ex, lambda: pub.get_subscription_count() > 0), f"no subscriber matched {topic}"
+    return helper, pub
+
+
 class LockStepClock:
     """Drives ``/clock`` from the test: every node with use_sim_time sees time advance only
     when the test says, and the executor handles everything due before time moves on."""

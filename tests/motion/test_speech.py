@@ -6,9 +6,8 @@ import time
 import wave
 
 import pytest
-from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rosutil import ros_context, spin_until
+from rosutil import publisher_to, ros_context, spin_until
 from rps_common.vocabulary import Outcome
 from rps_motion.choreography import COUNT_WORDS
 from rps_motion.speech import MAX_TEXT, Speaker, clean, espeak_argv
@@ -59,11 +58,7 @@ def test_a_new_sentence_cuts_the_last_one_short(tmp_path):
 def test_the_speech_node_says_what_is_published_on_ispeak(tmp_path):
     with ros_context() as (ctx, ex):
         node = SpeechNode(context=ctx, parameter_overrides=[Parameter("wav_dir", value=str(tmp_path))])
-        helper = Node("helper", context=ctx)
-        pub = helper.create_publisher(String, topics.SPEECH, topics.qos_profile(topics.SPEECH))
-        ex.add_node(node)
-        ex.add_node(helper)
-        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        helper, pub = publisher_to(ctx, ex, node, String, topics.SPEECH)
         pub.publish(String(data="I win"))
         pub.publish(String(data="   "))
         assert spin_until(ex, lambda: node.counts["spoken"] == 1 and node.counts["rejected"] == 1, timeout=5)
@@ -77,11 +72,7 @@ def test_without_espeak_the_node_warns_once_and_stays_silent():
     with ros_context() as (ctx, ex):
         node = SpeechNode(context=ctx, parameter_overrides=[Parameter("command", value="no-such-espeak-ng")])
         assert node.silent
-        helper = Node("helper", context=ctx)
-        pub = helper.create_publisher(String, topics.SPEECH, topics.qos_profile(topics.SPEECH))
-        ex.add_node(node)
-        ex.add_node(helper)
-        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        helper, pub = publisher_to(ctx, ex, node, String, topics.SPEECH)
         for word in COUNT_WORDS:
             pub.publish(String(data=word))
         assert spin_until(ex, lambda: node.counts["heard"] == 4, timeout=5)

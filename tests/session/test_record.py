@@ -14,7 +14,7 @@ from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
-from rosutil import ros_context, spin_until
+from rosutil import publisher_to, ros_context, spin_until
 from rps_common.images import fill_image
 from rps_common.ros_params import ParameterValueError
 from rps_session.camera_gate import AFTER_GO_S, BEFORE_GO_S
@@ -212,11 +212,7 @@ def test_on_sim_time_messages_before_the_first_clock_tick_are_stamped_at_it(tmp_
     with ros_context() as (ctx, ex):
         rec = RecordNode(context=ctx, parameter_overrides=[Parameter("output", value=str(bag)),
                                                            Parameter("use_sim_time", value=True)])  # fmt: skip
-        helper = Node("helper", context=ctx)
-        pub = helper.create_publisher(String, topics.ANSWER, topics.qos_profile(topics.ANSWER))
-        ex.add_node(rec)
-        ex.add_node(helper)
-        assert spin_until(ex, lambda: pub.get_subscription_count() > 0)
+        helper, pub = publisher_to(ctx, ex, rec, String, topics.ANSWER)
         pub.publish(String(data="early"))
         assert spin_until(ex, lambda: len(rec._early) == 1, timeout=5)
         clock = LockStepClock(ctx, ex, start=3.5)

@@ -16,6 +16,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
+from rps_common.files import nearest_existing
+
 USAGE_ERROR = 2  # argparse's, and the shell's, exit code of a usage error
 
 
@@ -72,11 +74,7 @@ def integer(lo: int, hi: int) -> Callable[[str], int]:
 def writable_folder_problem(path: Path) -> str | None:
     """Why files cannot be made in folder ``path`` (made if missing), or None if they can.  Only
     a temporary file in its nearest existing ancestor is made, and removed at once."""
-    probe = path
-    while not probe.exists():
-        if probe.parent == probe:
-            return "no existing folder above it"
-        probe = probe.parent
+    probe = nearest_existing(path)
     if not probe.is_dir():
         return f"{probe} is a file, not a folder"
     try:

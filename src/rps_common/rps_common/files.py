@@ -8,6 +8,15 @@ import tempfile
 from pathlib import Path
 
 
+def nearest_existing(path: str | os.PathLike[str]) -> Path:
+    """``path`` itself if it exists, else its nearest existing ancestor (the folder a new file
+    or folder there would be made in)."""
+    found = Path(path).resolve()
+    while not found.exists() and found.parent != found:
+        found = found.parent
+    return found
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, mode: int = 0o644) -> Path:
     """Write ``data`` to ``path`` so that a crash leaves either the old file or the new one.
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import struct
+from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -186,10 +187,7 @@ def read_raw(bag: str | Path) -> tuple[list[RawMessage], list[str]]:
             with Reader(bag) as reader:
                 for conn, stamp, raw in reader.messages():
                     out.append(RawMessage(stamp * 1e-9, conn.topic, conn.msgtype, bytes(raw)))
-                read = {}
-                for m in out:
-                    read[m.topic] = read.get(m.topic, 0) + 1
-                _check_counts(reader, {c.topic for c in reader.connections}, read, 0)
+                _check_counts(reader, {c.topic for c in reader.connections}, Counter(m.topic for m in out), 0)
             return out, []
         except Exception as exc:  # noqa: BLE001 - fall back to streaming the records
             problems = [f"rosbags could not read the bag ({type(exc).__name__}: {exc}); read the MCAP records instead"]
@@ -237,7 +235,7 @@ def _next_chunk(data: bytes, pos: int) -> tuple[list, int, int] | None:
 
 def _stream_raw(path: Path, problems: list[str]) -> list[RawMessage]:
     """The messages of an MCAP file, record by record, reading around damaged records."""
-    from mcap.records import Channel, Footer, Message, Schema
+    from mcap.records import Channel, Message, Schema
 
     try:
         data = path.read_bytes()
@@ -269,7 +267,7 @@ def _stream_raw(path: Path, problems: list[str]) -> list[RawMessage]:
                 channels[record.id] = (record.topic, record.schema_id)
             elif isinstance(record, Message):
                 stored.append((record.channel_id, record.log_time, bytes(record.data)))
-        if any(isinstance(r, Footer) for r in records) or data[start] == _OP_FOOTER:
+        if data[start] == _OP_FOOTER:
             break
         pos = after
     out = []

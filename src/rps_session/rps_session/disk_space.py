@@ -13,6 +13,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from rps_common.files import nearest_existing
+
 MB_PER_MINUTE = {  # MB of bag per simulated minute, by session kind
     "sim": 10.0,  # 174 MB / 20 min = 8.7 with zstd and every rendered frame
     "live": 15.0,  # 30 Hz JPEG frames of 320x240 (~10 kB) for ~5 s around each trial of 6-12 s
@@ -23,10 +25,7 @@ MARGIN = 1.5  # the space asked for: the estimate times this (checkpoints, logs,
 
 def free_mb(folder: str | Path) -> float:
     """MB free to an unprivileged writer in ``folder`` or its nearest existing parent."""
-    path = Path(folder).resolve()
-    while not path.exists():
-        path = path.parent
-    return shutil.disk_usage(path).free / 1e6
+    return shutil.disk_usage(nearest_existing(folder)).free / 1e6
 
 
 def free_space_note(folder: str | Path) -> str:

@@ -95,8 +95,9 @@ class MonitorNode(Node):
 
     def check_ready(self) -> None:
         if self.ready:
-            if self._start_sent and self.get_clock().now().nanoseconds * 1e-9 <= self.t_ready:
-                self._repeat_start()  # the clock has not moved yet: the sim clock may not have heard
+            clock_held = self.get_clock().now().nanoseconds * 1e-9 <= self.t_ready
+            if self._start_sent and clock_held and time.monotonic() - self._start_sent >= REPEAT_S:
+                self._send_start()  # the clock has not moved yet: the sim clock may not have heard
             return
         if not self._graph_up:
             self._graph_up = self._graph_settled()
@@ -118,26 +119,23 @@ class MonitorNode(Node):
                 print(f"waiting {waited:.0f} s for the clock to reach: {', '.join(missing)}", flush=True)
             return
         self._start()
+        self._send_start()
+
+    def _send_start(self) -> None:
         self._start_sent = time.monotonic()
         self.pub_start.publish(String(data=f"{self.t_ready:.9f}"))
-
-    def _repeat_start(self) -> None:
-        if time.monotonic() - self._start_sent >= REPEAT_S:
-            self._start_sent = time.monotonic()
-            self.pub_start.publish(String(data=f"{self.t_ready:.9f}"))
 
     def _graph_settled(self) -> bool:
         """Every node named in ``wait_for`` is up, with the subscriptions that mark it ready, and
         the recorder itself subscribes to every recorded topic; then one more second."""
         up = {name for name, _ in self.get_node_names_and_namespaces()}
         missing = [n for n in self.wait_for if n and n not in up]
-        subscribed = {n: READY_SUBSCRIPTION[n] for n in self.wait_for if n in READY_SUBSCRIPTION}
+        wanted = [(n, READY_SUBSCRIPTION[n]) for n in self.wait_for if n in READY_SUBSCRIPTION]
         if "record" in self.wait_for:  # the recorder's own subscriptions, or the first messages of
             # the session could go out before it listens (volatile QoS); it records one of the
             # camera's two streams, and a first frame missed loses nothing
-            subscribed.update({t: t for t in topics.CONTRACT if t not in topics.CAMERA_STREAMS})
-        for name, topic in subscribed.items():
-            node = "record" if name.startswith("/") else name
+            wanted += [("record", t) for t in topics.CONTRACT if t not in topics.CAMERA_STREAMS]
+        for node, topic in wanted:
             if node in up and not any(i.node_name == node for i in self.get_subscriptions_info_by_topic(topic)):
                 missing.append(f"{node}'s subscription to {topic}")
         if missing:

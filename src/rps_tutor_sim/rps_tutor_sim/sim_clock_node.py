@@ -44,7 +44,6 @@ class SimClockNode(Node):
                                 "(rps_common.lockstep)")  # fmt: skip
         names = declare(self, "lockstep_nodes", [""], "the nodes the lock-step clock waits for")
         self.ledger = LockstepLedger([n for n in names if n])
-        self.lockstep_timeouts = 0
         self._tick_since = time.monotonic()
         if self.lockstep:
             if not self.ledger.expected:
@@ -76,18 +75,15 @@ class SimClockNode(Node):
         msg.clock.sec, msg.clock.nanosec = topics.seconds_to_stamp(self.t_sim)
         self.pub.publish(msg)
 
-
     def _lockstep_tick(self) -> None:
-        now_ns = round(self.t_sim * 1e9)
-        waiting = self.ledger.waiting_for(now_ns)
+        if self._sim0 + (time.monotonic() - self._wall0) * self.speedup < self.t_sim + self.step:
+            return  # not faster than the speed-up
+        waiting = self.ledger.waiting_for(round(self.t_sim * 1e9))
         if waiting and time.monotonic() - self._tick_since < LOCKSTEP_TIMEOUT_S:
             return  # the same tick again: a node that missed it (best effort) gets it now
         if waiting:
-            self.lockstep_timeouts += 1
             self.get_logger().warning(f"lock step: t = {self.t_sim:.2f} s waited {LOCKSTEP_TIMEOUT_S:g} s "
                                       f"for {', '.join(waiting[:4])}; moving on")  # fmt: skip
-        if self._sim0 + (time.monotonic() - self._wall0) * self.speedup < self.t_sim + self.step:
-            return  # not faster than the speed-up
         self.t_sim = round(self.t_sim + self.step, 9)
         self._tick_since = time.monotonic()
 
