@@ -12,7 +12,9 @@ import os
 import sys
 import time
 
-DISCOVERY_S = 2.0  # wall s to listen: localhost discovery announces participants well within it
+DISCOVERY_S = 5.0  # wall s to listen at most (it stops at the first node found): under load,
+#   localhost discovery took over 2 s to show a node that was there
+FOUND_GRACE_S = 0.5  # wall s listened after the first node is found, for the others of its graph
 
 
 def nodes_on_domain(wait_s: float = DISCOVERY_S) -> list[str]:
@@ -27,10 +29,14 @@ def nodes_on_domain(wait_s: float = DISCOVERY_S) -> list[str]:
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(probe)
         end = time.monotonic() + wait_s
+        names: list[str] = []
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.1)
-        names = sorted(f"{ns.rstrip('/')}/{name}" for name, ns in probe.get_node_names_and_namespaces()
-                       if name != "rps_domain_probe")  # fmt: skip
+            found = sorted(f"{ns.rstrip('/')}/{name}" for name, ns in probe.get_node_names_and_namespaces()
+                           if name != "rps_domain_probe")  # fmt: skip
+            if found and not names:  # a graph is there: a moment more to see the rest of it
+                end = min(end, time.monotonic() + FOUND_GRACE_S)
+            names = found
         executor.shutdown()
         probe.destroy_node()
         return names
