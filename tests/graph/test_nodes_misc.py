@@ -180,3 +180,33 @@ def test_the_held_clock_runs_only_once_every_node_has_seen_it(tmp_path):
         assert monitor.t_ready == pytest.approx(0.05)
         for n in (clock, early, late, monitor):
             n.destroy_node()
+
+
+def test_in_lock_step_a_message_is_handled_at_the_tick_that_came_with_it():
+    """A tick and a message sent at it can reach a node in one executor turn, the message first in
+    the executor's order; the node applies the tick before it handles the message, so what it does
+    with the message happens at the sender's time."""
+    from rps_common.lockstep import LockstepAgent
+
+    with ros_context() as (ctx, ex):
+        node = Node("listener", context=ctx)
+        heard: list[int] = []
+        node.create_subscription(String, topics.ROBOT_MOVE, lambda _m: heard.append(node.get_clock().now().nanoseconds),
+                                 topics.qos_profile(topics.ROBOT_MOVE))  # fmt: skip
+        node.set_parameters([Parameter("use_sim_time", value=True)])  # the clock's subscription after the move's
+        agent = LockstepAgent(node)
+        clock = LockStepClock(ctx, ex, start=2.0)
+        sender = Node("sender", context=ctx)
+        move = sender.create_publisher(String, topics.ROBOT_MOVE, topics.qos_profile(topics.ROBOT_MOVE))
+        ex.add_node(node)
+        ex.add_node(sender)
+        assert spin_until(ex, lambda: move.get_subscription_count() > 0)
+        clock.publish()
+        assert spin_until(ex, lambda: node.get_clock().now().nanoseconds == 2_000_000_000)
+        clock.t = 2.05
+        clock.publish()
+        move.publish(String(data="rock"))
+        time.sleep(0.3)  # both in the node's readers before the executor looks
+        agent.drain_and_report(ex)
+        assert heard == [2_050_000_000]
+        assert agent.handled[topics.ROBOT_MOVE] == 1

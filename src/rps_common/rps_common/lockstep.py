@@ -85,6 +85,7 @@ class LockstepAgent:
         def counting(*args):
             self.calls += 1
             if topic is not None and topic in self.handled:
+                self.catch_up_clock()
                 self.run_due_timers()  # what the node does at a time comes before what it hears then
             try:
                 return callback(*args)
@@ -93,6 +94,26 @@ class LockstepAgent:
                     self.handled[topic] += 1
 
         return counting
+
+    def catch_up_clock(self) -> None:
+        """Apply a /clock message that has arrived but not been handled yet.  The clock moves on
+        only once every message sent so far has been handled, so a message can arrive together with
+        the tick it was sent at; the executor, which took its ready work before that tick came,
+        would otherwise handle the message at the time before (and the recorder stamp it so)."""
+        for sub in list(self.node.subscriptions):
+            if sub.topic_name != topics.CLOCK:
+                continue
+            try:
+                while (taken := self._take(sub)) is not None:
+                    sub.callback(taken)
+            except Exception:  # noqa: BLE001 - a subscription destroyed meanwhile: nothing to apply
+                continue
+
+    @staticmethod
+    def _take(sub: Any) -> Any:
+        with sub.handle:
+            taken = sub.handle.take_message(sub.msg_type, sub.raw)
+        return None if taken is None else taken[0]
 
     def run_due_timers(self) -> None:
         """Fire every timer of the node that is due now, as the executor would.  A message sent at
