@@ -1,6 +1,7 @@
 """Brian2 peer of bench/learner_speed.py: the same network and equations, run by Brian2.
 
-Usage (from learner_speed.py): ``brian2_peer.py NET.npz STEPS``; prints "<factor> <target>".
+Usage (from learner_speed.py): ``brian2_peer.py NET.npz``; NET.npz holds the network and the
+per-step inputs (input group, action fed back, reward; -1 for none).  Prints "<factor> <target>".
 """
 
 from __future__ import annotations
@@ -16,10 +17,10 @@ import numpy as np
 
 def main() -> None:
     data = np.load(sys.argv[1])
-    steps = int(sys.argv[2])
     P = json.loads(str(data["params"]))
-    period, on = int(data["period"]), int(data["on"])
-    input_groups = data["input_groups"]
+    stimulus, action, reward = data["stimulus"], data["action"], data["reward"]
+    steps = len(stimulus)
+    input_groups, output_groups = data["input_groups"], data["output_groups"]
     plastic_mask = data["plastic"]
     b2.prefs.logging.console_log_level = "WARNING"
     target = "cython"
@@ -72,20 +73,24 @@ def main() -> None:
     @b2.network_operation(dt=dt, when="after_end")
     def adapt() -> None:
         t = state["t"]
+        t_in = min(t, steps - 1)  # the first run (compilation) reuses the schedule's start
         G.S_[:] = 0.0
-        if t % period < on:
-            G.S_[input_groups[(t // period) % 9]] = P["input_strength"]
+        if stimulus[t_in] >= 0:
+            G.S_[input_groups[stimulus[t_in]]] = P["input_strength"]
+        if action[t_in] >= 0:
+            G.S_[output_groups[action[t_in]]] += P["action_feedback"]
         prod = syn.v_prev_pre[:] * syn.v_post[:]
         fifo[t % window] = ((prod > th["hi"]) & plastic_mask).sum(), ((prod < th["lo"]) & plastic_mask).sum()
         corr, decorr = fifo.sum(axis=0)
         th["hi"] += eta if corr > high else (-eta if corr < low else 0.0)
         th["lo"] += -eta if decorr > high else (eta if decorr < low else 0.0)
-        th["m"] = min(max(th["m"] * m_decay, -P["m_clip"]), P["m_clip"])
+        th["m"] = min(max(th["m"] * m_decay + P["lambda_"] * reward[t_in], -P["m_clip"]), P["m_clip"])
         syn.th_hi, syn.th_lo, syn.m = th["hi"], th["lo"], th["m"]
         state["t"] = t + 1
 
     net = b2.Network(G, syn, adapt)
-    net.run(period * dt, namespace=ns)  # code generation and compilation
+    net.run(10 * dt, namespace=ns)  # code generation and compilation
+    state["t"] = 0
     t0 = time.perf_counter()
     net.run(steps * dt, namespace=ns)
     print(f"{steps * P['dt'] / (time.perf_counter() - t0):.2f} {target}")

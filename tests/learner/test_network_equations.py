@@ -169,3 +169,24 @@ def test_every_rare_event_is_found_whatever_rows_the_kernel_skips(seed):
     np.testing.assert_array_equal(net.c[net.plastic], expected[net.plastic])
     np.testing.assert_array_equal(net.c[~net.plastic], before_fixed)  # fixed synapses keep no trace
     assert ((prod > 0.2) & net.plastic).any() and ((prod < -0.05) & net.plastic).any()
+
+
+def test_a_step_with_more_events_than_the_kernel_made_room_for_misses_none():
+    """Every plastic synapse of the paper's network has an event in one step (far more than the
+    kernel's first buffer holds): traces and weights are Eqs. 2-3 applied to each."""
+    from rps_learner import rchp
+
+    net = RCHPNetwork(seed=0)
+    p = net.params
+    net.v_prev[:] = 1.0
+    net.v[:] = 1.0
+    net.fstate[rchp.S_M] = 0.5 / math.exp(-p.dt / p.tau_m)  # m = 0.5 during the step
+    net.set_thresholds(0.5, -0.5, adapt=False)
+    assert net.n_plastic > 10 * rchp.EVENTS_START
+    w0 = net.w.copy()
+    rec = net.advance(1)
+    plastic = net.plastic
+    assert rec.counts[0, 0] == net.n_plastic
+    np.testing.assert_array_equal(net.c[plastic], p.alpha)
+    np.testing.assert_allclose(net.w[plastic], np.clip(w0[plastic] + p.weight_dt * 0.5 * p.alpha, 0, p.w_max))
+    np.testing.assert_array_equal(net.w[~plastic], w0[~plastic])

@@ -24,7 +24,7 @@ from rps_common.files import atomic_write_bytes
 from rps_learner import rchp
 from rps_learner.params import LearnerParams
 
-STATE_FORMAT = "rps_learner.state/1"
+STATE_FORMAT = "rps_learner.state/2"  # /2: plastic synapses stored first (rchp)
 
 
 class StateFileError(ValueError):
@@ -79,20 +79,22 @@ class RCHPNetwork:
         conn = rng.random((n, n)) < p.p_connect  # conn[j, i]: synapse j -> i
         np.fill_diagonal(conn, False)  # no self-connections
         post, pre = np.nonzero(conn.T)  # sorted by post, then pre
-        self.pre = pre.astype(np.int32)
-        self.post = post.astype(np.int32)
-        self.indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(post, minlength=n), out=self.indptr[1:])
         exc_post = self.excitatory[post]
         exc_pre = self.excitatory[pre]
-        self.plastic = exc_post & (exc_pre | p.plastic_from_inhibitory)
+        plastic = exc_post & (exc_pre | p.plastic_from_inhibitory)
+        # the kernel's layout (rps_learner.rchp): the plastic synapses first, then the fixed ones,
+        # each by post then pre; the order is a stable sort, so it depends on the connectivity only
+        order = np.argsort(~plastic, kind="stable")
+        post, pre, exc_post, exc_pre = post[order], pre[order], exc_post[order], exc_pre[order]
+        self.plastic = plastic[order]
         self.n_plastic = int(self.plastic.sum())
-        # plastic afferents of each neuron form a prefix of its row (excitatory pre first)
-        per_row = np.bincount(post[self.plastic], minlength=n)
-        self.plastic_end = (self.indptr[:-1] + per_row).astype(np.int64)
-        starts = np.repeat(self.indptr[:-1], np.diff(self.indptr))
-        offset = np.arange(len(pre)) - starts
-        assert np.array_equal(self.plastic, offset < per_row[post]), "plastic synapses not a row prefix"
+        self.pre = pre.astype(np.int32)
+        self.post = post.astype(np.int32)
+        self.plastic_ptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(post[: self.n_plastic], minlength=n), out=self.plastic_ptr[1:])
+        self.fixed_ptr = np.full(n + 1, self.n_plastic, dtype=np.int64)
+        np.cumsum(np.bincount(post[self.n_plastic :], minlength=n), out=self.fixed_ptr[1:])
+        self.fixed_ptr[1:] += self.n_plastic
         w = np.empty(len(pre))
         if p.w_exc_init_spread > 0:
             lo = max(0.0, p.w_exc_init - p.w_exc_init_spread)
@@ -221,7 +223,7 @@ class RCHPNetwork:
             counts=np.empty((n_steps, 2), dtype=np.int64),
         )
         rchp.advance(
-            n_steps, self.indptr, self.pre, self.plastic_end, self.kappa, self.w, self.c,
+            n_steps, self.plastic_ptr, self.fixed_ptr, self.pre, self.kappa, self.w, self.c,
             self.v_prev, self.v, self.S, noise, reward, self._constants, self.fstate,
             self.istate, self.fifo_corr, self.fifo_decorr, self.output_groups,
             rec.output_activity, rec.modulation, rec.thresholds, rec.counts,

@@ -1,10 +1,10 @@
 """The per-step update of the network (paper Eqs. 1-6), compiled with numba.
 
 One call advances the network by ``n_steps`` steps of ``dt`` with a constant external input
-``S`` and a per-step reward ``r``.  Synapses are stored by postsynaptic neuron (CSR, presynaptic
-index ascending, so excitatory afferents come first); the plastic afferents of neuron i are
-``indptr[i] .. plastic_end[i]``.  Net input (Eq. 5) and plasticity (Eqs. 1-3) of a neuron are
-done while its row is in cache.
+``S`` and a per-step reward ``r``.  Synapses are stored by postsynaptic neuron, the plastic ones
+first: the plastic afferents of neuron i are ``plastic_ptr[i] .. plastic_ptr[i + 1]`` and its
+fixed ones ``fixed_ptr[i] .. fixed_ptr[i + 1]`` (presynaptic index ascending in each), so that
+the trace and weight update of Eqs. 2-3 is one pass over contiguous arrays.
 
 Order inside step t (state before: v_prev = v(t - dt), v = v(t), weights w(t)):
 
@@ -19,6 +19,13 @@ Order inside step t (state before: v_prev = v(t - dt), v = v(t), weights w(t)):
 The exponential decays are the exact solution of the linear parts of Eqs. 2 and 4 over one
 step; the event terms enter as impulses (an RCHP event adds alpha to the trace, a reward r adds
 lambda r to m).  The weight update is the Euler step of Eq. 3.
+
+How the work is split, for speed (every result is the same as updating synapse by synapse):
+the rare events of step 3 are found first and kept with their synapse's trace and weight; steps
+4-5 then run over all plastic synapses as if none had an event, in one vectorisable pass, and
+the few synapses with an event are done again from what was kept.  The sum of Eq. 5 runs in
+SUM_LANES partial sums in a fixed order, so that a run is the same bit for bit on every machine
+(no fastmath: the compiler may not reorder it).
 """
 
 from __future__ import annotations
@@ -40,12 +47,33 @@ S_M, S_THETA_HI, S_THETA_LO = range(3)
 I_FIFO_POS, I_CORR_SUM, I_DECORR_SUM, I_STEP = range(4)
 
 
-@njit(cache=True, fastmath=False, nogil=True)
+SUM_LANES = 4  # partial sums of a row of Eq. 5: enough independent additions to hide their latency
+EVENTS_START = 1024  # room for the events of a step, doubled when a step has more
+
+
+@njit(cache=True, nogil=True)
+def _row_dot(w: np.ndarray, pre: np.ndarray, vk: np.ndarray, start: int, stop: int) -> float:
+    """sum of w[q] vk[pre[q]] over start..stop in SUM_LANES partial sums (a fixed order)."""
+    s0 = s1 = s2 = s3 = 0.0
+    q = start
+    while q + 4 <= stop:
+        s0 += w[q] * vk[pre[q]]
+        s1 += w[q + 1] * vk[pre[q + 1]]
+        s2 += w[q + 2] * vk[pre[q + 2]]
+        s3 += w[q + 3] * vk[pre[q + 3]]
+        q += 4
+    while q < stop:
+        s0 += w[q] * vk[pre[q]]
+        q += 1
+    return (s0 + s1) + (s2 + s3)
+
+
+@njit(cache=True, nogil=True)
 def advance(
     n_steps: int,
-    indptr: np.ndarray,
+    plastic_ptr: np.ndarray,
+    fixed_ptr: np.ndarray,
     pre: np.ndarray,
-    plastic_end: np.ndarray,
     kappa: np.ndarray,
     w: np.ndarray,
     c: np.ndarray,
@@ -67,7 +95,9 @@ def advance(
 ) -> None:
     """Advance ``n_steps`` steps in place; record output-group means, m, thresholds, counts."""
     n = v.shape[0]
+    n_plastic = plastic_ptr[n]
     u = np.empty(n)
+    vk = np.empty(n)
     # the constants under the paper's names (the array only carries them into the kernel)
     gamma, alpha, beta = k[K_GAMMA], k[K_ALPHA], k[K_BETA]
     c_decay, m_decay = k[K_C_DECAY], k[K_M_DECAY]  # exp(-dt / tau_c), exp(-dt / tau_m)
@@ -76,9 +106,13 @@ def advance(
     eta_dt, high_count, low_count = k[K_ETA_DT], k[K_HIGH_COUNT], k[K_LOW_COUNT]
     theta_lo_max, theta_hi_min, adapt = k[K_THLO_MAX], k[K_THHI_MIN], k[K_ADAPT] > 0.0
     fifo_len = fifo_corr.shape[0]
-    vk = np.empty(n)
     n_out = out_groups.shape[0]
     g_size = out_groups.shape[1]
+    # the step's rare events: synapse, trace increment, trace and weight before the step
+    ev_q = np.empty(EVENTS_START, dtype=np.int64)
+    ev_inc = np.empty(EVENTS_START)
+    ev_c0 = np.empty(EVENTS_START)
+    ev_w0 = np.empty(EVENTS_START)
     for t in range(n_steps):
         # Eq. 4: modulation
         m = fstate[S_M] * m_decay + lambda_ * reward[t] + b_dt
@@ -98,44 +132,62 @@ def advance(
                 vp_max = v_prev[j]
             if v_prev[j] < vp_min:
                 vp_min = v_prev[j]
+        # Eq. 5, with w(t) and v(t)
+        for i in range(n):
+            u[i] = S[i] + (_row_dot(w, pre, vk, plastic_ptr[i], plastic_ptr[i + 1])
+                           + _row_dot(w, pre, vk, fixed_ptr[i], fixed_ptr[i + 1]))
+        # Eq. 1: the rare events, remembered with the synapse's state before the step
+        n_ev = 0
         n_corr = 0
         n_decorr = 0
         for i in range(n):
-            split = plastic_end[i]
-            s = S[i]
             vi = v[i]
             # the extreme products v_j(t - dt) v_i(t) of this row; when neither crosses a
             # threshold, no synapse of the row has an event (same products, same decisions)
             hi_prod = vi * vp_max if vi >= 0.0 else vi * vp_min
             lo_prod = vi * vp_min if vi >= 0.0 else vi * vp_max
-            events = not (hi_prod <= th_hi and lo_prod >= th_lo)
-            for q in range(indptr[i], split):
-                j = pre[q]
-                wq = w[q]
-                s += wq * vk[j]  # Eq. 5, with w(t) and v(t)
-                cq = c[q] * c_decay  # Eq. 2 (decay only shrinks |c|: clip after events)
-                if events:
-                    prod = v_prev[j] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
-                    if prod > th_hi:
-                        cq += alpha
-                        n_corr += 1
-                        if cq > trace_clip:
-                            cq = trace_clip
-                    elif prod < th_lo:
-                        cq -= beta
-                        n_decorr += 1
-                        if cq < -trace_clip:
-                            cq = -trace_clip
-                c[q] = cq
-                wq += step_w * cq  # Eq. 3
-                if wq > w_max:
-                    wq = w_max
-                elif wq < 0.0:
-                    wq = 0.0
-                w[q] = wq
-            for q in range(split, indptr[i + 1]):
-                s += w[q] * vk[pre[q]]  # Eq. 5, fixed synapses
-            u[i] = s
+            if hi_prod <= th_hi and lo_prod >= th_lo:
+                continue
+            for q in range(plastic_ptr[i], plastic_ptr[i + 1]):
+                prod = v_prev[pre[q]] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
+                if prod > th_hi:
+                    inc = alpha
+                    n_corr += 1
+                elif prod < th_lo:
+                    inc = -beta
+                    n_decorr += 1
+                else:
+                    continue
+                if n_ev == ev_q.shape[0]:  # a burst: room for twice as many
+                    ev_q = np.concatenate((ev_q, np.empty(n_ev, dtype=np.int64)))
+                    ev_inc = np.concatenate((ev_inc, np.empty(n_ev)))
+                    ev_c0 = np.concatenate((ev_c0, np.empty(n_ev)))
+                    ev_w0 = np.concatenate((ev_w0, np.empty(n_ev)))
+                ev_q[n_ev] = q
+                ev_inc[n_ev] = inc
+                ev_c0[n_ev] = c[q]
+                ev_w0[n_ev] = w[q]
+                n_ev += 1
+        # Eqs. 2-3 for every plastic synapse as if it had no event (decay only shrinks |c|) ...
+        for q in range(n_plastic):
+            cq = c[q] * c_decay
+            c[q] = cq
+            w[q] = min(max(w[q] + step_w * cq, 0.0), w_max)
+        # ... and again for those with one
+        for e in range(n_ev):
+            q = ev_q[e]
+            cq = ev_c0[e] * c_decay + ev_inc[e]
+            if cq > trace_clip:
+                cq = trace_clip
+            elif cq < -trace_clip:
+                cq = -trace_clip
+            c[q] = cq
+            wq = ev_w0[e] + step_w * cq
+            if wq > w_max:
+                wq = w_max
+            elif wq < 0.0:
+                wq = 0.0
+            w[q] = wq
         # threshold adaptation on the FIFO of the last rate_window seconds
         pos = istate[I_FIFO_POS]
         corr_sum = istate[I_CORR_SUM] - fifo_corr[pos] + n_corr
