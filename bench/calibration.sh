@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 out=${1:-runs/calibration}
 bin=.venv/bin
-"$bin/rps-calibrate" --configs 500 --minutes 30 --late-window 600 --seeds 1000 1001 --sampler-seed 1 \
+"$bin/rps-calibrate" --sampler random --configs 500 --minutes 30 --late-window 600 --seeds 1000 1001 --sampler-seed 1 \
     --out "$out/search"
 s() { "$bin/rps-sweep" --runs 10 --minutes 60 --seed 1000 --quiet "$@"; }
 s --factor learner.gamma --values 0.2 0.3 0.5 0.75 --out "$out/sens/gamma"

@@ -1,15 +1,24 @@
-"""``rps-calibrate``: seeded random search over the values the paper leaves open.
+"""``rps-calibrate``: an Optuna study over the values the paper leaves open.
+
+The sampler is seeded TPE (``--sampler random`` for plain random search).  The study lives in
+``--storage``, by default a SQLite file ``OUT/study.db``: ``--resume`` continues a stopped study
+from it, and a PostgreSQL URL (with its driver installed) lets the workers of many machines
+share one.  Configurations are asked in batches of ``--batch`` and their runs go to
+rps_experiments.jobs (an embedded Dask cluster, or ``--scheduler``); a batch is told back in
+trial order before the next is asked, so one seed and batch size give one study whatever the
+number of workers.
 
 Every configuration is run with the offline harness of ``rps-experiment`` on the same run seeds
-(default 1000, 1001: the tuning seeds, never the ones results are reported on) and scored by
-its errors.  The specified values of the paper are never touched: only the names in the search
-space may vary, and the default space holds only chosen values (DESIGN.md, "Not specified by
-the paper").  Configuration 0 is the current defaults, for reference.
+(default 1000, 1001: the tuning seeds, never the ones results are reported on) and scored by its
+mean errors (the objective, minimised).  The specified values of the paper are never touched:
+only the names in the search space may vary, and the default space holds only chosen values
+(DESIGN.md, "Not specified by the paper").  Configuration 0 is the current defaults, for
+reference (run beside the study, not a trial of it); configuration k is trial k - 1.
 
 Writes ``results.csv`` (one row a configuration: its values, errors and late accuracy per seed,
 the correlation rate), ``best.yaml`` (the best configuration as an ``rps-experiment --params``
 file) and prints the ten best.  A space file is YAML: ``section.name: [lo, hi]`` (uniform),
-``[log, lo, hi]`` (log-uniform) or ``{choices: [...]}``.
+``[log, lo, hi]`` (log-uniform) or ``{choices: [...]}`` (repeated choices count once).
 """
 
 from __future__ import annotations
@@ -17,9 +26,8 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import multiprocessing as mp
-import os
 import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -27,9 +35,13 @@ import yaml
 from tqdm import tqdm
 
 from rps_common import cli
-from rps_experiments.experiment import MAX_MINUTES, MAX_RUNS, _warm_up, load_config
+from rps_experiments.experiment import MAX_MINUTES, MAX_RUNS, add_cluster_arguments, load_config
+from rps_experiments.jobs import JobRunner
 from rps_experiments.offline_session import run_session
 from rps_experiments.sweep import SECTIONS, check_name, parse_factor, with_values
+
+STUDY_FILE = "study.db"  # under --out: the default SQLite storage of the study
+MAX_INVALID_PER_CONFIG = 100  # draws breaking a constraint between values, per configuration wanted
 
 # the open values and where they were worth looking (wider than the sweeps of docs/calibration.md)
 DEFAULT_SPACE: dict[str, Any] = {
@@ -50,20 +62,18 @@ DEFAULT_SPACE: dict[str, Any] = {
     "protocol.feedback_duration": [0.6, 3.0],
 }
 
-_job_config: dict[str, Any] = {}
+def distributions(space: dict[str, Any]) -> dict[str, Any]:
+    """Optuna distributions of a space (``section.name`` -> spec)."""
+    from optuna.distributions import CategoricalDistribution, FloatDistribution
 
-
-def sample(space: dict[str, Any], rng: np.random.Generator) -> dict[str, Any]:
-    """One configuration drawn from ``space``."""
-    out = {}
+    out: dict[str, Any] = {}
     for name, spec in space.items():
         if isinstance(spec, dict):
-            choices = spec["choices"]
-            out[name] = choices[int(rng.integers(len(choices)))]
+            out[name] = CategoricalDistribution(list(dict.fromkeys(spec["choices"])))
         elif spec[0] == "log":
-            out[name] = float(math.exp(rng.uniform(math.log(spec[1]), math.log(spec[2]))))
+            out[name] = FloatDistribution(float(spec[1]), float(spec[2]), log=True)
         else:
-            out[name] = float(rng.uniform(spec[0], spec[1]))
+            out[name] = FloatDistribution(float(spec[0]), float(spec[1]))
     return out
 
 
@@ -72,67 +82,110 @@ def apply(config: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
     return with_values(config, [(*parse_factor(name), value) for name, value in values.items()])
 
 
-def _evaluate(job: tuple[int, int, dict[str, Any]]) -> tuple[int, int, dict[str, float]]:
-    index, seed, values = job
-    cfg = apply(_job_config["base"], values)
-    minutes = _job_config["minutes"]
+def _evaluate(job: dict[str, Any]) -> dict[str, Any]:
+    """One configuration on one seed: errors, late accuracy, correlation rate (NaN if refused)."""
+    cfg, minutes, seed = apply(job["base"], job["values"]), job["minutes"], job["seed"]
     try:
         res = run_session(seed, minutes, cfg["learner"], cfg["protocol"], cfg["tutor"], snapshot_every=minutes * 60.0)
     except (ValueError, FloatingPointError) as exc:  # a configuration the model refuses
-        return index, seed, {"errors": math.nan, "late": math.nan, "rate": math.nan, "failed": str(exc)[:80]}
-    late = res.accuracy_since(max(0.0, minutes * 60.0 - _job_config["late_window"]))
-    return index, seed, {"errors": float(res.errors), "late": float(late if late is not None else math.nan),
-                         "rate": float(res.rates[:, 0].mean()), "failed": ""}  # fmt: skip
+        return {"errors": math.nan, "late": math.nan, "rate": math.nan, "failed": str(exc)[:80]}
+    late = res.accuracy_since(max(0.0, minutes * 60.0 - job["late_window"]))
+    return {"errors": float(res.errors), "late": float(late if late is not None else math.nan),
+            "rate": float(res.rates[:, 0].mean()), "failed": ""}  # fmt: skip
+
+
+def make_sampler(kind: str, seed: int, trials_before: int) -> Any:
+    """The seeded sampler; a resumed study draws on from seed + trials already in it, so that its
+    new trials are not the first ones again."""
+    import optuna
+
+    seed = seed + trials_before
+    if kind == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    return optuna.samplers.TPESampler(seed=seed)
+
+
+def open_study(storage: str, name: str, sampler: str, sampler_seed: int, resume: bool) -> Any:
+    """Create the study, or with ``resume`` load it; trials a stopped run left running are failed."""
+    import optuna
+    from optuna.trial import TrialState
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    exists = name in optuna.get_all_study_names(storage) if _storage_exists(storage) else False
+    if exists and not resume:
+        raise ValueError(f"study {name!r} is already in {storage}: --resume continues it")
+    before = len(optuna.load_study(study_name=name, storage=storage).trials) if exists else 0
+    study = optuna.create_study(study_name=name, storage=storage, direction="minimize", load_if_exists=True,
+                                sampler=make_sampler(sampler, sampler_seed, before))  # fmt: skip
+    for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        study.tell(trial.number, state=TrialState.FAIL)  # interrupted: its configuration is not counted
+    return study
+
+
+def _storage_exists(storage: str) -> bool:
+    if storage.startswith("sqlite:///"):
+        return Path(storage.removeprefix("sqlite:///")).exists()
+    return True
 
 
 def search(base: dict[str, Any], space: dict[str, Any], n_configs: int, seeds: list[int], minutes: float,
-           sampler_seed: int, workers: int, late_window: float) -> list[dict[str, Any]]:  # fmt: skip
-    """Evaluate the defaults and ``n_configs`` random configurations on every seed."""
-    rng = np.random.Generator(np.random.PCG64(sampler_seed))
+           late_window: float, study: Any, runner: JobRunner, batch: int,
+           progress: bool = True) -> list[dict[str, Any]]:  # fmt: skip
+    """Run the study to ``n_configs`` finished trials (plus the defaults) and return one row per
+    configuration, best first."""
+    from optuna.trial import TrialState
+
     apply(base, {})
     for name in space:  # an unknown name is refused at once, not redrawn
         check_name(base, *parse_factor(name))
-    configs: list[dict[str, Any]] = [{}]
-    tries = 0
-    while len(configs) <= n_configs:  # draws that break a constraint between values are drawn again
-        values = sample(space, rng)
-        tries += 1
-        try:
-            apply(base, values)
-        except ValueError:
-            if tries > 100 * (n_configs + 1):
-                raise ValueError("the search space hardly ever gives a valid configuration") from None
-            continue
-        configs.append(values)
-    _job_config.update(base=base, minutes=minutes, late_window=late_window)
-    jobs = [(i, s, values) for i, values in enumerate(configs) for s in seeds]
-    _warm_up(base["learner"])
-    results: dict[int, dict[int, dict[str, float]]] = {i: {} for i in range(len(configs))}
-    bar = tqdm(total=len(jobs), unit="run", file=sys.stderr)
-    if workers <= 1:
-        for job in jobs:
-            i, s, r = _evaluate(job)
-            results[i][s] = r
+    dists = distributions(space)
+    job = dict(base=base, minutes=minutes, late_window=late_window)
+    defaults = runner.run(_evaluate, {f"defaults_seed_{s}": {**job, "values": {}, "seed": s} for s in seeds},
+                          progress=False)  # fmt: skip
+    finished = lambda: [t for t in study.get_trials(deepcopy=False) if "per_seed" in t.user_attrs]  # noqa: E731
+    bar = tqdm(total=n_configs, initial=min(n_configs, len(finished())), unit="config", file=sys.stderr,
+               disable=not progress)  # fmt: skip
+    invalid = 0
+    while len(finished()) < n_configs:
+        trials = []
+        for _ in range(min(batch, n_configs - len(finished()))):
+            trial = study.ask(dists)
+            try:
+                apply(base, trial.params)
+            except ValueError as exc:  # a constraint between values: told as failed, drawn again
+                invalid += 1
+                trial.set_user_attr("failed", f"invalid: {exc}"[:120])
+                study.tell(trial, state=TrialState.FAIL)
+                if invalid > MAX_INVALID_PER_CONFIG * (n_configs + 1):
+                    raise ValueError("the search space hardly ever gives a valid configuration") from None
+                continue
+            trials.append(trial)
+        jobs = {f"trial_{t.number}_seed_{s}": {**job, "values": t.params, "seed": s} for t in trials for s in seeds}
+        results = runner.run(_evaluate, jobs, progress=False)
+        for trial in trials:
+            per = [results[f"trial_{trial.number}_seed_{s}"] for s in seeds]
+            trial.set_user_attr("per_seed", per)
+            errors = [p["errors"] for p in per]
+            if any(math.isnan(e) for e in errors):
+                study.tell(trial, state=TrialState.FAIL)
+            else:
+                study.tell(trial, float(np.mean(errors)))
             bar.update()
-    else:
-        with mp.get_context("fork").Pool(workers) as pool:
-            for i, s, r in pool.imap_unordered(_evaluate, jobs):
-                results[i][s] = r
-                bar.update()
     bar.close()
-    rows = []
-    for i, values in enumerate(configs):
-        per = [results[i][s] for s in seeds]
-        errors = [p["errors"] for p in per]
-        row = {"config": i, **{k: values.get(k, "default") for k in space},
-               "errors_mean": float(np.mean(errors)), "errors_max": float(np.max(errors)),
-               "late_mean": float(np.mean([p["late"] for p in per])),
-               "rate_mean": float(np.mean([p["rate"] for p in per])),
-               "errors": " ".join(f"{e:g}" for e in errors),
-               "failed": "; ".join(p["failed"] for p in per if p["failed"])}  # fmt: skip
-        rows.append(row)
+    rows = [_row(0, {}, [defaults[f"defaults_seed_{s}"] for s in seeds], space)]
+    rows += [_row(t.number + 1, t.params, t.user_attrs["per_seed"], space) for t in finished()]
     rows.sort(key=lambda r: (math.isnan(r["errors_mean"]), r["errors_mean"], -r["late_mean"]))
     return rows
+
+
+def _row(config: int, values: dict[str, Any], per: list[dict[str, Any]], space: dict[str, Any]) -> dict[str, Any]:
+    errors = [p["errors"] for p in per]
+    return {"config": config, **{k: values.get(k, "default") for k in space},
+            "errors_mean": float(np.mean(errors)), "errors_max": float(np.max(errors)),
+            "late_mean": float(np.mean([p["late"] for p in per])),
+            "rate_mean": float(np.mean([p["rate"] for p in per])),
+            "errors": " ".join(f"{e:g}" for e in errors),
+            "failed": "; ".join(p["failed"] for p in per if p["failed"])}  # fmt: skip
 
 
 def best_params_file(base: dict[str, Any], row: dict[str, Any], space: dict[str, Any]) -> dict[str, Any]:
@@ -157,12 +210,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help="simulated minutes per run")  # fmt: skip
     ap.add_argument("--late-window", type=cli.number(0, 60 * MAX_MINUTES, lo_open=True), default=300.0,
                     help="s at the end over which late accuracy is taken")  # fmt: skip
-    ap.add_argument("--sampler-seed", type=seed, default=0, help="seed of the random search itself")
+    ap.add_argument("--sampler", choices=("tpe", "random"), default="tpe", help="Optuna sampler")
+    ap.add_argument("--sampler-seed", type=seed, default=0, help="seed of the sampler")
+    ap.add_argument("--batch", type=cli.integer(1, 1024), default=8,
+                    help="configurations asked at a time (with the seed, it fixes the study)")  # fmt: skip
+    ap.add_argument("--storage", default=None, help="Optuna storage URL (default sqlite:///OUT/study.db)")
+    ap.add_argument("--study-name", default="rps-calibrate", help="name of the study in the storage")
     ap.add_argument("--space", type=cli.existing, default=None, help="YAML search space (default: the built-in one)")
     ap.add_argument("--params", type=cli.existing, default=None,
                     help="base configuration (rps-experiment --params YAML)")  # fmt: skip
-    ap.add_argument("--workers", type=cli.integer(1, 1024), default=os.cpu_count() or 1, help="parallel processes")
+    add_cluster_arguments(ap)
     ap.add_argument("--out", type=cli.out_dir, required=True, help="output directory")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
     return ap
 
 
@@ -180,12 +239,15 @@ def main(argv: list[str] | None = None) -> int:
             space = yaml.safe_load(args.space.read_text()) or {}
         except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
             cli.fail("rps-calibrate", f"cannot read the space {args.space}: {exc}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    storage = args.storage or f"sqlite:///{(args.out / STUDY_FILE).resolve()}"
     try:
-        rows = search(base, space, args.configs, args.seeds, args.minutes, args.sampler_seed, args.workers,
-                      args.late_window)  # fmt: skip
+        study = open_study(storage, args.study_name, args.sampler, args.sampler_seed, args.resume)
+        with JobRunner(args.workers, args.scheduler) as runner:
+            rows = search(base, space, args.configs, args.seeds, args.minutes, args.late_window, study, runner,
+                          args.batch, progress=not args.quiet)  # fmt: skip
     except (TypeError, ValueError, KeyError) as exc:  # KeyError: a malformed space entry
         cli.fail("rps-calibrate", str(exc))
-    args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "results.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
@@ -198,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
         changed = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in r.items() if k in space}
         print(f"#{r['config']:>4}: errors {r['errors_mean']:.1f} ({r['errors']}), late {r['late_mean']:.3f}, "
               f"rate {r['rate_mean']:.2f} %/s  {changed}")  # fmt: skip
-    print(f"-> {args.out}/results.csv, {args.out}/best.yaml")
+    print(f"-> {args.out}/results.csv, {args.out}/best.yaml; study {args.study_name!r} in {storage}")
     return 0
 
 

@@ -1,7 +1,9 @@
 """``rps-experiment``: the paper's simulation experiment (section III, Fig. 6), offline.
 
-Runs independent simulated teaching sessions (run i uses seed S + i) on all cores, then writes
-``summary.json``, one CSV of trials and one ``.npz`` of traces per run, and the figures.
+Runs independent simulated teaching sessions (run i uses seed S + i) on all cores, or on a Dask
+cluster with ``--scheduler``, then writes ``summary.json``, one CSV of trials and one ``.npz`` of
+traces per run, and the figures.  Each run's result is kept in ``OUT/jobs/`` as it finishes, and
+``--resume`` with the same ``--out`` runs only those that are missing.
 """
 
 from __future__ import annotations
@@ -9,25 +11,23 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import multiprocessing as mp
 import os
 import sys
 import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
 from rps_common.protocol import TrialProtocol
 from rps_learner.params import LearnerParams
 from rps_tutor_sim.tutor_policy import TutorPolicy
-from tqdm import tqdm
 
 from rps_common import cli, rules
+from rps_experiments.jobs import run_jobs
 from rps_experiments.offline_session import TRIAL_COLUMNS, SessionResult, run_session
 
-_progress_queue: Any = None
+RUNS_DIR = "jobs"  # under --out: each run's result as it finishes (rps_experiments.jobs), for --resume
 
 
 def load_config(path: str | Path | None) -> tuple[LearnerParams, TrialProtocol, TutorPolicy]:
@@ -54,24 +54,9 @@ def load_config(path: str | Path | None) -> tuple[LearnerParams, TrialProtocol, 
         raise ValueError(f"params file {path}: {exc}") from None
 
 
-def _init_worker(queue: Any) -> None:
-    global _progress_queue
-    _progress_queue = queue
-
-
 def _run_one(job: dict) -> SessionResult:
-    run = job["run"]
-    last = [0.0]
-
-    def tick(seconds: float) -> None:
-        if _progress_queue is not None:
-            _progress_queue.put((run, seconds - last[0]))
-        last[0] = seconds
-
-    result = run_session(job["seed"], job["minutes"], job["learner"], job["protocol"], job["tutor"],
-                         fixed_thresholds=job["fixed_thresholds"], progress=tick)  # fmt: skip
-    tick(job["minutes"] * 60.0)
-    return result
+    return run_session(job["seed"], job["minutes"], job["learner"], job["protocol"], job["tutor"],
+                       fixed_thresholds=job["fixed_thresholds"])  # fmt: skip
 
 
 def run_experiment(
@@ -84,53 +69,17 @@ def run_experiment(
     tutor: TutorPolicy,
     fixed_thresholds: tuple[float, float] | None = None,
     show_progress: bool = True,
+    scheduler: str | None = None,
+    results_dir: Path | None = None,
+    resume: bool = False,
 ) -> list[SessionResult]:
-    """Run ``runs`` sessions in parallel; results in run order."""
-    jobs = [dict(run=i, seed=seed + i, minutes=minutes, learner=learner, protocol=protocol,
-                 tutor=tutor, fixed_thresholds=fixed_thresholds) for i in range(runs)]  # fmt: skip
-    _warm_up(learner)
-    workers = max(1, min(workers, runs))
-    if workers == 1:
-        bar = tqdm(total=runs * minutes * 60.0, unit="sim s", disable=not show_progress, file=sys.stderr)
-        _init_worker(None)
-        results = []
-        for job in jobs:
-            results.append(_run_one(job))
-            bar.update(minutes * 60.0)
-        bar.close()
-        return results
-    ctx = mp.get_context("fork")
-    queue = ctx.Queue()
-    bar = tqdm(total=runs * minutes * 60.0, unit="sim s", disable=not show_progress, file=sys.stderr,
-               bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]")  # fmt: skip
-    with ctx.Pool(workers, initializer=_init_worker, initargs=(queue,)) as pool:
-        pending = pool.map_async(_run_one, jobs)
-        while not pending.ready():
-            _drain(queue, bar, timeout=0.1)
-        _drain(queue, bar, timeout=0.0)
-        results = pending.get()
-    bar.close()
-    return results
-
-
-def _drain(queue: Any, bar: Any, timeout: float) -> None:
-    import queue as queue_mod
-
-    try:
-        while True:
-            _, delta = queue.get(timeout=timeout)
-            bar.update(delta)
-            timeout = 0.0
-    except queue_mod.Empty:
-        pass
-
-
-def _warm_up(learner: LearnerParams) -> None:
-    """Compile the numba kernel once in the parent so forked workers inherit it."""
-    from rps_learner.network import RCHPNetwork
-
-    small = replace(learner, n_neurons=40, n_excitatory=31, group_size=2)
-    RCHPNetwork(small, seed=0).advance(2)
+    """Run ``runs`` sessions (run i on seed ``seed + i``) with rps_experiments.jobs; results in
+    run order."""
+    jobs = {f"run_{i:03d}": dict(seed=seed + i, minutes=minutes, learner=learner, protocol=protocol, tutor=tutor,
+                                 fixed_thresholds=fixed_thresholds) for i in range(runs)}  # fmt: skip
+    done = run_jobs(_run_one, jobs, workers=workers, scheduler=scheduler, results_dir=results_dir, resume=resume,
+                    progress=show_progress, desc="runs")  # fmt: skip
+    return list(done.values())
 
 
 def summarize(results: list[SessionResult], minutes: float, wall_s: float, params: dict) -> dict:
@@ -212,6 +161,15 @@ MAX_RUNS = 100_000  # runs of one experiment: beyond it the job list alone is a 
 MAX_MINUTES = 100_000.0  # simulated minutes per run (69 days): the traces of a run are ~1 MB per hour
 
 
+def add_cluster_arguments(ap: argparse.ArgumentParser) -> None:
+    """--workers, --scheduler and --resume, the same for every command that runs jobs."""
+    ap.add_argument("--workers", type=cli.integer(1, 1024), default=os.cpu_count() or 1,
+                    help="worker processes of the embedded Dask cluster")  # fmt: skip
+    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="a running Dask scheduler (tcp://HOST:8786) to send the jobs to instead")  # fmt: skip
+    ap.add_argument("--resume", action="store_true", help="keep the finished jobs of --out and run the rest")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Command-line options."""
     ap = cli.Parser(prog="rps-experiment", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -219,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--minutes", type=cli.number(0, MAX_MINUTES, lo_open=True), default=60.0,
                     help="simulated minutes per run")  # fmt: skip
     ap.add_argument("--seed", type=cli.integer(0, 2**31 - 1), default=0, help="run i uses seed SEED + i")
-    ap.add_argument("--workers", type=cli.integer(1, 1024), default=os.cpu_count() or 1, help="parallel processes")
+    add_cluster_arguments(ap)
     ap.add_argument("--out", type=cli.out_dir, default=None, help="output directory (default runs/experiment-<time>)")
     ap.add_argument("--params", type=cli.existing, default=None, help="YAML with sections learner / protocol / tutor")
     ap.add_argument("--delay-max", type=cli.number(0, 60), default=None, help="tutor feedback delay upper bound, s")
@@ -248,12 +206,15 @@ def main(argv: list[str] | None = None) -> int:
         tutor.validate()
     except ValueError as exc:
         cli.fail("rps-experiment", str(exc))
+    if args.resume and args.out is None:
+        cli.fail("rps-experiment", "--resume needs the --out of the experiment to resume")
     out = args.out or Path("runs") / time.strftime("experiment-%Y%m%d-%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     results = run_experiment(args.runs, args.minutes, args.seed, args.workers, learner, protocol,
                              tutor, fixed_thresholds=tuple(args.fixed_thresholds) if args.fixed_thresholds else None,
-                             show_progress=not args.quiet)  # fmt: skip
+                             show_progress=not args.quiet, scheduler=args.scheduler, results_dir=out / RUNS_DIR,
+                             resume=args.resume)  # fmt: skip
     wall = time.perf_counter() - start
     params = {"learner": learner.to_dict(), "protocol": protocol.to_dict(), "tutor": tutor.to_dict(),
               "fixed_thresholds": args.fixed_thresholds, "seed": args.seed, "runs": args.runs}  # fmt: skip

@@ -3,8 +3,11 @@
 Runs ``rps-experiment``'s runs (same seeds for every value, so values are compared on the same
 networks and trial sequences) for each value of one factor, and writes ``sweep.json`` and
 ``sweep.png`` (cumulative errors over the run per value; errors and last-10-min accuracy against
-the value).  ``--plot A/sweep.json B/sweep.json --out F.png`` overlays finished sweeps, for
-example a delay sweep at the paper's rarity against one with rarer correlations.
+the value).  The runs go to rps_experiments.jobs (an embedded Dask cluster, or ``--scheduler``),
+each kept in ``OUT/jobs/`` as it finishes for ``--resume``.
+
+``--plot A/sweep.json B/sweep.json --out F.png`` overlays finished sweeps, for example a delay
+sweep at the paper's rarity against one with rarer correlations.
 
 Factors are ``section.name`` with section ``tutor`` (p_missing, p_wrong, delay_max,
 intensity_spread, ...), ``learner`` (mu, ...) or ``protocol``; ``--set`` fixes other values for
@@ -15,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from dataclasses import replace
@@ -26,7 +28,16 @@ import numpy as np
 from rps_common.records import typed_values
 
 from rps_common import cli
-from rps_experiments.experiment import MAX_MINUTES, MAX_RUNS, load_config, run_experiment, summarize
+from rps_experiments.experiment import (
+    MAX_MINUTES,
+    MAX_RUNS,
+    RUNS_DIR,
+    _run_one,
+    add_cluster_arguments,
+    load_config,
+    summarize,
+)
+from rps_experiments.jobs import run_jobs
 from rps_experiments.offline_session import SessionResult
 
 SECTIONS = ("learner", "protocol", "tutor")
@@ -104,16 +115,23 @@ def point_summary(value: float, results: list[SessionResult], minutes: float, wa
 
 
 def run_sweep(factor: str, values: list[float], config: dict[str, Any], runs: int, minutes: float, seed: int,
-              workers: int, show_progress: bool = True) -> list[dict]:  # fmt: skip
-    """One experiment per value; the same seeds for every value."""
+              workers: int, show_progress: bool = True, scheduler: str | None = None,
+              results_dir: Path | None = None, resume: bool = False) -> list[dict]:  # fmt: skip
+    """One experiment per value, the same seeds for every value; all runs of all values are one
+    set of jobs (rps_experiments.jobs), so a cluster is kept busy across values."""
     section, name = parse_factor(factor)
+    configs = [with_values(config, [(section, name, value)]) for value in values]
+    jobs = {f"value_{k:02d}_run_{i:03d}": dict(seed=seed + i, minutes=minutes, learner=cfg["learner"],
+                                               protocol=cfg["protocol"], tutor=cfg["tutor"], fixed_thresholds=None)
+            for k, cfg in enumerate(configs) for i in range(runs)}  # fmt: skip
+    start = time.perf_counter()
+    done = run_jobs(_run_one, jobs, workers=workers, scheduler=scheduler, results_dir=results_dir, resume=resume,
+                    progress=show_progress, desc="runs")  # fmt: skip
+    wall_per_value = (time.perf_counter() - start) / len(values)
     points = []
-    for value in values:
-        cfg = with_values(config, [(section, name, value)])
-        start = time.perf_counter()
-        results = run_experiment(runs, minutes, seed, workers, cfg["learner"], cfg["protocol"], cfg["tutor"],
-                                 show_progress=show_progress)  # fmt: skip
-        point = point_summary(value, results, minutes, time.perf_counter() - start)
+    for k, value in enumerate(values):
+        results = [done[f"value_{k:02d}_run_{i:03d}"] for i in range(runs)]
+        point = point_summary(value, results, minutes, wall_per_value)
         points.append(point)
         print(f"{factor} = {value:g}: errors {point['errors_mean']:.1f} ({point['errors_min']}-{point['errors_max']}), "
               f"last-10-min accuracy {point['accuracy_last_10min_mean']:.3f}, AUC {point['auc']:.3f}",
@@ -175,7 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="simulated minutes per run")  # fmt: skip
     ap.add_argument("--seed", type=cli.integer(0, 2**31 - 1), default=0,
                     help="run i uses seed SEED + i, for every value")  # fmt: skip
-    ap.add_argument("--workers", type=cli.integer(1, 1024), default=os.cpu_count() or 1, help="parallel processes")
+    add_cluster_arguments(ap)
     ap.add_argument("--label", default=None, help="name of this sweep in figures (default: the --set values)")
     ap.add_argument("--out", type=cli.out_dir, required=True, help="output directory (or PNG file with --plot)")
     ap.add_argument("--plot", type=cli.existing, nargs="+", default=None, metavar="SWEEP_JSON",
@@ -209,7 +227,8 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     points = run_sweep(args.factor, args.values, config, args.runs, args.minutes, args.seed, args.workers,
-                       show_progress=not args.quiet)  # fmt: skip
+                       show_progress=not args.quiet, scheduler=args.scheduler, results_dir=args.out / RUNS_DIR,
+                       resume=args.resume)  # fmt: skip
     sweep = {
         "factor": args.factor,
         "label": args.label or (", ".join(args.assignments) if args.assignments else "defaults"),
