@@ -282,8 +282,11 @@ def test_in_lock_step_one_seed_gives_the_same_session_whatever_the_load(tmp_path
         assert p.returncode == 0, printed[-3000:]
     tables = [(tmp_path / n / "report" / "trials.csv").read_text() for n in ("a", "b")]
     assert tables[0] == tables[1] and len(tables[0].splitlines()) >= 3, tables
-    game = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.SPEECH,
-            topics.LEARNER_PATHWAYS)  # fmt: skip
-    seen = [sorted((m.topic, round(m.t, 3), m.data) for m in read_raw(tmp_path / n / "bag")[0] if m.topic in game)
-            for n in ("a", "b")]  # fmt: skip
+    game = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.SPEECH)
+    bags = [read_raw(tmp_path / n / "bag")[0] for n in ("a", "b")]
+    seen = [sorted((m.topic, round(m.t, 3), m.data) for m in bag if m.topic in game) for bag in bags]
     assert seen[0] == seen[1]
+    # the learner's matrices: the same ones in the same order (the recorder's stamp of one can be
+    # a tick apart between runs, docs/robustness.md)
+    pathways = [[m.data for m in sorted(bag, key=lambda m: m.t) if m.topic == topics.LEARNER_PATHWAYS] for bag in bags]
+    assert pathways[0] == pathways[1] and len(pathways[0]) >= 10

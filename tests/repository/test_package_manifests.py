@@ -24,6 +24,8 @@ ROSDEP_KEY = {  # Python module -> the rosdep key that installs it
     "rosbags": "python3-rosbags-pip",
     "ai_edge_litert": "python3-ai-edge-litert-pip",
     "aiohttp": "python3-aiohttp",
+    "distributed": "python3-distributed",
+    "optuna": "python3-optuna",
 }
 OPTIONAL = {  # imported only where a feature needs it, with a message naming the pip package when absent
     "PIL", "pillow_heif",  # HEIC / HEIF phone photos (rps_perception.dataset)
