@@ -114,9 +114,8 @@ def open_study(storage: str, name: str, sampler: str, sampler_seed: int, resume:
     exists = name in optuna.get_all_study_names(storage) if _storage_exists(storage) else False
     if exists and not resume:
         raise ValueError(f"study {name!r} is already in {storage}: --resume continues it")
-    before = len(optuna.load_study(study_name=name, storage=storage).trials) if exists else 0
-    study = optuna.create_study(study_name=name, storage=storage, direction="minimize", load_if_exists=True,
-                                sampler=make_sampler(sampler, sampler_seed, before))  # fmt: skip
+    study = optuna.create_study(study_name=name, storage=storage, direction="minimize", load_if_exists=True)
+    study.sampler = make_sampler(sampler, sampler_seed, len(study.trials))
     for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
         study.tell(trial.number, state=TrialState.FAIL)  # interrupted: its configuration is not counted
     return study
@@ -143,12 +142,12 @@ def search(base: dict[str, Any], space: dict[str, Any], n_configs: int, seeds: l
     defaults = runner.run(_evaluate, {f"defaults_seed_{s}": {**job, "values": {}, "seed": s} for s in seeds},
                           progress=False)  # fmt: skip
     finished = lambda: [t for t in study.get_trials(deepcopy=False) if "per_seed" in t.user_attrs]  # noqa: E731
-    bar = tqdm(total=n_configs, initial=min(n_configs, len(finished())), unit="config", file=sys.stderr,
-               disable=not progress)  # fmt: skip
+    n_done = min(n_configs, len(finished()))
+    bar = tqdm(total=n_configs, initial=n_done, unit="config", file=sys.stderr, disable=not progress)
     invalid = 0
-    while len(finished()) < n_configs:
+    while n_done < n_configs:
         trials = []
-        for _ in range(min(batch, n_configs - len(finished()))):
+        for _ in range(min(batch, n_configs - n_done)):
             trial = study.ask(dists)
             try:
                 apply(base, trial.params)
@@ -170,6 +169,7 @@ def search(base: dict[str, Any], space: dict[str, Any], n_configs: int, seeds: l
                 study.tell(trial, state=TrialState.FAIL)
             else:
                 study.tell(trial, float(np.mean(errors)))
+            n_done += 1
             bar.update()
     bar.close()
     rows = [_row(0, {}, [defaults[f"defaults_seed_{s}"] for s in seeds], space)]

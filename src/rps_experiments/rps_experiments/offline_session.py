@@ -8,7 +8,6 @@ is simulated here.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -66,12 +65,10 @@ def run_session(
     tutor: TutorPolicy | None = None,
     snapshot_every: float = 60.0,
     fixed_thresholds: tuple[float, float] | None = None,
-    progress: Callable[[float], None] | None = None,
 ) -> SessionResult:
     """Run one session of ``minutes`` simulated minutes; ``seed`` fixes every random draw.
 
     ``fixed_thresholds`` holds (theta_hi, theta_lo) constant: the control without rarity.
-    ``progress(seconds)`` is called with simulated seconds done, about every simulated minute.
     """
     learner = learner or LearnerParams()
     protocol = protocol or TrialProtocol()
@@ -93,7 +90,6 @@ def run_session(
     theta = np.empty((total, 2))
     counts = np.empty((total, 2), dtype=np.int64)
     snap_every = max(1, steps(snapshot_every))
-    progress_every = steps(60.0)
     snap_times, snaps = [0.0], [net.pathways()]
     result = SessionResult(seed=seed, dt=dt)
 
@@ -106,7 +102,7 @@ def run_session(
     trial: dict | None = None
     now = 0
     while now < total:
-        due = [next_go, total, (now // snap_every + 1) * snap_every, (now // progress_every + 1) * progress_every]
+        due = [next_go, total, (now // snap_every + 1) * snap_every]
         due += [s for s, _ in seen] + [s for s, _ in rewards]
         if loop.answer_due is not None:
             due.append(loop.answer_due)  # a reward without delay lands at the answer's own step
@@ -118,8 +114,6 @@ def run_session(
         if now % snap_every == 0:
             snap_times.append(now * dt)
             snaps.append(net.pathways())
-        if progress is not None and now % progress_every == 0:
-            progress(now * dt)
         if now == total:
             break  # an event due at the end falls outside the session
         for answer in answers:

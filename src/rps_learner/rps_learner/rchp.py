@@ -24,7 +24,7 @@ How the work is split, for speed (every result is the same as updating synapse b
 the rare events of step 3 are found first and kept with their synapse's trace and weight; steps
 4-5 then run over all plastic synapses as if none had an event, in one vectorisable pass, and
 the few synapses with an event are done again from what was kept.  The sum of Eq. 5 runs in
-SUM_LANES partial sums in a fixed order, so that a run is the same bit for bit on every machine
+4 partial sums in a fixed order, so that a run is the same bit for bit on every machine
 (no fastmath: the compiler may not reorder it).
 """
 
@@ -47,13 +47,13 @@ S_M, S_THETA_HI, S_THETA_LO = range(3)
 I_FIFO_POS, I_CORR_SUM, I_DECORR_SUM, I_STEP = range(4)
 
 
-SUM_LANES = 4  # partial sums of a row of Eq. 5: enough independent additions to hide their latency
 EVENTS_START = 1024  # room for the events of a step, doubled when a step has more
 
 
 @njit(cache=True, nogil=True)
 def _row_dot(w: np.ndarray, pre: np.ndarray, vk: np.ndarray, start: int, stop: int) -> float:
-    """sum of w[q] vk[pre[q]] over start..stop in SUM_LANES partial sums (a fixed order)."""
+    """sum of w[q] vk[pre[q]] over start..stop in 4 partial sums, added in a fixed order: enough
+    independent additions to hide their latency."""
     s0 = s1 = s2 = s3 = 0.0
     q = start
     while q + 4 <= stop:
