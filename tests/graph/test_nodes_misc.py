@@ -182,31 +182,41 @@ def test_the_held_clock_runs_only_once_every_node_has_seen_it(tmp_path):
             n.destroy_node()
 
 
-def test_in_lock_step_a_message_is_handled_at_the_tick_that_came_with_it():
-    """A tick and a message sent at it can reach a node in one executor turn, the message first in
-    the executor's order; the node applies the tick before it handles the message, so what it does
-    with the message happens at the sender's time."""
-    from rps_common.lockstep import LockstepAgent
+def test_in_lock_step_a_node_runs_its_timers_of_a_tick_at_the_go_and_hears_after_them():
+    """A node's timers due at a tick wait for the clock's go; a message of that tick that reaches
+    the node before its go (first in the executor's order) waits for the go and the node's own
+    timers, so the node does at each tick what it did in any other run."""
+    from rps_common.lockstep import LOCKSTEP_GO, LockstepAgent
 
     with ros_context() as (ctx, ex):
-        node = Node("listener", context=ctx)
-        heard: list[int] = []
-        node.create_subscription(String, topics.ROBOT_MOVE, lambda _m: heard.append(node.get_clock().now().nanoseconds),
+        node = Node("listener", context=ctx, parameter_overrides=[Parameter("use_sim_time", value=True)])
+        done: list[tuple[str, int]] = []
+        node.create_subscription(String, topics.ROBOT_MOVE, lambda _m: done.append(("move", agent.now())),
                                  topics.qos_profile(topics.ROBOT_MOVE))  # fmt: skip
-        node.set_parameters([Parameter("use_sim_time", value=True)])  # the clock's subscription after the move's
-        agent = LockstepAgent(node)
+        agent = LockstepAgent(node)  # its go subscription after the move's: the move comes first
         clock = LockStepClock(ctx, ex, start=2.0)
         sender = Node("sender", context=ctx)
         move = sender.create_publisher(String, topics.ROBOT_MOVE, topics.qos_profile(topics.ROBOT_MOVE))
+        go = sender.create_publisher(Clock, LOCKSTEP_GO, topics.qos_profile(topics.EVENTS))
         ex.add_node(node)
         ex.add_node(sender)
-        assert spin_until(ex, lambda: move.get_subscription_count() > 0)
+        assert spin_until(ex, lambda: move.get_subscription_count() > 0 and go.get_subscription_count() > 0)
         clock.publish()
-        assert spin_until(ex, lambda: node.get_clock().now().nanoseconds == 2_000_000_000)
+        assert spin_until(ex, lambda: agent.now() == 2_000_000_000)
+        node.create_timer(0.05, lambda: done.append(("timer", agent.now())))
         clock.t = 2.05
         clock.publish()
+        deadline = time.monotonic() + 5
+        while agent.now() < 2_050_000_000 and time.monotonic() < deadline:
+            agent.drain_and_report(ex)
+        agent.drain_and_report(ex)
+        assert agent.now() == 2_050_000_000 and done == [] and len(agent.held) == 1  # held for the go
+
+        tick = Clock()
+        tick.clock.sec, tick.clock.nanosec = 2, 50_000_000
+        go.publish(tick)
         move.publish(String(data="rock"))
         time.sleep(0.3)  # both in the node's readers before the executor looks
         agent.drain_and_report(ex)
-        assert heard == [2_050_000_000]
-        assert agent.handled[topics.ROBOT_MOVE] == 1
+        assert done == [("timer", 2_050_000_000), ("move", 2_050_000_000)]
+        assert agent.handled[topics.ROBOT_MOVE] == 1 and agent.go_ns == 2_050_000_000 and not agent.held

@@ -270,7 +270,7 @@ def test_a_failed_replay_ends_the_session_with_nothing_left_running(tmp_path):
 
 def test_in_lock_step_one_seed_gives_the_same_session_whatever_the_load(tmp_path):
     """Two --lockstep sessions of one seed side by side (each the other's load): the same trial
-    table, and the same game messages at the same times."""
+    table, and the same game messages and learner matrices at the same times."""
     from rps_session.bag_reader import read_raw
 
     env = {k: v for k, v in os.environ.items() if k not in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
@@ -282,11 +282,9 @@ def test_in_lock_step_one_seed_gives_the_same_session_whatever_the_load(tmp_path
         assert p.returncode == 0, printed[-3000:]
     tables = [(tmp_path / n / "report" / "trials.csv").read_text() for n in ("a", "b")]
     assert tables[0] == tables[1] and len(tables[0].splitlines()) >= 3, tables
-    game = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.SPEECH)
+    game = (topics.ROBOT_MOVE, topics.TUTOR_MOVE, topics.ANSWER, topics.REWARD, topics.SPEECH,
+            topics.LEARNER_PATHWAYS)  # fmt: skip
     bags = [read_raw(tmp_path / n / "bag")[0] for n in ("a", "b")]
     seen = [sorted((m.topic, round(m.t, 3), m.data) for m in bag if m.topic in game) for bag in bags]
     assert seen[0] == seen[1]
-    # the learner's matrices: the same ones in the same order (the recorder's stamp of one can be
-    # a tick apart between runs, docs/robustness.md)
-    pathways = [[m.data for m in sorted(bag, key=lambda m: m.t) if m.topic == topics.LEARNER_PATHWAYS] for bag in bags]
-    assert pathways[0] == pathways[1] and len(pathways[0]) >= 10
+    assert sum(topic == topics.LEARNER_PATHWAYS for topic, _t, _data in seen[0]) >= 10

@@ -13,7 +13,7 @@ import time
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from rps_common.lockstep import LOCKSTEP_ACK, LOCKSTEP_TIMEOUT_S, LockstepLedger
+from rps_common.lockstep import LOCKSTEP_ACK, LOCKSTEP_GO, LOCKSTEP_TIMEOUT_S, LockstepLedger
 from rps_common.node_main import spin_node
 from rps_common.ros_params import ParameterValueError, declare
 from std_msgs.msg import String
@@ -49,8 +49,9 @@ class SimClockNode(Node):
             if not self.ledger.expected:
                 raise ParameterValueError("node 'sim_clock': parameter 'lockstep_nodes' must name the nodes "
                                           "to wait for")  # fmt: skip
-            self.create_subscription(String, LOCKSTEP_ACK, lambda m: self.ledger.add(m.data),
-                                     topics.qos_profile(topics.EVENTS))  # fmt: skip
+            self.create_subscription(String, LOCKSTEP_ACK, self.on_report, topics.qos_profile(topics.EVENTS))
+        self.go_sent = False  # lock step: whether this tick's go has been sent
+        self.go_pub = self.create_publisher(Clock, LOCKSTEP_GO, topics.qos_profile(topics.EVENTS))
         self.pub = self.create_publisher(Clock, topics.CLOCK, topics.qos_profile(topics.CLOCK))
         self._wall0 = time.monotonic()
         self._sim0 = self.t_sim
@@ -60,32 +61,69 @@ class SimClockNode(Node):
         """Every node has seen the held tick: run from it."""
         if self.held:
             self.held = False
+            self.go_sent = self.lockstep  # the held tick's go went out with it
             self._wall0 = self._tick_since = time.monotonic()
             self.get_logger().info(f"clock runs from t = {self._sim0:.3f} s")
 
     def tick(self) -> None:
         """Publish the simulated time that corresponds to the wall time elapsed (no drift), or the
-        first tick while held; in lock step, the next tick once the graph is done with this one
-        (never ahead of the wall time at the speed-up), else this one again."""
+        first tick while held; in lock step, the tick the graph is at (again: a node that missed
+        it on the best-effort topic gets it now), moving on once the graph is done with it."""
         if self.lockstep and not self.held:
-            self._lockstep_tick()
-        elif not self.held:
+            self._lockstep_step(on_timer=True)
+            return
+        if not self.held:
             self.t_sim = self._sim0 + (time.monotonic() - self._wall0) * self.speedup
+        self._publish(self.pub)
+        if self.lockstep:  # held: the first tick is run as it comes, so that nodes get ready for the start
+            self._publish(self.go_pub)
+
+    def on_report(self, msg: String) -> None:
+        """A node's lock-step report: the graph may now be ready for the go or the next tick."""
+        self.ledger.add(msg.data)
+        if self.lockstep and not self.held:
+            self._lockstep_step(on_timer=False)
+
+    def _held_back(self, waiting: list[str], regardless: str, on_timer: bool) -> bool:
+        """Whether the graph holds this phase back (the timer publishes the tick again meanwhile);
+        past LOCKSTEP_TIMEOUT_S it no longer does, and the wait is logged."""
+        if not waiting:
+            return False
+        if time.monotonic() - self._tick_since < LOCKSTEP_TIMEOUT_S:
+            if on_timer:
+                self._publish(self.pub)
+            return True
+        self.get_logger().warning(f"lock step: t = {self.t_sim:.2f} s waited {LOCKSTEP_TIMEOUT_S:g} s for "
+                                  f"{', '.join(waiting[:4])}{regardless}")  # fmt: skip
+        return False
+
+    def _publish(self, pub) -> None:
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = topics.seconds_to_stamp(self.t_sim)
-        self.pub.publish(msg)
+        pub.publish(msg)
 
-    def _lockstep_tick(self) -> None:
+    def _lockstep_step(self, on_timer: bool) -> None:
+        """Send the go once every node has the tick, and the next tick once the graph is done with
+        this one (never ahead of the wall time at the speed-up); after LOCKSTEP_TIMEOUT_S in a
+        phase, go on regardless and say what was waited for."""
+        t_ns = round(self.t_sim * 1e9)
+        if not self.go_sent:
+            if self._held_back(self.ledger.not_reached(t_ns), " to have the tick; go regardless", on_timer):
+                return
+            self.go_sent = True
+            self._tick_since = time.monotonic()
+            self._publish(self.go_pub)
+            return
         if self._sim0 + (time.monotonic() - self._wall0) * self.speedup < self.t_sim + self.step:
-            return  # not faster than the speed-up
-        waiting = self.ledger.waiting_for(round(self.t_sim * 1e9))
-        if waiting and time.monotonic() - self._tick_since < LOCKSTEP_TIMEOUT_S:
-            return  # the same tick again: a node that missed it (best effort) gets it now
-        if waiting:
-            self.get_logger().warning(f"lock step: t = {self.t_sim:.2f} s waited {LOCKSTEP_TIMEOUT_S:g} s "
-                                      f"for {', '.join(waiting[:4])}; moving on")  # fmt: skip
+            if on_timer:
+                self._publish(self.pub)
+            return
+        if self._held_back(self.ledger.waiting_for(t_ns), "; moving on", on_timer):
+            return
         self.t_sim = round(self.t_sim + self.step, 9)
         self._tick_since = time.monotonic()
+        self.go_sent = False
+        self._publish(self.pub)
 
 
 def main(args: list[str] | None = None) -> int:
