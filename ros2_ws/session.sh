@@ -6,6 +6,7 @@
 #                      [--nodes game_driver,tutor,gesture,skin_reader,learner]
 #                      [--fault TOPIC=DROP[,DELAY[,JITTER]] ...] [--compression zstd|lz4|none]
 #                      [--record-camera all|trials|none] [--join] [--lockstep]
+#                      [--rule rchp|hebbian|eh|td]
 #   ros2_ws/session.sh --from-bag BAG [--learner-params FILE.yaml] [--speedup 10] [--seed 0] [--out DIR]
 #   ros2_ws/session.sh --live [--camera SOURCE] [--port 8080] [--minutes 20] [--out DIR]
 #                      [--gesture-model FILE] [--resume DIR] [--mute] [--no-browser]
@@ -25,6 +26,7 @@
 # room for the bag is refused.  Ctrl-C (SIGTERM, SIGHUP) ends the session as its end does, then
 # exits 128 + the signal.  --lockstep: the clock moves on only once every node has done what was
 # due (rps_common.lockstep), so that a seed gives the same session whatever the machine's load.
+# --rule picks the learner's learning rule (docs/learning_rules.md; default rchp, the paper's).
 # --fault puts a lossy link (rps_session fault_relay: drop rate, delay and jitter in s of sim time)
 # between the node that publishes TOPIC and every subscriber, the recorder included.
 # --from-bag re-teaches a recorded session to a fresh learner: the bag's /clock, moves and rewards
@@ -58,7 +60,7 @@ PY
 }
 tutor_args=() faults=() from_bag="" learner_params="" seed_given=""
 live="" camera="" port=8080 gesture_model="" resume="" mute=false open_browser=1
-compression=zstd record_camera="" join="" lockstep=""
+compression=zstd record_camera="" join="" lockstep="" rule=""
 while [ $# -gt 0 ]; do
     case "$1" in  # an option that takes a value must have one
         --live|--mute|--no-browser|--join|--lockstep|-h|--help) ;;
@@ -88,6 +90,7 @@ while [ $# -gt 0 ]; do
         --record-camera) record_camera="$2"; shift 2 ;;
         --join) join=1; shift ;;
         --lockstep) lockstep=1; shift ;;
+        --rule) rule="$2"; shift 2 ;;
         -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
         *) echo "session.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     esac
@@ -117,6 +120,7 @@ done
 if [ -n "$out" ] && { [ -e "$out/bag" ] || [ -e "$out/logs" ]; }; then  # a session's folder is never reused
     echo "session.sh: --out $out already holds a session (bag/ or logs/): choose another folder" >&2; exit 2
 fi
+case "$rule" in ""|rchp|hebbian|eh|td) ;; *) echo "session.sh: --rule $rule: expected rchp, hebbian, eh or td" >&2; exit 2 ;; esac
 case "$compression" in zstd|lz4|none) ;; *) echo "session.sh: --compression $compression: expected zstd, lz4 or none" >&2; exit 2 ;; esac
 [ -n "$record_camera" ] || { if [ -n "$live" ]; then record_camera=trials; else record_camera=all; fi; }
 case "$record_camera" in all|trials|none) ;; *) echo "session.sh: --record-camera $record_camera: expected all, trials or none" >&2; exit 2 ;; esac
@@ -281,11 +285,12 @@ for n in "${chosen[@]}"; do
         learner)  # a --learner-params file may set the seed; --seed, if given, wins
             learner_seed=(-p seed:="$seed")
             [ -n "$learner_params" ] && [ -z "$seed_given" ] && grep -qE '^\s*seed:' "$learner_params" && learner_seed=()
-            resumed=()
+            resumed=() rule_arg=()
+            [ -n "$rule" ] && rule_arg=(-p rule:="$rule")
             if [ -n "$resume" ]; then  # a person teaching across days: this session goes on from that one's state
                 cp "$resume/learner_state.npz" "$out/learner_state.npz"; resumed=(-p resume:=true)
             fi
-            start learner rps_learner learner $(params learner) "${learner_seed[@]}" "${resumed[@]}" \
+            start learner rps_learner learner $(params learner) "${learner_seed[@]}" "${resumed[@]}" "${rule_arg[@]}" \
                 -p checkpoint_path:="$out/learner_state.npz" ;;
         *) echo "session.sh: unknown node $n" >&2; exit 2 ;;
     esac

@@ -23,6 +23,8 @@ setup(
             "sweep = rps_experiments.sweep:main",
             "rps-sweep = rps_experiments.sweep:main",
             "rps-calibrate = rps_experiments.calibrate:main",
+            "compare = rps_experiments.compare:main",
+            "rps-compare = rps_experiments.compare:main",
         ],
     },
 )

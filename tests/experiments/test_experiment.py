@@ -89,3 +89,16 @@ def test_experiment_refuses_bad_params_file(tmp_path, capsys):
         err = capsys.readouterr().err
         assert exit_.value.code == 2 and says in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "x").exists()  # refused before anything is written
+
+
+def test_experiment_runs_another_rule_and_refuses_thresholds_it_has_not(tmp_path, capsys):
+    out = tmp_path / "td"
+    assert experiment.main(["--runs", "2", "--minutes", "3", "--rule", "td", "--workers", "1", "--out", str(out),
+                            "--quiet", "--no-plots"]) == 0  # fmt: skip
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["params"]["learner"]["rule"] == "td"
+    assert summary["runs"][0]["rare_corr_rate_mean"] == 0.0  # no network, no rare events
+    assert np.array(summary["runs"][0]["pathways_final"]).shape == (9, 3)  # td's values
+    with pytest.raises(SystemExit) as exc:
+        experiment.main(["--rule", "eh", "--fixed-thresholds", "0.1", "-0.1", "--out", str(tmp_path / "x")])
+    assert exc.value.code == 2 and "rule 'eh' has none" in capsys.readouterr().err

@@ -111,12 +111,14 @@ def test_colcon_workspace_puts_every_executable_where_ros2_run_finds_it():
 
 
 def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(tmp_path):
-    """Two session.sh runs side by side, one with lossy links: each bag holds exactly what its own
-    nodes said, and the lossy session's learner got fewer stimuli than its tutor showed."""
+    """Two session.sh runs side by side, one with lossy links, the other with the td rule: each bag
+    holds exactly what its own nodes said, and the lossy session's learner got fewer stimuli than
+    its tutor showed."""
     from rps_session.bag_reader import read_bag
 
     env = {k: v for k, v in os.environ.items() if k not in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
-    runs = {"plain": [], "lossy": ["--fault", "/rps/tutor_move=0.7", "--fault", "/rps/reward=0.1,0.2,0.1"]}
+    runs = {"plain": ["--rule", "td"],
+            "lossy": ["--fault", "/rps/tutor_move=0.7", "--fault", "/rps/reward=0.1,0.2,0.1"]}  # fmt: skip
     procs = {
         name: subprocess.Popen(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--minutes", "1", "--speedup", "3",
                                 "--seed", str(i + 7), "--out", str(tmp_path / name), *extra],
@@ -139,6 +141,7 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
         shown = gesture_log.count("tutor shows ")
         if name == "plain":
             assert len(bag.values(topics.TUTOR_MOVE)) == shown
+            assert "rule td, seed 7" in learner_log and len(bag.values(topics.ANSWER)) >= 3
         else:  # the bag records what the subscribers got: the relay's output, about 30 %
             assert shown >= 4 and len(bag.values(topics.TUTOR_MOVE)) < shown
             assert "drop_rate': 0.1" in (out / "logs" / "fault_relay_1.log").read_text()
@@ -155,6 +158,7 @@ def test_two_sessions_at_once_do_not_see_each_other_and_faults_reach_the_graph(t
     (["--p-missing", "2"], "--p-missing 2: must be in"), (["--delay-max", "x"], "--delay-max 'x': not a number"),
     (["--fault", "/rps/reward=abc"], "DROP 'abc': not a number"), (["--minutes"], "--minutes needs a value"),
     (["--minutes", "99999"], "-minute session needs about 1499985 MB"),  # more than this disk has
+    (["--rule", "sarsa"], "--rule sarsa: expected rchp, hebbian, eh or td"),
 ])  # fmt: skip
 def test_a_bad_option_is_refused_in_one_line_before_anything_starts(tmp_path, args, says):
     proc = subprocess.run(["bash", str(ROOT / "ros2_ws" / "session.sh"), "--out", str(tmp_path / "s"), *args],

@@ -180,3 +180,39 @@ def test_a_checkpoint_that_cannot_be_written_is_a_warning_and_keeps_the_previous
         assert node.loop.step() is None  # and it keeps stepping
         node.destroy_node()  # the final checkpoint fails too: logged, no exception
         assert path.read_bytes() == good
+
+
+@pytest.mark.parametrize("rule", ["td", "eh"])
+def test_the_node_runs_any_rule_answers_and_resumes_it_from_its_checkpoint(tmp_path, rule):
+    """-p rule:=NAME: the node answers with that rule, checkpoints it and resumes the same state."""
+    from rps_learner.learners import load_learner
+
+    path = tmp_path / "state.npz"
+    with ros_context() as (ctx, ex):
+        node = make(ctx, seed=2, rule=rule, checkpoint_path=str(path))
+        helper = Node("helper", context=ctx)
+        pub_robot = helper.create_publisher(String, topics.ROBOT_MOVE, topics.qos_profile(topics.ROBOT_MOVE))
+        pub_tutor = helper.create_publisher(String, topics.TUTOR_MOVE, topics.qos_profile(topics.TUTOR_MOVE))
+        answers = []
+        helper.create_subscription(String, topics.ANSWER, lambda m: answers.append(m.data),
+                                   topics.qos_profile(topics.ANSWER))  # fmt: skip
+        ex.add_node(node)
+        ex.add_node(helper)
+        assert spin_until(ex, lambda: pub_tutor.get_subscription_count() > 0 and pub_robot.get_subscription_count() > 0)
+        pub_robot.publish(String(data="rock"))
+        pub_tutor.publish(String(data="scissors"))
+        assert spin_until(ex, lambda: answers, timeout=5)
+        assert answers[0] in ("i_win", "you_win", "no_one_wins") and node.loop.net.params.rule == rule
+        digest = node.loop.net.state_digest()
+        assert node.checkpoint()
+        resumed = make(ctx, checkpoint_path=str(path), resume=True)
+        assert type(resumed.loop.net) is type(node.loop.net) and resumed.loop.net.state_digest() == digest
+        assert load_learner(path).params.rule == rule
+        resumed.destroy_node()
+        node.destroy_node()
+        helper.destroy_node()
+
+
+def test_an_unknown_rule_is_refused_naming_the_rules():
+    with ros_context() as (ctx, _), pytest.raises(ParameterValueError, match="rchp, hebbian, eh, td"):
+        make(ctx, rule="sarsa")

@@ -3,14 +3,18 @@
 import copy
 
 import numpy as np
+import pytest
 from rps_learner.network import RCHPNetwork
+from rps_learner.params import LearnerParams
 from rps_learner.reference import DenseReference
 
 
-def test_the_kernel_steps_as_the_dense_reference_does():
+@pytest.mark.parametrize("rule", ["rchp", "hebbian", "eh"])
+def test_the_kernel_steps_as_the_dense_reference_does(rule):
     """Two stimuli, an answer fed back, rewards and a punishment over 26 s (past the 10 s window of
-    the thresholds' FIFO): every step's events, and the state after each stretch, agree."""
-    net = RCHPNetwork(seed=3)
+    the thresholds' FIFO): every step's events, and the state after each stretch, agree, for each
+    rule of the network."""
+    net = RCHPNetwork(LearnerParams(rule=rule), seed=3)
     ref = DenseReference.of(net)
     p = net.params
     plan = [(0, None, 0.0), (0, 1, 1.0), (None, None, 0.0), (4, None, 0.0), (4, 2, -1.0), (None, None, 0.5)] * 3
@@ -32,4 +36,9 @@ def test_the_kernel_steps_as_the_dense_reference_does():
         np.testing.assert_allclose(net.c, ref.C[net.pre, net.post], atol=1e-9)
         assert abs(net.modulation - ref.m) < 1e-12
         np.testing.assert_allclose(net.thresholds, (ref.theta_hi, ref.theta_lo), atol=1e-12)
-    assert events > 100 and net.thresholds != (p.theta_hi0, p.theta_lo0)  # the test exercised Eqs. 1-3 and the FIFO
+        np.testing.assert_allclose(net.v_bar, ref.v_bar, atol=1e-12)
+    if rule == "rchp":  # the test exercised Eqs. 1-3 and the FIFO
+        assert events > 100 and net.thresholds != (p.theta_hi0, p.theta_lo0)
+    else:  # no events, fixed thresholds, and the weights moved
+        assert events == 0 and net.thresholds == (p.theta_hi0, p.theta_lo0)
+        assert np.abs(net.w[net.plastic] - RCHPNetwork(LearnerParams(rule=rule), seed=3).w[net.plastic]).max() > 1e-3

@@ -35,7 +35,7 @@ import yaml
 from tqdm import tqdm
 
 from rps_common import cli
-from rps_experiments.experiment import MAX_MINUTES, MAX_RUNS, add_cluster_arguments, load_config
+from rps_experiments.experiment import MAX_MINUTES, MAX_RUNS, add_cluster_arguments, config_or_fail
 from rps_experiments.jobs import JobRunner
 from rps_experiments.offline_session import run_session
 from rps_experiments.sweep import SECTIONS, check_name, parse_factor, with_values
@@ -228,10 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rps-calibrate``."""
     args = build_parser().parse_args(argv)
-    try:
-        learner, protocol, tutor = load_config(args.params)
-    except ValueError as exc:
-        cli.fail("rps-calibrate", str(exc))
+    learner, protocol, tutor = config_or_fail(args.params, "rps-calibrate")
     base = {"learner": learner, "protocol": protocol, "tutor": tutor}
     space = DEFAULT_SPACE
     if args.space is not None:

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from rps_common.protocol import TrialProtocol
-from rps_learner.params import LearnerParams
+from rps_learner.params import RULES, LearnerParams
 from rps_tutor_sim.tutor_policy import TutorPolicy
 
 from rps_common import cli, rules
@@ -52,6 +52,14 @@ def load_config(path: str | Path | None) -> tuple[LearnerParams, TrialProtocol, 
         )
     except (TypeError, ValueError, AttributeError) as exc:
         raise ValueError(f"params file {path}: {exc}") from None
+
+
+def config_or_fail(path: str | Path | None, prog: str) -> tuple[LearnerParams, TrialProtocol, TutorPolicy]:
+    """:func:`load_config`, or a one-line error naming ``prog`` and exit 2."""
+    try:
+        return load_config(path)
+    except ValueError as exc:
+        cli.fail(prog, str(exc))
 
 
 def _run_one(job: dict) -> SessionResult:
@@ -180,6 +188,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_cluster_arguments(ap)
     ap.add_argument("--out", type=cli.out_dir, default=None, help="output directory (default runs/experiment-<time>)")
     ap.add_argument("--params", type=cli.existing, default=None, help="YAML with sections learner / protocol / tutor")
+    ap.add_argument("--rule", choices=RULES, default=None,
+                    help="learning rule (docs/learning_rules.md; default the params file's, else rchp)")  # fmt: skip
     ap.add_argument("--delay-max", type=cli.number(0, 60), default=None, help="tutor feedback delay upper bound, s")
     ap.add_argument("--delay-min", type=cli.number(0, 60), default=None, help="tutor feedback delay lower bound, s")
     ap.add_argument("--p-missing", type=cli.number(0, 1), default=None, help="probability of no feedback")
@@ -195,10 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rps-experiment`` / ``ros2 run rps_experiments experiment``."""
     args = build_parser().parse_args(argv)
-    try:
-        learner, protocol, tutor = load_config(args.params)
-    except ValueError as exc:
-        cli.fail("rps-experiment", str(exc))
+    learner, protocol, tutor = config_or_fail(args.params, "rps-experiment")
     overrides = {"delay_max": args.delay_max, "delay_min": args.delay_min, "p_missing": args.p_missing,
                  "p_wrong": args.p_wrong, "intensity_spread": args.intensity_spread}  # fmt: skip
     try:
@@ -206,6 +213,10 @@ def main(argv: list[str] | None = None) -> int:
         tutor.validate()
     except ValueError as exc:
         cli.fail("rps-experiment", str(exc))
+    if args.rule is not None:
+        learner = replace(learner, rule=args.rule)
+    if args.fixed_thresholds and learner.rule != "rchp":
+        cli.fail("rps-experiment", f"--fixed-thresholds holds RCHP's thresholds; rule {learner.rule!r} has none")
     if args.resume and args.out is None:
         cli.fail("rps-experiment", "--resume needs the --out of the experiment to resume")
     out = args.out or Path("runs") / time.strftime("experiment-%Y%m%d-%H%M%S")

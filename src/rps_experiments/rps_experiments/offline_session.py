@@ -12,13 +12,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from rps_common.protocol import TrialProtocol
-from rps_common.vocabulary import N_MOVES, Move, Outcome, stimulus_index
+from rps_common.vocabulary import Outcome
 from rps_learner.learner_loop import LearnerLoop
-from rps_learner.network import RCHPNetwork
-from rps_learner.params import LearnerParams
+from rps_learner.learners import Learner, make_learner
+from rps_learner.params import NETWORK_RULES, LearnerParams
 from rps_tutor_sim.tutor_policy import Feedback, TutorPolicy, decide_feedback
 
-from rps_common import rules
+from rps_experiments.tasks import TASKS, Task
 
 TRIAL_COLUMNS = (
     "trial", "t_go", "robot_move", "tutor_move", "stimulus", "answer", "correct_answer",
@@ -65,25 +65,30 @@ def run_session(
     tutor: TutorPolicy | None = None,
     snapshot_every: float = 60.0,
     fixed_thresholds: tuple[float, float] | None = None,
+    task: Task | str = "rps",
 ) -> SessionResult:
     """Run one session of ``minutes`` simulated minutes; ``seed`` fixes every random draw.
 
-    ``fixed_thresholds`` holds (theta_hi, theta_lo) constant: the control without rarity.
+    ``learner.rule`` picks the learning rule (rps_learner.learners) and ``task`` what the tutor
+    judges by (rps_experiments.tasks).  ``fixed_thresholds`` holds (theta_hi, theta_lo) constant:
+    the control without rarity (a network rule's).
     """
-    learner = learner or LearnerParams()
+    task = TASKS[task] if isinstance(task, str) else task
+    learner = task.learner_params(learner or LearnerParams())
     protocol = protocol or TrialProtocol()
     tutor = tutor or TutorPolicy()
     protocol.validate()
     tutor.validate()
-    net = RCHPNetwork(learner, seed=seed)
+    net = make_learner(learner, seed=seed)
     if fixed_thresholds is not None:
+        if learner.rule not in NETWORK_RULES:
+            raise ValueError(f"fixed thresholds are the network's; rule {learner.rule!r} has none")
         net.set_thresholds(*fixed_thresholds, adapt=False)
     loop = LearnerLoop(net, protocol)
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x7475746F72])))
     dt = learner.dt
     total = int(round(minutes * 60.0 / dt))
     steps = lambda seconds: max(0, int(round(seconds / dt)))  # noqa: E731
-    correct = rules.correct_mask()
 
     out = np.empty((total, learner.n_outputs))
     mod = np.empty(total)
@@ -117,37 +122,39 @@ def run_session(
         if now == total:
             break  # an event due at the end falls outside the session
         for answer in answers:
-            right = rules.correct_action(answer.stimulus)
+            right = task.correct_action(answer.stimulus, now * dt, total * dt)
             fb = decide_feedback(tutor, answer.action == right, now * dt, rng)
+            if not task.feedback_on(now * dt):
+                fb = Feedback(given=False, wrong=False, delay=fb.delay, reward=0.0)  # the draws stay the same
             if fb.given:
                 rewards.append((now + steps(fb.delay), fb.reward))
-            _record_answer(trial, answer.action, right, fb, net, correct)
+            _record_answer(trial, answer.action, right, fb, net, task.correct_mask(now * dt, total * dt))
             result.trials.append(trial)
         for r in [r for s, r in rewards if s == now]:
             loop.on_reward(r)
         rewards = [(s, r) for s, r in rewards if s != now]
         if now == next_go:
-            robot, tutor_move = Move(int(rng.integers(N_MOVES))), Move(int(rng.integers(N_MOVES)))
-            trial = {"trial": len(result.trials), "t_go": now * dt, "robot_move": robot.word,
-                     "tutor_move": tutor_move.word, "stimulus": stimulus_index(robot, tutor_move)}  # fmt: skip
-            loop.on_robot_move(int(robot))
-            seen.append((now + steps(protocol.perception_latency), int(tutor_move)))
+            robot, tutor_move = int(rng.integers(task.n_moves)), int(rng.integers(task.n_moves))
+            trial = {"trial": len(result.trials), "t_go": now * dt, "robot_move": task.moves[robot],
+                     "tutor_move": task.moves[tutor_move], "stimulus": task.stimulus(robot, tutor_move)}  # fmt: skip
+            loop.on_robot_move(robot)
+            seen.append((now + steps(protocol.perception_latency), tutor_move))
             next_go = now + interval()
         for move in [m for s, m in seen if s == now]:
             loop.on_tutor_move(move)
         seen = [(s, m) for s, m in seen if s != now]
 
-    window_steps = len(net.fifo_corr)
+    window_steps = max(1, int(round(learner.rate_window / dt)))  # the network's FIFO
     csum = np.cumsum(counts, axis=0)
     lagged = np.vstack([np.zeros((window_steps, 2)), csum[:-window_steps]]) if total > window_steps else 0
     n_in_window = np.minimum(np.arange(1, total + 1), window_steps)[:, None]
-    result.rates = (csum - lagged) * 100.0 / (net.n_plastic * n_in_window * dt)
+    result.rates = (csum - lagged) * 100.0 / (max(net.n_plastic, 1) * n_in_window * dt)
     result.modulation, result.output_activity, result.thresholds = mod, out, theta
     result.snapshot_times, result.pathway_snapshots = np.array(snap_times), np.array(snaps)
     return result
 
 
-def _record_answer(trial: dict, answer: int, right: int, fb: Feedback, net: RCHPNetwork,
+def _record_answer(trial: dict, answer: int, right: int, fb: Feedback, net: Learner,
                    correct: np.ndarray) -> None:  # fmt: skip
     """Fill in a trial's answer, feedback and the network's state at the answer."""
     pw = net.pathways()

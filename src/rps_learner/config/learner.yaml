@@ -49,3 +49,13 @@ learner:
     weight_dt: 0.2
     theta_lo_max: 0.0
     theta_hi_min: 0.0
+    rule: rchp            # rchp | hebbian | eh | td (docs/learning_rules.md)
+    hebbian_rate: 0.1
+    eh_rate: 0.3
+    eh_tau_v: 1.0
+    eh_tau_r: 20.0
+    td_rate: 0.6
+    td_tau_e: 4.0
+    td_policy: softmax    # softmax | epsilon
+    td_beta: 20.0
+    td_epsilon: 0.1

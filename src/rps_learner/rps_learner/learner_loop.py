@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from rps_common.protocol import PAIR_WINDOW, TrialProtocol
-from rps_common.vocabulary import N_MOVES, stimulus_index
 
-from rps_learner.network import RCHPNetwork, StepRecord
+from rps_learner.learners import Learner
+from rps_learner.network import StepRecord
 
 MAX_ABS_REWARD = 10.0  # |r| summed over one step beyond this is clipped (a stuck sensor, a burst)
 
@@ -37,10 +37,15 @@ class Answer:
 
 
 class LearnerLoop:
-    """Drives an :class:`RCHPNetwork` from trial events, one step at a time."""
+    """Drives a learner (rps_learner.learners: the network, or td) from trial events, one step
+    at a time."""
 
-    def __init__(self, net: RCHPNetwork, protocol: TrialProtocol | None = None) -> None:
+    def __init__(self, net: Learner, protocol: TrialProtocol | None = None) -> None:
         self.net = net
+        self.n_moves = math.isqrt(net.params.n_inputs)  # a stimulus is a pair of moves: 3 x 3 in the
+        #   game, 5 x 5 in the bench's rpsls
+        if self.n_moves**2 != net.params.n_inputs:
+            raise ValueError(f"n_inputs={net.params.n_inputs} is not the square of a number of moves")
         protocol = protocol or TrialProtocol()
         dt = net.params.dt
         self.dt = dt
@@ -81,8 +86,8 @@ class LearnerLoop:
     # ------------------------------------------------------------------ events
     def on_robot_move(self, move: int) -> None:
         """The robot showed ``move`` (index 0..2): a new trial starts."""
-        if not 0 <= move < N_MOVES:
-            raise ValueError(f"robot move {move} out of range 0..{N_MOVES - 1}")
+        if not 0 <= move < self.n_moves:
+            raise ValueError(f"robot move {move} out of range 0..{self.n_moves - 1}")
         self.trial += 1
         self._robot = (move, self.time)
         self._paired = False
@@ -94,8 +99,8 @@ class LearnerLoop:
 
     def on_tutor_move(self, move: int) -> bool:
         """The tutor's ``move`` was seen; returns False if it belongs to no trial (dropped)."""
-        if not 0 <= move < N_MOVES:
-            raise ValueError(f"tutor move {move} out of range 0..{N_MOVES - 1}")
+        if not 0 <= move < self.n_moves:
+            raise ValueError(f"tutor move {move} out of range 0..{self.n_moves - 1}")
         if self._robot is not None and not self._paired and self.time - self._robot[1] <= PAIR_WINDOW:
             self._start_stimulus(move)
             return True
@@ -115,7 +120,7 @@ class LearnerLoop:
 
     def _start_stimulus(self, tutor_move: int) -> None:
         robot = self._robot[0]
-        stim = stimulus_index(robot, tutor_move)
+        stim = robot * self.n_moves + tutor_move  # Table I order, robot-major
         self._paired = True
         self._stimulus = int(stim)
         self.net.set_input(self._stimulus)

@@ -1,4 +1,5 @@
-"""``ros2 run rps_learner learner``: the RCHP network on the robot loop.
+"""``ros2 run rps_learner learner``: the RCHP network (or another rule, ``-p rule:=NAME``) on the
+robot loop.
 
 Steps the network every dt = 200 ms of ROS time (sim time under ``use_sim_time``), forms the
 stimulus from ``/rps/robot_move`` and ``/rps/tutor_move`` of the current trial, publishes
@@ -25,8 +26,9 @@ from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 
 from rps_common import topics
 from rps_learner.learner_loop import LearnerLoop
-from rps_learner.network import RCHPNetwork, StateFileError
-from rps_learner.params import PARAM_RANGES, LearnerParams
+from rps_learner.learners import Learner, load_learner, make_learner
+from rps_learner.network import StateFileError
+from rps_learner.params import PARAM_CHOICES, PARAM_RANGES, LearnerParams
 
 EPISODE_GAP_S = 1.0  # s without reward that end a feedback episode (a touch sends 50 Hz messages)
 MAX_CATCH_UP_STEPS = 50  # steps taken at most per timer tick when ROS time jumps ahead (10 s)
@@ -58,7 +60,8 @@ class LearnerNode(Node):
         for field in dataclasses.fields(LearnerParams):
             default = getattr(defaults, field.name)
             lo, hi = GAME_SIZES.get(field.name) or PARAM_RANGES.get(field.name, (None, None))
-            values[field.name] = declare(self, field.name, default, f"learner model value {field.name}", lo=lo, hi=hi)
+            values[field.name] = declare(self, field.name, default, f"learner model value {field.name}", lo=lo, hi=hi,
+                                         choices=PARAM_CHOICES.get(field.name))  # fmt: skip
         try:
             params = LearnerParams.from_mapping(values)
         except ValueError as exc:
@@ -90,7 +93,7 @@ class LearnerNode(Node):
         self.loop.trial = int(net.saved_extra.get("trial", -1))
         self.last_checkpoint: tuple[int, str] | None = None  # (step, state digest) of the last one written
         where = f"checkpoints to {self.checkpoint_path}" if self.checkpoint_path else "no checkpoints"
-        self.get_logger().info(f"seed {seed}, {where}")
+        self.get_logger().info(f"rule {net.params.rule}, seed {seed}, {where}")
         self.health = InputHealth(self, "rps_learner/learner", "rchp_network")
         self.counts = self.health.counts
         qos = topics.qos_profile
@@ -116,14 +119,15 @@ class LearnerNode(Node):
         self.create_timer(params.dt, self.on_tick)
         self.create_timer(2.0, self.publish_diagnostics)
 
-    def _network(self, params: LearnerParams, seed: int, resume: bool) -> RCHPNetwork:
-        """A new network, or the checkpointed one (refusing a damaged or foreign file)."""
+    def _network(self, params: LearnerParams, seed: int, resume: bool) -> Learner:
+        """A new learner of ``params.rule``, or the checkpointed one, whatever its rule (refusing a
+        damaged or foreign file)."""
         if not resume:
-            return RCHPNetwork(params, seed=seed)
+            return make_learner(params, seed=seed)
         if not self.checkpoint_path:
             raise ParameterValueError("parameter 'resume' of node 'learner': needs 'checkpoint_path'")
         try:
-            net = RCHPNetwork.load(self.checkpoint_path)
+            net = load_learner(self.checkpoint_path)
         except StateFileError as exc:
             raise ParameterValueError(
                 f"parameter 'checkpoint_path' of node 'learner': refusing to resume: {exc}"

@@ -1,4 +1,5 @@
-"""The 800-neuron random rate network with RCHP plasticity (paper section II.B-C).
+"""The 800-neuron random rate network with RCHP plasticity (paper section II.B-C), or with one
+of the other network rules of the bench (``LearnerParams.rule``: hebbian, eh; rps_learner.rchp).
 
 The network knows stimulus indices 0..n_inputs-1 and action indices 0..n_outputs-1 and nothing
 of what they mean.  All randomness (connectivity, groups, noise) comes from one seeded
@@ -24,7 +25,8 @@ from rps_common.files import atomic_write_bytes
 from rps_learner import rchp
 from rps_learner.params import LearnerParams
 
-STATE_FORMAT = "rps_learner.state/2"  # /2: plastic synapses stored first (rchp)
+NETWORK_RULE_CODE = {"rchp": rchp.RULE_RCHP, "hebbian": rchp.RULE_HEBBIAN, "eh": rchp.RULE_EH}
+STATE_FORMAT = "rps_learner.state/3"  # /3: the rule and the eh rule's means (v_bar, mbar)
 
 
 class StateFileError(ValueError):
@@ -64,6 +66,9 @@ class RCHPNetwork:
     def __init__(self, params: LearnerParams | None = None, seed: int = 0) -> None:
         self.params = params or LearnerParams()
         self.params.validate()
+        if self.params.rule not in NETWORK_RULE_CODE:
+            raise ValueError(f"learner rule {self.params.rule!r} is not a rule of the network "
+                             f"(rps_learner.learners.make_learner builds every rule)")  # fmt: skip
         self.seed = int(seed)
         self.rng = np.random.Generator(np.random.PCG64(self.seed))
         self.saved_extra: dict[str, Any] = {}  # the ``extra`` of the file this state was loaded from
@@ -139,12 +144,13 @@ class RCHPNetwork:
         self.S = np.zeros(n)
         self.active_input: int | None = None
         self.active_action: int | None = None
-        self.fstate = np.array([0.0, p.theta_hi0, p.theta_lo0])
+        self.fstate = np.array([0.0, p.theta_hi0, p.theta_lo0, 0.0])  # m, theta_hi, theta_lo, mbar
+        self.v_bar = np.zeros(n)  # eh: v low-passed
         self.istate = np.zeros(4, dtype=np.int64)
         fifo_len = int(round(p.rate_window / p.dt))
         self.fifo_corr = np.zeros(fifo_len, dtype=np.int64)
         self.fifo_decorr = np.zeros(fifo_len, dtype=np.int64)
-        self.adapt_thresholds = True
+        self.adapt_thresholds = p.rule == "rchp"  # the other rules have no events to keep rare
         self._constants = self._make_constants()
 
     def _make_constants(self) -> np.ndarray:
@@ -168,6 +174,10 @@ class RCHPNetwork:
         k[rchp.K_THLO_MAX] = p.theta_lo_max
         k[rchp.K_THHI_MIN] = p.theta_hi_min
         k[rchp.K_ADAPT] = 1.0 if self.adapt_thresholds else 0.0
+        k[rchp.K_RULE] = NETWORK_RULE_CODE[p.rule]
+        k[rchp.K_HEBB_RATE] = p.hebbian_rate if p.rule == "hebbian" else p.eh_rate
+        k[rchp.K_VBAR_DECAY] = math.exp(-p.dt / p.eh_tau_v)
+        k[rchp.K_MBAR_DECAY] = math.exp(-p.dt / p.eh_tau_r)
         return k
 
     # ---------------------------------------------------------------- inputs
@@ -224,7 +234,7 @@ class RCHPNetwork:
         )
         rchp.advance(
             n_steps, self.plastic_ptr, self.fixed_ptr, self.pre, self.kappa, self.w, self.c,
-            self.v_prev, self.v, self.S, noise, reward, self._constants, self.fstate,
+            self.v_prev, self.v, self.v_bar, self.S, noise, reward, self._constants, self.fstate,
             self.istate, self.fifo_corr, self.fifo_decorr, self.output_groups,
             rec.output_activity, rec.modulation, rec.thresholds, rec.counts,
         )  # fmt: skip
@@ -284,66 +294,32 @@ class RCHPNetwork:
         return float(self.w[self.plastic].mean())
 
     # ---------------------------------------------------------------- persistence
-    _ARRAYS = ("w", "c", "v", "v_prev", "fstate", "istate", "fifo_corr", "fifo_decorr")
+    _ARRAYS = ("w", "c", "v", "v_prev", "v_bar", "fstate", "istate", "fifo_corr", "fifo_decorr")
 
     def state_digest(self) -> str:
         """A short SHA-256 of the whole state (arrays and RNG): equal digests, equal states bit for bit."""
-        h = hashlib.sha256()
-        for name in self._ARRAYS:
-            h.update(np.ascontiguousarray(getattr(self, name)).tobytes())
-        h.update(json.dumps(self.rng.bit_generator.state, sort_keys=True).encode())
-        return h.hexdigest()[:16]
+        return state_digest(self, self._ARRAYS)
 
     def save(self, path: str | os.PathLike[str], extra: dict[str, Any] | None = None) -> Path:
         """Write the whole state to one ``.npz`` file atomically (temp file, fsync, rename).
 
         ``extra`` (JSON-able) is stored alongside, for the owner's own bookkeeping; :meth:`load`
         gives it back as ``saved_extra``."""
-        path = Path(path)
-        meta = {
-            "extra": extra or {},
-            "format": STATE_FORMAT,
-            "seed": self.seed,
-            "params": self.params.to_dict(),
-            "rng": self.rng.bit_generator.state,
-            "active_input": self.active_input,
-            "active_action": self.active_action,
-            "adapt_thresholds": self.adapt_thresholds,
-        }
-        buf = io.BytesIO()
-        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
-                 **{name: getattr(self, name) for name in self._ARRAYS})  # fmt: skip
-        return atomic_write_bytes(path, buf.getvalue())
+        return write_state(path, self, self._ARRAYS, format=STATE_FORMAT, extra=extra,
+                           adapt_thresholds=self.adapt_thresholds)  # fmt: skip
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> RCHPNetwork:
         """Rebuild a network from :meth:`save`; raises :class:`StateFileError` if unusable."""
-        path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                arrays = {name: data[name] for name in data.files}
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-            raise StateFileError(f"{path}: not a learner state file ({exc})") from None
-        if "meta" not in arrays:
-            raise StateFileError(f"{path}: no 'meta' entry, not a learner state file")
-        try:
-            meta = json.loads(arrays["meta"].tobytes().decode())
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise StateFileError(f"{path}: damaged metadata ({exc})") from None
+        return cls.from_state(Path(path), *read_state(path))
+
+    @classmethod
+    def from_state(cls, path: Path, meta: dict, arrays: dict[str, np.ndarray]) -> RCHPNetwork:
+        """Rebuild from what :meth:`save` wrote (``read_state`` of ``path``)."""
         if meta.get("format") != STATE_FORMAT:
             raise StateFileError(f"{path}: format {meta.get('format')!r}, expected {STATE_FORMAT!r}")
         net = cls(LearnerParams.from_mapping(meta["params"]), seed=meta["seed"])
-        for name in cls._ARRAYS:
-            if name not in arrays:
-                raise StateFileError(f"{path}: missing array {name!r}")
-            current = getattr(net, name)
-            value = arrays[name]
-            if value.shape != current.shape or value.dtype != current.dtype:
-                raise StateFileError(
-                    f"{path}: array {name!r} has shape {value.shape} {value.dtype}, "
-                    f"expected {current.shape} {current.dtype}"
-                )
-            current[...] = value
+        restore_arrays(net, cls._ARRAYS, arrays, path)
         if not (np.all(np.isfinite(net.w)) and np.all(np.isfinite(net.c))):
             raise StateFileError(f"{path}: weights or traces contain NaN/Inf")
         net.rng.bit_generator.state = meta["rng"]
@@ -354,3 +330,56 @@ class RCHPNetwork:
         net.saved_extra = dict(meta.get("extra") or {})
         net._update_drive()
         return net
+
+
+def read_state(path: str | os.PathLike[str]) -> tuple[dict, dict[str, np.ndarray]]:
+    """The metadata and arrays of a learner state file (of any rule); StateFileError if unusable."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise StateFileError(f"{path}: not a learner state file ({exc})") from None
+    if "meta" not in arrays:
+        raise StateFileError(f"{path}: no 'meta' entry, not a learner state file")
+    try:
+        meta = json.loads(arrays["meta"].tobytes().decode())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise StateFileError(f"{path}: damaged metadata ({exc})") from None
+    if not isinstance(meta, dict):
+        raise StateFileError(f"{path}: damaged metadata (not a mapping)")
+    return meta, arrays
+
+
+def restore_arrays(learner: Any, names: tuple[str, ...], arrays: dict[str, np.ndarray], path: Path) -> None:
+    """Copy the saved ``arrays`` into the learner's own, refusing a missing one or one of another
+    shape or type (a file of another network)."""
+    for name in names:
+        if name not in arrays:
+            raise StateFileError(f"{path}: missing array {name!r}")
+        current, value = getattr(learner, name), arrays[name]
+        if value.shape != current.shape or value.dtype != current.dtype:
+            raise StateFileError(f"{path}: array {name!r} has shape {value.shape} {value.dtype}, "
+                                 f"expected {current.shape} {current.dtype}")  # fmt: skip
+        current[...] = value
+
+
+def state_digest(learner: Any, names: tuple[str, ...]) -> str:
+    """A short SHA-256 of a learner's arrays ``names`` and its generator's state."""
+    h = hashlib.sha256()
+    for name in names:
+        h.update(np.ascontiguousarray(getattr(learner, name)).tobytes())
+    h.update(json.dumps(learner.rng.bit_generator.state, sort_keys=True).encode())
+    return h.hexdigest()[:16]
+
+
+def write_state(path: str | os.PathLike[str], learner: Any, names: tuple[str, ...], **meta: Any) -> Path:
+    """Write a learner's arrays ``names`` and its metadata (``meta``, with the seed, the
+    parameters, the generator and the active input and action) to one ``.npz`` atomically."""
+    meta = {**meta, "extra": meta.get("extra") or {}, "seed": learner.seed, "params": learner.params.to_dict(),
+            "rng": learner.rng.bit_generator.state, "active_input": learner.active_input,
+            "active_action": learner.active_action}  # fmt: skip
+    buf = io.BytesIO()
+    np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
+             **{name: getattr(learner, name) for name in names})  # fmt: skip
+    return atomic_write_bytes(Path(path), buf.getvalue())

@@ -13,6 +13,10 @@ from typing import Any
 
 from rps_common.records import record_from_mapping
 
+RULES = ("rchp", "hebbian", "eh", "td")  # the learning rules (rps_learner.learners.make_learner)
+NETWORK_RULES = ("rchp", "hebbian", "eh")  # those of the network (rps_learner.rchp)
+TD_POLICIES = ("softmax", "epsilon")
+PARAM_CHOICES = {"rule": RULES, "td_policy": TD_POLICIES}  # the allowed values of the text ones
 RENAMED = {"lam": "lambda_", "weight_rate": "weight_dt"}  # former name -> name
 
 
@@ -93,6 +97,27 @@ class LearnerParams:
     #   negative product); theta_hi likewise never falls below theta_hi_min.
     theta_hi_min: float = 0.0
 
+    # --- the learning rule (docs/learning_rules.md, rps-compare) -----------------------------
+    rule: str = "rchp"  # RULES: what enters the eligibility trace of Eq. 2 (rchp: the paper's
+    #   rare correlations; hebbian: every pre/post product; eh: exploratory Hebbian), or td, a
+    #   tabular learner in place of the network
+    hebbian_rate: float = 0.1  # hebbian: c += hebbian_rate v_j(t - dt) v_i(t) at every step.
+    #   The best of 0.003-1 on tuning seeds (bench/tune_rules.py): 30 errors/h, 0.03 and 0.3 twice that
+    eh_rate: float = 0.3  # eh: c += eh_rate v_j(t - dt) (v_i(t) - vbar_i(t)).  The best of 0.03-10
+    #   on tuning seeds (bench/tune_rules.py): 21 errors/h, as 1 but 100 % correct at the end
+    eh_tau_v: float = 1.0  # s, eh: vbar is v low-passed over a few steps, so that v - vbar is the
+    #   step's exploration (the noise xi) and the answer's onset, as Hoerzer et al.'s short filter
+    eh_tau_r: float = 20.0  # s, eh: the reward baseline mbar is m low-passed over a few trials
+    #   (one every 6-10 s), so R - Rbar says whether this reward is better than usual
+    td_rate: float = 0.6  # td: Q += td_rate e (r - Q) at a reward.  With td_beta, on the plateau of
+    #   the tuning grid (bench/tune_rules.py: 0.1-1 x 2-50, 11 errors/h at the best points)
+    td_tau_e: float = 4.0  # s, td: the answer's eligibility decays as the network's trace
+    #   (tau_c), so both meet the same credit horizon
+    td_policy: str = "softmax"  # TD_POLICIES: how td answers from its values
+    td_beta: float = 20.0  # td softmax inverse temperature: a learned cell (values near +-1) hardly
+    #   ever answers wrong, untried cells (all 0) answer at chance; 50 is no better
+    td_epsilon: float = 0.1  # td epsilon-greedy: the fraction of random answers
+
     def to_dict(self) -> dict[str, Any]:
         """All values as a plain dict (for YAML / JSON)."""
         return asdict(self)
@@ -123,6 +148,10 @@ class LearnerParams:
         for name, ok, allowed in relations:
             if not ok:
                 raise ValueError(f"learner parameter {name}={getattr(self, name)!r} must be {allowed}")
+        for name, allowed in PARAM_CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"learner parameter {name}={getattr(self, name)!r} must be one of: "
+                                 f"{', '.join(allowed)}")  # fmt: skip
         pool = self.n_excitatory if self.groups_excitatory else self.n_neurons
         need = self.group_size * (self.n_inputs + self.n_outputs)
         if self.groups_disjoint and need > pool:
@@ -146,5 +175,7 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
     "w_exc_init": (0.0, 100.0), "w_exc_init_spread": (0.0, 100.0), "w_inh": (0.0, 100.0),
     "w_to_inh": (0.0, 100.0), "w_inh_to_inh": (0.0, 100.0), "trace_clip": (0.001, 1000.0),
     "m_clip": (0.001, 1000.0), "weight_dt": (0.0, 100.0), "theta_lo_max": (-10.0, 10.0),
-    "theta_hi_min": (-10.0, 10.0),
+    "theta_hi_min": (-10.0, 10.0), "hebbian_rate": (0.0, 100.0), "eh_rate": (0.0, 100.0),
+    "eh_tau_v": (0.001, 3600.0), "eh_tau_r": (0.001, 36000.0), "td_rate": (0.0, 1.0), "td_tau_e": (0.001, 3600.0),
+    "td_beta": (0.0, 1000.0), "td_epsilon": (0.0, 1.0),
 }  # fmt: skip

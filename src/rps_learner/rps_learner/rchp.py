@@ -16,6 +16,15 @@ Order inside step t (state before: v_prev = v(t - dt), v = v(t), weights w(t)):
 6. thresholds: FIFO of per-step event counts over rate_window; eta dt steps
 7. Eq. 6:  v_i(t + dt) = tanh(gamma u_i) + xi_i if u_i >= 0 else xi_i
 
+Other rules (``K_RULE``; docs/learning_rules.md) change what enters the trace in steps 3-4:
+
+- hebbian: c_ji <- c_ji exp(-dt/tau_c) + hebbian_rate v_j(t - dt) v_i(t), every synapse, every step;
+- eh (exploratory Hebbian, Hoerzer et al. 2014): c_ji <- c_ji exp(-dt/tau_c)
+  + eh_rate v_j(t - dt) (v_i(t) - vbar_i(t)), and step 5 takes m - mbar for m; vbar and mbar are
+  v and m low-passed over eh_tau_v and eh_tau_r, updated after their use.
+
+Neither has events, so the thresholds do not adapt (step 6) and the counts are 0.
+
 The exponential decays are the exact solution of the linear parts of Eqs. 2 and 4 over one
 step; the event terms enter as impulses (an RCHP event adds alpha to the trace, a reward r adds
 lambda r to m).  The weight update is the Euler step of Eq. 3.
@@ -39,10 +48,12 @@ from numba import njit
 K_GAMMA, K_ALPHA, K_BETA, K_C_DECAY, K_M_DECAY, K_LAM, K_B_DT, K_WRATE = range(8)
 K_WMAX, K_CCLIP, K_MCLIP, K_ETA_DT, K_HIGH_COUNT, K_LOW_COUNT, K_THLO_MAX, K_THHI_MIN = range(8, 16)
 K_ADAPT = 16  # 1.0: thresholds adapt; 0.0: held fixed (the "no rarity" control)
-N_CONSTANTS = 17
+K_RULE, K_HEBB_RATE, K_VBAR_DECAY, K_MBAR_DECAY = range(17, 21)  # the rule, and the other rules' values
+N_CONSTANTS = 21
+RULE_RCHP, RULE_HEBBIAN, RULE_EH = 0, 1, 2  # K_RULE: what enters the trace (rps_learner.params.NETWORK_RULES)
 
 # indices into the float state array
-S_M, S_THETA_HI, S_THETA_LO = range(3)
+S_M, S_THETA_HI, S_THETA_LO, S_MBAR = range(4)
 # indices into the int state array
 I_FIFO_POS, I_CORR_SUM, I_DECORR_SUM, I_STEP = range(4)
 
@@ -69,6 +80,29 @@ def _row_dot(w: np.ndarray, pre: np.ndarray, vk: np.ndarray, start: int, stop: i
 
 
 @njit(cache=True, nogil=True)
+def _every_product(rule: int, plastic_ptr: np.ndarray, pre: np.ndarray, v: np.ndarray, v_prev: np.ndarray,
+                   v_bar: np.ndarray, c: np.ndarray, w: np.ndarray, c_decay: float, rate: float,
+                   trace_clip: float, w_max: float, step_w: float) -> None:  # fmt: skip
+    """Eqs. 2-3 of the hebbian and eh rules: every plastic synapse's product enters its trace."""
+    n = v.shape[0]
+    for i in range(n):
+        post = rate * (v[i] if rule == RULE_HEBBIAN else v[i] - v_bar[i])
+        for q in range(plastic_ptr[i], plastic_ptr[i + 1]):
+            cq = c[q] * c_decay + post * v_prev[pre[q]]
+            if cq > trace_clip:
+                cq = trace_clip
+            elif cq < -trace_clip:
+                cq = -trace_clip
+            c[q] = cq
+            wq = w[q] + step_w * cq
+            if wq > w_max:
+                wq = w_max
+            elif wq < 0.0:
+                wq = 0.0
+            w[q] = wq
+
+
+@njit(cache=True, nogil=True)
 def advance(
     n_steps: int,
     plastic_ptr: np.ndarray,
@@ -79,6 +113,7 @@ def advance(
     c: np.ndarray,
     v_prev: np.ndarray,
     v: np.ndarray,
+    v_bar: np.ndarray,
     S: np.ndarray,
     noise: np.ndarray,
     reward: np.ndarray,
@@ -105,6 +140,8 @@ def advance(
     w_max, trace_clip, m_clip = k[K_WMAX], k[K_CCLIP], k[K_MCLIP]
     eta_dt, high_count, low_count = k[K_ETA_DT], k[K_HIGH_COUNT], k[K_LOW_COUNT]
     theta_lo_max, theta_hi_min, adapt = k[K_THLO_MAX], k[K_THHI_MIN], k[K_ADAPT] > 0.0
+    rule, hebb_rate = int(k[K_RULE]), k[K_HEBB_RATE]
+    vbar_decay, mbar_decay = k[K_VBAR_DECAY], k[K_MBAR_DECAY]  # exp(-dt / eh_tau_v), exp(-dt / eh_tau_r)
     fifo_len = fifo_corr.shape[0]
     n_out = out_groups.shape[0]
     g_size = out_groups.shape[1]
@@ -136,11 +173,18 @@ def advance(
         for i in range(n):
             u[i] = S[i] + (_row_dot(w, pre, vk, plastic_ptr[i], plastic_ptr[i + 1])
                            + _row_dot(w, pre, vk, fixed_ptr[i], fixed_ptr[i + 1]))
-        # Eq. 1: the rare events, remembered with the synapse's state before the step
         n_ev = 0
         n_corr = 0
         n_decorr = 0
-        for i in range(n):
+        if rule != RULE_RCHP:
+            _every_product(rule, plastic_ptr, pre, v, v_prev, v_bar, c, w, c_decay, hebb_rate, trace_clip, w_max,
+                           step_w if rule == RULE_HEBBIAN else weight_dt * (m - fstate[S_MBAR]))  # fmt: skip
+            if rule == RULE_EH:
+                for i in range(n):
+                    v_bar[i] = v_bar[i] * vbar_decay + (1.0 - vbar_decay) * v[i]
+                fstate[S_MBAR] = fstate[S_MBAR] * mbar_decay + (1.0 - mbar_decay) * m
+        # Eq. 1: the rare events, remembered with the synapse's state before the step
+        for i in range(n if rule == RULE_RCHP else 0):
             vi = v[i]
             # the extreme products v_j(t - dt) v_i(t) of this row; when neither crosses a
             # threshold, no synapse of the row has an event (same products, same decisions)
@@ -169,7 +213,7 @@ def advance(
                 ev_w0[n_ev] = w[q]
                 n_ev += 1
         # Eqs. 2-3 for every plastic synapse as if it had no event (decay only shrinks |c|) ...
-        for q in range(n_plastic):
+        for q in range(n_plastic if rule == RULE_RCHP else 0):
             cq = c[q] * c_decay
             c[q] = cq
             w[q] = min(max(w[q] + step_w * cq, 0.0), w_max)

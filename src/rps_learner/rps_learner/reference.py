@@ -33,6 +33,8 @@ class DenseReference:
     fifo: np.ndarray  # (steps in rate_window, 2) rare correlations and decorrelations per step
     fifo_pos: int
     net: RCHPNetwork  # for the parameters and the derived constants
+    v_bar: np.ndarray  # eh: v low-passed over eh_tau_v
+    m_bar: float  # eh: m low-passed over eh_tau_r
 
     @classmethod
     def of(cls, net: RCHPNetwork) -> DenseReference:
@@ -44,7 +46,8 @@ class DenseReference:
         plastic[net.pre[net.plastic], net.post[net.plastic]] = True
         fifo = np.stack([net.fifo_corr, net.fifo_decorr], axis=1).astype(float)
         return cls(W, C, plastic, net.kappa.copy(), net.v.copy(), net.v_prev.copy(), float(net.modulation),
-                   *net.thresholds, fifo, int(net.istate[rchp.I_FIFO_POS]), net)  # fmt: skip
+                   *net.thresholds, fifo, int(net.istate[rchp.I_FIFO_POS]), net, net.v_bar.copy(),
+                   float(net.fstate[rchp.S_MBAR]))  # fmt: skip
 
     def step(self, S: np.ndarray, r: float, xi: np.ndarray) -> tuple[int, int]:
         """One step of dt with external input ``S``, reward ``r`` and noise ``xi``; returns the
@@ -60,10 +63,21 @@ class DenseReference:
         prod = np.outer(self.v_prev, self.v)
         corr = (prod > self.theta_hi) & self.plastic
         decorr = (prod < self.theta_lo) & self.plastic
+        enters, modulation = alpha * corr - beta * decorr, self.m
+        if p.rule == "hebbian":  # every product enters the trace
+            corr[:], decorr[:] = False, False
+            enters = p.hebbian_rate * prod * self.plastic
+        elif p.rule == "eh":  # exploratory Hebbian: x_j (v_i - vbar_i), and R - Rbar for R
+            corr[:], decorr[:] = False, False
+            enters = p.eh_rate * np.outer(self.v_prev, self.v - self.v_bar) * self.plastic
+            modulation = self.m - self.m_bar
+            a_v, a_m = math.exp(-dt / p.eh_tau_v), math.exp(-dt / p.eh_tau_r)
+            self.v_bar = self.v_bar * a_v + (1.0 - a_v) * self.v
+            self.m_bar = self.m_bar * a_m + (1.0 - a_m) * self.m
         # Eq. 2: dc/dt = -c / tau_c + RCHP
-        self.C = np.clip(self.C * math.exp(-dt / tau_c) + alpha * corr - beta * decorr, -p.trace_clip, p.trace_clip)
+        self.C = np.clip(self.C * math.exp(-dt / tau_c) + enters, -p.trace_clip, p.trace_clip)
         # Eq. 3: dw/dt = m c, plastic weights in [0, w_max]
-        self.W = np.where(self.plastic, np.clip(self.W + p.weight_dt * self.m * self.C, 0.0, p.w_max), self.W)
+        self.W = np.where(self.plastic, np.clip(self.W + p.weight_dt * modulation * self.C, 0.0, p.w_max), self.W)
         # the thresholds keep rare correlations rare: a FIFO of the events of the last rate_window
         n_corr, n_decorr = int(corr.sum()), int(decorr.sum())
         self.fifo[self.fifo_pos] = n_corr, n_decorr
