@@ -55,6 +55,10 @@ def test_compare_writes_its_table_figures_and_equals_the_experiment_run_for_run(
     assert {r["measure"] for r in rows if r["task"] == "extinction"} >= {"minutes_lasting", "errors"}
     for task in ("rps", "extinction"):
         assert (out / f"compare_{task}.png").stat().st_size > 10_000
+    table = (out / "compare.md").read_text()
+    errors = cells[("td", "rps")]["summary"]["errors"]
+    assert "| td | " + f"{errors['mean']:g} ({errors['min']:g}-{errors['max']:g})" in table
+    assert "**extinction**: minutes lasting" in table
     tutor = compare.Condition("paper", 0.0).tutor(TutorPolicy())
     runs = run_experiment(2, 31, 7, 1, LearnerParams(), TrialProtocol(), tutor, show_progress=False)
     for mine, theirs in zip(cells[("rchp", "rps")]["runs"], runs, strict=True):

@@ -8,7 +8,8 @@ from the paper's (feedback delay uniform in [0, 5] s, none missing, none wrong):
 bound, ``p_missing`` and ``p_wrong``; the touch's intensity varies as a person's throughout.
 
 Writes ``compare.json`` (every run's figures and each cell's summary), ``compare.csv`` (one row
-per cell and measure) and ``compare_<task>.png`` (the task's measure against each factor, one
+per cell and measure), ``compare.md`` (each task's headline measure, rule by condition) and
+``compare_<task>.png`` (the task's measure against each factor, one
 line per rule, the 10-run range as a band).  The jobs run as ``rps-experiment``'s do
 (rps_experiments.jobs: ``--workers``, ``--scheduler``, ``--resume``).
 """
@@ -163,6 +164,23 @@ def write_csv(path: Path, cells: list[dict]) -> None:
                                  s["n"], s["mean"], s["sd"], s["min"], s["max"]])  # fmt: skip
 
 
+def markdown_tables(cells: list[dict], rules: list[str], tasks: list[str], conds: list[Condition]) -> str:
+    """Per task, its headline measure as mean (min-max): a row per rule, a column per condition."""
+    lines = []
+    for task in tasks:
+        lines += [f"**{task}**: {MEASURES[task].replace('_', ' ')}, mean (min-max)", "",
+                  "| rule | " + " | ".join(c.name for c in conds) + " |", "|---" * (len(conds) + 1) + "|"]  # fmt: skip
+        for rule in rules:
+            row = []
+            for cond in conds:
+                cell = next(c for c in cells if (c["rule"], c["task"], c["condition"]) == (rule, task, cond.name))
+                s = cell["summary"][MEASURES[task]]
+                row.append("—" if not s["n"] else f"{s['mean']:g} ({s['min']:g}-{s['max']:g})")
+            lines.append(f"| {rule} | " + " | ".join(row) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Command-line options."""
     ap = cli.Parser(prog="rps-compare", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -206,6 +224,7 @@ def main(argv: list[str] | None = None) -> int:
               "learner": learner.to_dict(), "protocol": protocol.to_dict(), "cells": cells}  # fmt: skip
     (out / "compare.json").write_text(json.dumps(report, indent=1) + "\n")
     write_csv(out / "compare.csv", cells)
+    (out / "compare.md").write_text(markdown_tables(cells, rules, tasks, conds))
     if not args.no_plots:
         from rps_experiments.compare_figures import write_figures
 
