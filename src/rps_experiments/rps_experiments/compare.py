@@ -113,11 +113,12 @@ def _run_cell(job: dict) -> dict:
 
 def make_jobs(rules: list[str], tasks: list[str], conds: list[Condition], runs: int, minutes: float, seed: int,
               learner: LearnerParams, protocol: TrialProtocol, tutor: TutorPolicy) -> dict[str, dict]:  # fmt: skip
-    """Every run of every cell, keyed ``rule.task.condition.run``."""
+    """Every run of every cell, keyed ``rule.task.condition.run``, condition by condition: a
+    comparison stopped early (and resumed with ``--resume``) has whole conditions for every rule."""
     return {
         f"{rule}.{task}.{cond.name}.{i:03d}": dict(seed=seed + i, minutes=minutes, learner=replace(learner, rule=rule),
                                                    protocol=protocol, tutor=cond.tutor(tutor), task=task)
-        for rule in rules for task in tasks for cond in conds for i in range(runs)
+        for cond in conds for task in tasks for rule in rules for i in range(runs)
     }  # fmt: skip
 
 
