@@ -73,9 +73,15 @@ N_STIMULI = N_MOVES * N_MOVES
 N_ACTIONS = len(Outcome)
 
 
+def pair_index(robot: int, tutor: int, n_moves: int) -> int:
+    """The stimulus of a (robot move, tutor move) pair of ``n_moves`` moves each, robot-major as
+    Table I."""
+    return int(robot) * n_moves + int(tutor)
+
+
 def stimulus_index(robot: Move, tutor: Move) -> int:
     """Stimulus 0..8 for (iCub move, tutor move), Table I order: 0 is cell 11, 8 is cell 19."""
-    return int(robot) * N_MOVES + int(tutor)
+    return pair_index(robot, tutor, N_MOVES)
 
 
 def stimulus_moves(index: int) -> tuple[Move, Move]:

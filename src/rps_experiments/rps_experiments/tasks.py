@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from rps_common.vocabulary import Outcome
+from rps_common.vocabulary import Outcome, pair_index
 from rps_learner.params import LearnerParams
 
 from rps_common import rules
@@ -46,7 +46,7 @@ class Task:
 
     def stimulus(self, robot: int, tutor: int) -> int:
         """The stimulus index of a pair, robot-major as Table I."""
-        return robot * self.n_moves + tutor
+        return pair_index(robot, tutor, self.n_moves)
 
     def correct_action(self, stimulus: int, t: float, duration: float) -> int:
         """The answer the tutor rewards for ``stimulus`` at time ``t`` of a run of ``duration`` s."""

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from rps_common.protocol import PAIR_WINDOW, TrialProtocol
+from rps_common.vocabulary import pair_index
 
 from rps_learner.learners import Learner
 from rps_learner.network import StepRecord
@@ -120,7 +121,7 @@ class LearnerLoop:
 
     def _start_stimulus(self, tutor_move: int) -> None:
         robot = self._robot[0]
-        stim = robot * self.n_moves + tutor_move  # Table I order, robot-major
+        stim = pair_index(robot, tutor_move, self.n_moves)
         self._paired = True
         self._stimulus = int(stim)
         self.net.set_input(self._stimulus)
