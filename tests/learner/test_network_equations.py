@@ -171,9 +171,9 @@ def test_every_rare_event_is_found_whatever_rows_the_kernel_skips(seed):
     assert ((prod > 0.2) & net.plastic).any() and ((prod < -0.05) & net.plastic).any()
 
 
-def test_a_step_with_more_events_than_the_kernel_made_room_for_misses_none():
-    """Every plastic synapse of the paper's network has an event in one step (far more than the
-    kernel's first buffer holds): traces and weights are Eqs. 2-3 applied to each."""
+def test_a_step_where_every_plastic_synapse_has_an_event_misses_none():
+    """Every plastic synapse of the paper's network has an event in one step (every row takes
+    the kernel's event path): traces and weights are Eqs. 2-3 applied to each."""
     from rps_learner import rchp
 
     net = RCHPNetwork(seed=0)
@@ -182,7 +182,6 @@ def test_a_step_with_more_events_than_the_kernel_made_room_for_misses_none():
     net.v[:] = 1.0
     net.fstate[rchp.S_M] = 0.5 / math.exp(-p.dt / p.tau_m)  # m = 0.5 during the step
     net.set_thresholds(0.5, -0.5, adapt=False)
-    assert net.n_plastic > 10 * rchp.EVENTS_START
     w0 = net.w.copy()
     rec = net.advance(1)
     plastic = net.plastic

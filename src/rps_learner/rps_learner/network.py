@@ -100,6 +100,9 @@ class RCHPNetwork:
         self.fixed_ptr = np.full(n + 1, self.n_plastic, dtype=np.int64)
         np.cumsum(np.bincount(post[self.n_plastic :], minlength=n), out=self.fixed_ptr[1:])
         self.fixed_ptr[1:] += self.n_plastic
+        # the same arrays as the kernel indexes them, unsigned (rps_learner.rchp.U1)
+        self._kernel_index = (self.plastic_ptr.view(np.uint64), self.fixed_ptr.view(np.uint64),
+                              self.pre.view(np.uint32))  # fmt: skip
         w = np.empty(len(pre))
         if p.w_exc_init_spread > 0:
             lo = max(0.0, p.w_exc_init - p.w_exc_init_spread)
@@ -233,7 +236,7 @@ class RCHPNetwork:
             counts=np.empty((n_steps, 2), dtype=np.int64),
         )
         rchp.advance(
-            n_steps, self.plastic_ptr, self.fixed_ptr, self.pre, self.kappa, self.w, self.c,
+            n_steps, *self._kernel_index, self.kappa, self.w, self.c,
             self.v_prev, self.v, self.v_bar, self.S, noise, reward, self._constants, self.fstate,
             self.istate, self.fifo_corr, self.fifo_decorr, self.output_groups,
             rec.output_activity, rec.modulation, rec.thresholds, rec.counts,

@@ -29,12 +29,14 @@ The exponential decays are the exact solution of the linear parts of Eqs. 2 and 
 step; the event terms enter as impulses (an RCHP event adds alpha to the trace, a reward r adds
 lambda r to m).  The weight update is the Euler step of Eq. 3.
 
-How the work is split, for speed (every result is the same as updating synapse by synapse):
-the rare events of step 3 are found first and kept with their synapse's trace and weight; steps
-4-5 then run over all plastic synapses as if none had an event, in one vectorisable pass, and
-the few synapses with an event are done again from what was kept.  The sum of Eq. 5 runs in
-4 partial sums in a fixed order, so that a run is the same bit for bit on every machine
-(no fastmath: the compiler may not reorder it).
+How the work is split, for speed (every result is the same as updating synapse by synapse, in
+the order above): steps 2-5 run row by row, one row being the afferents of one postsynaptic
+neuron.  Only u_i reads the weights of row i, so the row's traces and weights can be updated
+as soon as u_i is summed, while the row is still in the cache.  A row whose extreme products
+v_j(t - dt) v_i(t) cross neither threshold has no event; most rows are such, and they take a
+vectorisable pass of decay only.  The sum of Eq. 5 runs in 4 partial sums in a fixed order, so
+that a run is the same bit for bit on every machine (no fastmath: the compiler may not reorder
+it).  ``bench/learner_speed.py`` times it.
 """
 
 from __future__ import annotations
@@ -58,48 +60,88 @@ S_M, S_THETA_HI, S_THETA_LO, S_MBAR = range(4)
 I_FIFO_POS, I_CORR_SUM, I_DECORR_SUM, I_STEP = range(4)
 
 
-EVENTS_START = 1024  # room for the events of a step, doubled when a step has more
+# Synapse indices are unsigned (uint64 positions, uint32 presynaptic neurons): numba wraps a
+# signed index that is negative around the array's end, which costs a test and a select at every
+# access of the gathers below, more than the access itself; an unsigned index has no such case.
+# (The literals are uint64 too: uint64 + int64 is float64 in numba, as in numpy.)
+U1, U2, U3, U4 = np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4)
 
 
 @njit(cache=True, nogil=True)
-def _row_dot(w: np.ndarray, pre: np.ndarray, vk: np.ndarray, start: int, stop: int) -> float:
+def _row_dot(w: np.ndarray, pre: np.ndarray, vk: np.ndarray, start: np.uint64, stop: np.uint64) -> float:
     """sum of w[q] vk[pre[q]] over start..stop in 4 partial sums, added in a fixed order: enough
     independent additions to hide their latency."""
     s0 = s1 = s2 = s3 = 0.0
     q = start
-    while q + 4 <= stop:
+    while q + U4 <= stop:
         s0 += w[q] * vk[pre[q]]
-        s1 += w[q + 1] * vk[pre[q + 1]]
-        s2 += w[q + 2] * vk[pre[q + 2]]
-        s3 += w[q + 3] * vk[pre[q + 3]]
-        q += 4
+        s1 += w[q + U1] * vk[pre[q + U1]]
+        s2 += w[q + U2] * vk[pre[q + U2]]
+        s3 += w[q + U3] * vk[pre[q + U3]]
+        q += U4
     while q < stop:
         s0 += w[q] * vk[pre[q]]
-        q += 1
+        q += U1
     return (s0 + s1) + (s2 + s3)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _set_clipped(q: np.uint64, cq: float, c: np.ndarray, w: np.ndarray, trace_clip: float, w_max: float,
+                 step_w: float) -> None:  # fmt: skip
+    """Eqs. 2-3 for synapse q, whose new trace before its clip is ``cq``."""
+    if cq > trace_clip:
+        cq = trace_clip
+    elif cq < -trace_clip:
+        cq = -trace_clip
+    c[q] = cq
+    wq = w[q] + step_w * cq
+    if wq > w_max:
+        wq = w_max
+    elif wq < 0.0:
+        wq = 0.0
+    w[q] = wq
+
+
 @njit(cache=True, nogil=True)
-def _every_product(rule: int, plastic_ptr: np.ndarray, pre: np.ndarray, v: np.ndarray, v_prev: np.ndarray,
-                   v_bar: np.ndarray, c: np.ndarray, w: np.ndarray, c_decay: float, rate: float,
-                   trace_clip: float, w_max: float, step_w: float) -> None:  # fmt: skip
-    """Eqs. 2-3 of the hebbian and eh rules: every plastic synapse's product enters its trace."""
-    n = v.shape[0]
-    for i in range(n):
-        post = rate * (v[i] if rule == RULE_HEBBIAN else v[i] - v_bar[i])
-        for q in range(plastic_ptr[i], plastic_ptr[i + 1]):
-            cq = c[q] * c_decay + post * v_prev[pre[q]]
-            if cq > trace_clip:
-                cq = trace_clip
-            elif cq < -trace_clip:
-                cq = -trace_clip
+def _rchp_row(lo: np.uint64, hi: np.uint64, may_have_events: bool, pre: np.ndarray, vi: float, v_prev: np.ndarray,
+              c: np.ndarray, w: np.ndarray, th_hi: float, th_lo: float, alpha: float, beta: float,
+              c_decay: float, trace_clip: float, w_max: float, step_w: float) -> tuple[int, int]:  # fmt: skip
+    """Eqs. 1-3 of RCHP for the plastic synapses lo..hi of one postsynaptic neuron (v_i = ``vi``);
+    returns the row's rare correlations and decorrelations.  A row whose extreme products cross
+    no threshold (``may_have_events`` false) takes the vectorised pass of decay only."""
+    if not may_have_events:
+        for q in range(lo, hi):
+            cq = c[q] * c_decay
             c[q] = cq
-            wq = w[q] + step_w * cq
-            if wq > w_max:
-                wq = w_max
-            elif wq < 0.0:
-                wq = 0.0
-            w[q] = wq
+            w[q] = min(max(w[q] + step_w * cq, 0.0), w_max)
+        return 0, 0
+    n_corr = n_decorr = 0
+    for q in range(lo, hi):
+        prod = v_prev[pre[q]] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
+        if prod > th_hi:
+            cq = c[q] * c_decay + alpha
+            n_corr += 1
+        elif prod < th_lo:
+            cq = c[q] * c_decay - beta
+            n_decorr += 1
+        else:
+            cq = c[q] * c_decay  # decay only shrinks |c|: no clip
+            c[q] = cq
+            w[q] = min(max(w[q] + step_w * cq, 0.0), w_max)
+            continue
+        _set_clipped(q, cq, c, w, trace_clip, w_max, step_w)
+    return n_corr, n_decorr
+
+
+@njit(cache=True, nogil=True)
+def _every_product_row(lo: np.uint64, hi: np.uint64, post: float, pre: np.ndarray, v_prev: np.ndarray,
+                       c: np.ndarray, w: np.ndarray, c_decay: float, trace_clip: float, w_max: float,
+                       step_w: float) -> None:  # fmt: skip
+    """Eqs. 2-3 of the hebbian and eh rules for the plastic synapses lo..hi of one postsynaptic
+    neuron: every product enters its trace (``post``: the rate times v_i, or v_i - vbar_i)."""
+    for q in range(lo, hi):
+        cq = c[q] * c_decay + post * v_prev[pre[q]]
+        _set_clipped(q, cq, c, w, trace_clip, w_max, step_w)
 
 
 @njit(cache=True, nogil=True)
@@ -128,9 +170,10 @@ def advance(
     rec_theta: np.ndarray,
     rec_counts: np.ndarray,
 ) -> None:
-    """Advance ``n_steps`` steps in place; record output-group means, m, thresholds, counts."""
+    """Advance ``n_steps`` steps in place; record output-group means, m, thresholds, counts.
+
+    ``plastic_ptr`` and ``fixed_ptr`` are uint64, ``pre`` uint32 (see U1 above)."""
     n = v.shape[0]
-    n_plastic = plastic_ptr[n]
     u = np.empty(n)
     vk = np.empty(n)
     # the constants under the paper's names (the array only carries them into the kernel)
@@ -145,11 +188,6 @@ def advance(
     fifo_len = fifo_corr.shape[0]
     n_out = out_groups.shape[0]
     g_size = out_groups.shape[1]
-    # the step's rare events: synapse, trace increment, trace and weight before the step
-    ev_q = np.empty(EVENTS_START, dtype=np.int64)
-    ev_inc = np.empty(EVENTS_START)
-    ev_c0 = np.empty(EVENTS_START)
-    ev_w0 = np.empty(EVENTS_START)
     for t in range(n_steps):
         # Eq. 4: modulation
         m = fstate[S_M] * m_decay + lambda_ * reward[t] + b_dt
@@ -169,69 +207,36 @@ def advance(
                 vp_max = v_prev[j]
             if v_prev[j] < vp_min:
                 vp_min = v_prev[j]
-        # Eq. 5, with w(t) and v(t)
-        for i in range(n):
-            u[i] = S[i] + (_row_dot(w, pre, vk, plastic_ptr[i], plastic_ptr[i + 1])
-                           + _row_dot(w, pre, vk, fixed_ptr[i], fixed_ptr[i + 1]))
-        n_ev = 0
+        if rule != RULE_RCHP:
+            step_w = step_w if rule == RULE_HEBBIAN else weight_dt * (m - fstate[S_MBAR])
         n_corr = 0
         n_decorr = 0
-        if rule != RULE_RCHP:
-            _every_product(rule, plastic_ptr, pre, v, v_prev, v_bar, c, w, c_decay, hebb_rate, trace_clip, w_max,
-                           step_w if rule == RULE_HEBBIAN else weight_dt * (m - fstate[S_MBAR]))  # fmt: skip
-            if rule == RULE_EH:
-                for i in range(n):
-                    v_bar[i] = v_bar[i] * vbar_decay + (1.0 - vbar_decay) * v[i]
-                fstate[S_MBAR] = fstate[S_MBAR] * mbar_decay + (1.0 - mbar_decay) * m
-        # Eq. 1: the rare events, remembered with the synapse's state before the step
-        for i in range(n if rule == RULE_RCHP else 0):
-            vi = v[i]
-            # the extreme products v_j(t - dt) v_i(t) of this row; when neither crosses a
-            # threshold, no synapse of the row has an event (same products, same decisions)
-            hi_prod = vi * vp_max if vi >= 0.0 else vi * vp_min
-            lo_prod = vi * vp_min if vi >= 0.0 else vi * vp_max
-            if hi_prod <= th_hi and lo_prod >= th_lo:
+        # Row by row (a row is one postsynaptic neuron): Eq. 5 with w(t) and v(t), then Eqs. 1-3
+        # for its plastic synapses.  Only u_i reads row i's weights, so updating them right after
+        # is the same as updating after every sum, and the row is still in the cache.
+        for i in range(n):
+            lo, hi = plastic_ptr[i], plastic_ptr[i + 1]
+            u[i] = S[i] + (_row_dot(w, pre, vk, lo, hi) + _row_dot(w, pre, vk, fixed_ptr[i], fixed_ptr[i + 1]))
+            if lo == hi:
                 continue
-            for q in range(plastic_ptr[i], plastic_ptr[i + 1]):
-                prod = v_prev[pre[q]] * vi  # Eq. 1: v_j(t - t_pt) v_i(t)
-                if prod > th_hi:
-                    inc = alpha
-                    n_corr += 1
-                elif prod < th_lo:
-                    inc = -beta
-                    n_decorr += 1
-                else:
-                    continue
-                if n_ev == ev_q.shape[0]:  # a burst: room for twice as many
-                    ev_q = np.concatenate((ev_q, np.empty(n_ev, dtype=np.int64)))
-                    ev_inc = np.concatenate((ev_inc, np.empty(n_ev)))
-                    ev_c0 = np.concatenate((ev_c0, np.empty(n_ev)))
-                    ev_w0 = np.concatenate((ev_w0, np.empty(n_ev)))
-                ev_q[n_ev] = q
-                ev_inc[n_ev] = inc
-                ev_c0[n_ev] = c[q]
-                ev_w0[n_ev] = w[q]
-                n_ev += 1
-        # Eqs. 2-3 for every plastic synapse as if it had no event (decay only shrinks |c|) ...
-        for q in range(n_plastic if rule == RULE_RCHP else 0):
-            cq = c[q] * c_decay
-            c[q] = cq
-            w[q] = min(max(w[q] + step_w * cq, 0.0), w_max)
-        # ... and again for those with one
-        for e in range(n_ev):
-            q = ev_q[e]
-            cq = ev_c0[e] * c_decay + ev_inc[e]
-            if cq > trace_clip:
-                cq = trace_clip
-            elif cq < -trace_clip:
-                cq = -trace_clip
-            c[q] = cq
-            wq = ev_w0[e] + step_w * cq
-            if wq > w_max:
-                wq = w_max
-            elif wq < 0.0:
-                wq = 0.0
-            w[q] = wq
+            vi = v[i]
+            if rule == RULE_RCHP:
+                # the extreme products v_j(t - dt) v_i(t) of this row; when neither crosses a
+                # threshold, no synapse of the row has an event (same products, same decisions)
+                hi_prod = vi * vp_max if vi >= 0.0 else vi * vp_min
+                lo_prod = vi * vp_min if vi >= 0.0 else vi * vp_max
+                events = hi_prod > th_hi or lo_prod < th_lo
+                row_corr, row_decorr = _rchp_row(lo, hi, events, pre, vi, v_prev, c, w, th_hi, th_lo, alpha, beta,
+                                                 c_decay, trace_clip, w_max, step_w)  # fmt: skip
+                n_corr += row_corr
+                n_decorr += row_decorr
+            else:
+                post = hebb_rate * (vi if rule == RULE_HEBBIAN else vi - v_bar[i])
+                _every_product_row(lo, hi, post, pre, v_prev, c, w, c_decay, trace_clip, w_max, step_w)
+        if rule == RULE_EH:
+            for i in range(n):
+                v_bar[i] = v_bar[i] * vbar_decay + (1.0 - vbar_decay) * v[i]
+            fstate[S_MBAR] = fstate[S_MBAR] * mbar_decay + (1.0 - mbar_decay) * m
         # threshold adaptation on the FIFO of the last rate_window seconds
         pos = istate[I_FIFO_POS]
         corr_sum = istate[I_CORR_SUM] - fifo_corr[pos] + n_corr
