@@ -138,9 +138,9 @@ class RCHPNetwork:
             for a in range(p.n_outputs):
                 sel = in_member[g, pre] & out_member[a, post]
                 pid[sel] = g * p.n_outputs + a
-        self._pathway_id = pid
-        self._pathway_sel = pid >= 0
-        self._pathway_count = np.bincount(pid[self._pathway_sel], minlength=p.n_inputs * p.n_outputs)
+        self._pathway_synapses = np.flatnonzero(pid >= 0)  # the synapses of any pathway, in order
+        self._pathway_id = pid[self._pathway_synapses]
+        self._pathway_count = np.bincount(self._pathway_id, minlength=p.n_inputs * p.n_outputs)
         # dynamic state
         self.v = np.zeros(n)
         self.v_prev = np.zeros(n)
@@ -286,8 +286,8 @@ class RCHPNetwork:
     def pathways(self) -> np.ndarray:
         """(n_inputs, n_outputs): mean weight of the synapses from input group k to output group a."""
         p = self.params
-        sel = self._pathway_sel
-        sums = np.bincount(self._pathway_id[sel], weights=self.w[sel], minlength=p.n_inputs * p.n_outputs)
+        sums = np.bincount(self._pathway_id, weights=self.w[self._pathway_synapses],
+                           minlength=p.n_inputs * p.n_outputs)  # fmt: skip
         with np.errstate(invalid="ignore", divide="ignore"):
             means = sums / self._pathway_count
         return means.reshape(p.n_inputs, p.n_outputs)
