@@ -13,7 +13,8 @@ Rows, all on the paper's network (800 neurons, p = 0.1, plasticity on, dt = 0.2 
 2. **Easy protocol**, labelled as such: an input group on for 1.6 s every 8 s, no answers, no
    rewards (activity stays low, so the kernel skips more event tests).
 3. **Whole process**: ``rps-experiment --no-plots --quiet`` as a user types it, start-up included:
-   one run of the session length on one worker, and 10 runs on every core.
+   one run of the session length on one worker, and 10 runs on every core; then where one run's
+   time goes (the same steps in a fresh interpreter, each timed).
 
 Usage: ``.venv/bin/python bench/learner_speed.py [--seconds 3600] [--skip-brian2] [--skip-process]``
 """
@@ -144,6 +145,35 @@ def whole_process(runs: int, seconds: float, workers: int) -> float:
     return best
 
 
+STARTUP_STEPS = """
+import time
+t = [time.perf_counter()]
+def lap(name):
+    now = time.perf_counter(); print(f"{now - t[0]:.3f} {name}"); t[0] = now
+import numpy; lap("python and numpy")
+import numba; lap("numba import")
+from rps_experiments import experiment; lap("the project's modules")
+from rps_learner.network import RCHPNetwork
+net = RCHPNetwork(seed=0); lap("network built")
+net.compile_kernels(); lap("kernel loaded from numba's cache")
+from rps_experiments.offline_session import run_session
+run_session(0, MINUTES); lap("the session")
+import scipy.stats; lap("scipy.stats, for the summary's Mann-Whitney test")
+"""
+
+
+def startup_breakdown(seconds: float) -> list[tuple[float, str]]:
+    """Where one run's wall time goes, step by step in a fresh interpreter (best of two each)."""
+    best: dict[str, float] = {}
+    for _ in range(2):
+        code = STARTUP_STEPS.replace("MINUTES", repr(seconds / 60.0))
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            value, name = line.split(" ", 1)
+            best[name] = min(best.get(name, float("inf")), float(value))
+    return [(value, name) for name, value in best.items()]
+
+
 def row(name: str, ours: float, calls, skip_brian2: bool) -> None:
     steps = sum(c[0] for c in calls)
     peer_steps = max(PERIOD, steps // PEER_FRACTION)
@@ -184,6 +214,9 @@ def main() -> None:
         print("whole process, rps-experiment --no-plots --quiet (start-up included, best of 2)")
         print(f"  --runs 1 --workers 1       : {one:6.2f} s  ({args.seconds / one:.0f} x real time)")
         print(f"  --runs 10 --workers {cores:<2d}      : {ten:6.2f} s")
+        print("where one run goes (fresh interpreter, best of 2)")
+        for value, name in startup_breakdown(args.seconds):
+            print(f"  {name:50s}: {value:5.2f} s")
 
 
 if __name__ == "__main__":
