@@ -99,6 +99,10 @@ def test_a_person_plays_a_live_session_in_the_browser(tmp_path):
         time.sleep(1.0)
         ActionChains(driver).key_down(Keys.ARROW_RIGHT).pause(0.5).key_up(Keys.ARROW_RIGHT).perform()
         assert wait(lambda: driver.find_element(By.ID, "pathways").get_attribute("innerHTML") != first_pathways, 30)
+        # the heat map's shades: blue for a positive value, red for a negative one (td's values)
+        assert js("return pathwayColour(0.5, 1.0)") == "rgb(155, 155, 255)"
+        assert js("return pathwayColour(-0.5, 1.0)") == "rgb(255, 155, 155)"
+        assert js("return pathwayColour(0.0, 1.0)") == "rgb(255, 255, 255)"
         driver.find_element(By.ID, "show-rules").click()
         assert len(driver.find_elements(By.CSS_SELECTOR, "#pathways td.rule")) == 9
         screenshot = tmp_path / "play.png"

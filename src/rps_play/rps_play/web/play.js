@@ -82,18 +82,24 @@ function render(s) {
   renderTrials(s.trials);
 }
 
+// A cell's shade: blue for a positive value (mean weights, of every network rule), red for a
+// negative one (the td rule's values go below 0), deeper as |value| nears the table's largest.
+function pathwayColour(value, scale) {
+  const shade = Math.round(255 - 200 * Math.min(1, Math.abs(value) / scale));
+  return value >= 0 ? `rgb(${shade}, ${shade}, 255)` : `rgb(255, ${shade}, ${shade})`;
+}
+
 function renderPathways(s) {
   if (!rules) return;
   const table = $("pathways");
-  const max = Math.max(1e-6, ...s.pathways.flat());
+  const scale = Math.max(1e-6, ...s.pathways.flat().map(Math.abs));
   const show = $("show-rules").checked;
   let html = "<tr><th>robot / you</th>" + rules.answers.map((a) => `<th>${a}</th>`).join("") + "</tr>";
   s.pathways.forEach((row, i) => {
     html += `<tr><th>${esc(rules.stimuli[i])}</th>`;
     row.forEach((v, j) => {
-      const shade = Math.round(255 - 200 * Math.max(0, v) / max);
       const cls = show && rules.correct[i][j] ? ' class="rule"' : "";
-      html += `<td${cls} style="background: rgb(${shade}, ${shade}, 255)">${v.toFixed(3)}</td>`;
+      html += `<td${cls} style="background: ${pathwayColour(v, scale)}">${v.toFixed(3)}</td>`;
     });
     html += "</tr>";
   });
