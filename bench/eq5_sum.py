@@ -1,9 +1,9 @@
 """The sum of Eq. 5 (u_i = sum_j w_ji v_j kappa_j) alone, as the kernel does it and as it might.
 
 The sum is the largest part of a step (docs/calibration.md, "Speed"). This times it on the
-weights of a real run (``run_session`` seed 0 for ``--minutes``, the benchmark protocol of
-``bench/learner_speed.py``), repeated on the same v, so the synapse arrays sit in the cache as they
-do in a step. Each row says whether it gives the kernel's bits:
+weights of a real run (``run_session`` seed 0 for ``--minutes``, its inputs replayed as
+``bench/learner_speed.py`` replays them), repeated on the same v, so the synapse arrays sit in
+the cache as they do in a step. Each row says whether it gives the kernel's bits:
 
 1. the kernel's sum (``rchp._row_dot``: unsigned indices, 4 partial sums in a fixed order);
 2. the same loop with signed int64 positions (numba then wraps negative indices at each access);
@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import learner_speed
 import numpy as np
 from numba import njit
 
@@ -30,23 +31,10 @@ M16, S16, S32, S48 = np.uint64(0xFFFF), np.uint64(16), np.uint64(32), np.uint64(
 
 
 def network_after(minutes: float) -> network.RCHPNetwork:
-    """The learner's network at the end of ``run_session(0, minutes)``."""
-    from rps_experiments.offline_session import run_session
-
-    seen: list[network.RCHPNetwork] = []
-    kernel = network.RCHPNetwork._run_kernel
-
-    def spy(self, n_steps, noise, reward):
-        if not seen:
-            seen.append(self)
-        return kernel(self, n_steps, noise, reward)
-
-    network.RCHPNetwork._run_kernel = spy
-    try:
-        run_session(0, minutes)
-    finally:
-        network.RCHPNetwork._run_kernel = kernel
-    return seen[0]
+    """The network of ``run_session(0, minutes)`` at its end: that run's inputs replayed into it."""
+    net = network.RCHPNetwork(learner_speed.P, seed=0)
+    learner_speed.replay(net, learner_speed.record_protocol(minutes * 60.0))
+    return net
 
 
 @njit(nogil=True)
@@ -212,7 +200,8 @@ def main() -> None:
     packed, (plastic_word, fixed_word) = pack_indices(pre, (plastic_ptr, fixed_ptr))
     post = np.repeat(np.arange(n), np.diff(net.plastic_ptr))
     post = np.concatenate([post, np.repeat(np.arange(n), np.diff(net.fixed_ptr))])
-    order = np.argsort(post, kind="stable")[live[np.argsort(post, kind="stable")]]
+    by_row = np.argsort(post, kind="stable")  # each row's plastic synapses, then its fixed ones
+    order = by_row[live[by_row]]
     compact_ptr = np.zeros(n + 1, dtype=np.uint64)
     np.cumsum(np.bincount(post[order], minlength=n), out=compact_ptr[1:])
     variants = [

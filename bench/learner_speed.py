@@ -87,15 +87,20 @@ def per_step(calls, steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return stim, action, reward
 
 
+def replay(net: RCHPNetwork, calls) -> None:
+    """Feed ``calls`` (``record_protocol``, ``easy_protocol``) into ``net``."""
+    for n, stim, action, reward in calls:
+        net.set_input(None if stim < 0 else int(stim))
+        net.set_action_feedback(None if action < 0 else int(action))
+        net.advance(n, reward)
+
+
 def bench_ours(calls) -> float:
     """Real-time factor of RCHPNetwork.advance over ``calls`` (a fresh network, kernel loaded)."""
     net = RCHPNetwork(P, seed=0)
     net.compile_kernels()
     t0 = time.perf_counter()
-    for n, stim, action, reward in calls:
-        net.set_input(None if stim < 0 else int(stim))
-        net.set_action_feedback(None if action < 0 else int(action))
-        net.advance(n, reward)
+    replay(net, calls)
     steps = sum(c[0] for c in calls)
     return steps * P.dt / (time.perf_counter() - t0)
 

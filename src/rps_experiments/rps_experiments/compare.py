@@ -30,7 +30,7 @@ from rps_learner.params import RULES, LearnerParams
 from rps_tutor_sim.tutor_policy import TutorPolicy
 
 from rps_common import cli
-from rps_experiments.experiment import RUNS_DIR, add_cluster_arguments, config_or_fail
+from rps_experiments.experiment import RUNS_DIR, add_cluster_arguments, config_or_fail, output_dir
 from rps_experiments.jobs import run_jobs
 from rps_experiments.offline_session import run_session
 from rps_experiments.tasks import EXTINCTION_AFTER_S, TASKS
@@ -205,14 +205,11 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rps-compare``."""
     args = build_parser().parse_args(argv)
     learner, protocol, tutor = config_or_fail(args.params, "rps-compare")
-    if args.resume and args.out is None:
-        cli.fail("rps-compare", "--resume needs the --out of the comparison to resume")
     if "extinction" in args.tasks and args.minutes * 60.0 <= EXTINCTION_AFTER_S:
         cli.fail("rps-compare", f"extinction needs --minutes above {EXTINCTION_AFTER_S / 60:g} (feedback stops then)")
     rules, tasks = list(dict.fromkeys(args.rules)), list(dict.fromkeys(args.tasks))
     conds = conditions(args.conditions)
-    out = args.out or Path("runs") / time.strftime("compare-%Y%m%d-%H%M%S")
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(args, "rps-compare", "compare", "comparison")
     jobs = make_jobs(rules, tasks, conds, args.runs, args.minutes, args.seed, learner, protocol, tutor)
     start = time.perf_counter()
     results = run_jobs(_run_cell, jobs, workers=args.workers, scheduler=args.scheduler, results_dir=out / RUNS_DIR,

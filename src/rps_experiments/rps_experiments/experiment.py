@@ -178,6 +178,15 @@ def add_cluster_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--resume", action="store_true", help="keep the finished jobs of --out and run the rest")
 
 
+def output_dir(args: argparse.Namespace, prog: str, kind: str, what: str) -> Path:
+    """The --out directory, made (default ``runs/<kind>-<time>``); --resume needs it given."""
+    if args.resume and args.out is None:
+        cli.fail(prog, f"--resume needs the --out of the {what} to resume")
+    out = args.out or Path("runs") / time.strftime(f"{kind}-%Y%m%d-%H%M%S")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Command-line options."""
     ap = cli.Parser(prog="rps-experiment", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -217,10 +226,7 @@ def main(argv: list[str] | None = None) -> int:
         learner = replace(learner, rule=args.rule)
     if args.fixed_thresholds and learner.rule != "rchp":
         cli.fail("rps-experiment", f"--fixed-thresholds holds RCHP's thresholds; rule {learner.rule!r} has none")
-    if args.resume and args.out is None:
-        cli.fail("rps-experiment", "--resume needs the --out of the experiment to resume")
-    out = args.out or Path("runs") / time.strftime("experiment-%Y%m%d-%H%M%S")
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(args, "rps-experiment", "experiment", "experiment")
     start = time.perf_counter()
     results = run_experiment(args.runs, args.minutes, args.seed, args.workers, learner, protocol,
                              tutor, fixed_thresholds=tuple(args.fixed_thresholds) if args.fixed_thresholds else None,

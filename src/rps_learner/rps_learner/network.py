@@ -319,18 +319,9 @@ class RCHPNetwork:
     @classmethod
     def from_state(cls, path: Path, meta: dict, arrays: dict[str, np.ndarray]) -> RCHPNetwork:
         """Rebuild from what :meth:`save` wrote (``read_state`` of ``path``)."""
-        if meta.get("format") != STATE_FORMAT:
-            raise StateFileError(f"{path}: format {meta.get('format')!r}, expected {STATE_FORMAT!r}")
-        net = cls(LearnerParams.from_mapping(meta["params"]), seed=meta["seed"])
-        restore_arrays(net, cls._ARRAYS, arrays, path)
-        if not (np.all(np.isfinite(net.w)) and np.all(np.isfinite(net.c))):
-            raise StateFileError(f"{path}: weights or traces contain NaN/Inf")
-        net.rng.bit_generator.state = meta["rng"]
+        net = rebuild(cls, path, meta, arrays, STATE_FORMAT, finite=("w", "c"), finite_what="weights or traces")
         net.adapt_thresholds = bool(meta["adapt_thresholds"])
         net._constants = net._make_constants()
-        net.active_input = meta["active_input"]
-        net.active_action = meta["active_action"]
-        net.saved_extra = dict(meta.get("extra") or {})
         net._update_drive()
         return net
 
@@ -365,6 +356,23 @@ def restore_arrays(learner: Any, names: tuple[str, ...], arrays: dict[str, np.nd
             raise StateFileError(f"{path}: array {name!r} has shape {value.shape} {value.dtype}, "
                                  f"expected {current.shape} {current.dtype}")  # fmt: skip
         current[...] = value
+
+
+def rebuild(cls: Any, path: Path, meta: dict, arrays: dict[str, np.ndarray], state_format: str,
+            finite: tuple[str, ...], finite_what: str) -> Any:  # fmt: skip
+    """A learner of class ``cls`` (with ``_ARRAYS``) from what ``write_state`` wrote: its format
+    checked, its arrays restored and those named ``finite`` free of NaN/Inf, its generator, active
+    input and action and ``extra`` (as ``saved_extra``) back; StateFileError if unusable."""
+    if meta.get("format") != state_format:
+        raise StateFileError(f"{path}: format {meta.get('format')!r}, expected {state_format!r}")
+    learner = cls(LearnerParams.from_mapping(meta["params"]), seed=meta["seed"])
+    restore_arrays(learner, cls._ARRAYS, arrays, path)
+    if not all(np.all(np.isfinite(getattr(learner, name))) for name in finite):
+        raise StateFileError(f"{path}: {finite_what} contain NaN/Inf")
+    learner.rng.bit_generator.state = meta["rng"]
+    learner.active_input, learner.active_action = meta["active_input"], meta["active_action"]
+    learner.saved_extra = dict(meta.get("extra") or {})
+    return learner
 
 
 def state_digest(learner: Any, names: tuple[str, ...]) -> str:

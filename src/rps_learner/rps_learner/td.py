@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from rps_learner.network import StateFileError, StepRecord, restore_arrays, state_digest, write_state
+from rps_learner.network import StepRecord, rebuild, state_digest, write_state
 from rps_learner.params import LearnerParams
 
 STATE_FORMAT = "rps_learner.td_state/1"
@@ -158,14 +158,5 @@ class TabularTD:
     @classmethod
     def from_state(cls, path: Path, meta: dict, arrays: dict[str, np.ndarray]) -> TabularTD:
         """Rebuild from what :meth:`save` wrote (``rps_learner.network.read_state`` of ``path``)."""
-        if meta.get("format") != STATE_FORMAT:
-            raise StateFileError(f"{path}: format {meta.get('format')!r}, expected {STATE_FORMAT!r}")
-        learner = cls(LearnerParams.from_mapping(meta["params"]), seed=meta["seed"])
-        restore_arrays(learner, cls._ARRAYS, arrays, path)
-        if not np.all(np.isfinite(learner.Q)) or not np.all(np.isfinite(learner.e)):
-            raise StateFileError(f"{path}: values or traces contain NaN/Inf")
-        learner.rng.bit_generator.state = meta["rng"]
-        learner.active_input, learner.active_action = meta["active_input"], meta["active_action"]
-        learner.saved_extra = dict(meta.get("extra") or {})
-        return learner
+        return rebuild(cls, path, meta, arrays, STATE_FORMAT, finite=("Q", "e"), finite_what="values or traces")
 
